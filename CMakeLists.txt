@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(compctl VERSION 0.1.0 LANGUAGES CXX)
+
+# Tests, benchmarks and examples are for people working on compctl itself; a project that embeds us
+# through add_subdirectory() does not build them unless it asks.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(compctl_top_level ON)
+else()
+  set(compctl_top_level OFF)
+endif()
+option(COMPCTL_BUILD_TESTS "Build the GoogleTest suite" ${compctl_top_level})
+option(COMPCTL_BUILD_BENCH "Build the compctl program and the Google Benchmarks" ${compctl_top_level})
+option(COMPCTL_BUILD_EXAMPLES "Build the examples" ${compctl_top_level})
+option(COMPCTL_NATIVE "Compile with -march=native (faster, but bytes differ from a portable build)" OFF)
+option(COMPCTL_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(box2d REQUIRED)
+
+include(GNUInstallDirs)
+include(cmake/compctl_target.cmake)
+
+add_subdirectory(core)
+add_subdirectory(optimizers)
+add_subdirectory(sims)
+add_subdirectory(tasks)
+
+add_library(compctl INTERFACE)
+add_library(compctl::compctl ALIAS compctl)
+target_link_libraries(compctl INTERFACE compctl_core compctl_optimizers compctl_sims compctl_tasks)
+set_target_properties(compctl PROPERTIES EXPORT_NAME compctl)
+
+if(COMPCTL_BUILD_BENCH)
+  find_package(CLI11 REQUIRED)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(COMPCTL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(COMPCTL_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+# The installed package: find_package(compctl) then target_link_libraries(app compctl::compctl).
+include(CMakePackageConfigHelpers)
+install(TARGETS compctl compctl_core compctl_optimizers compctl_sims compctl_tasks
+        EXPORT compctlTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT compctlTargets NAMESPACE compctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)
+configure_package_config_file(cmake/compctlConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/compctlConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/compctlConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/compctlConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/compctlConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)

@@ -1,0 +1,2 @@
+// Placeholder main, replaced by the CLI shortly.
+int main() { return 0; }

@@ -1,0 +1,8 @@
+file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(source ${example_sources})
+  get_filename_component(stem ${source} NAME_WE)
+  add_executable(example_${stem} ${source})
+  set_target_properties(example_${stem} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/examples)
+  target_link_libraries(example_${stem} PRIVATE compctl::compctl)
+  compctl_warnings(example_${stem})
+endforeach()

@@ -1,0 +1,2 @@
+compctl_library(compctl_optimizers optimizers)
+target_link_libraries(compctl_optimizers PUBLIC compctl_core PRIVATE NLopt::nlopt)

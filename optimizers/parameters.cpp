@@ -1,0 +1,20 @@
+#include "parameters.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace compctl {
+
+void reject_unknown_fields(const std::string& owner, const nlohmann::json& overrides,
+                           std::initializer_list<const char*> known) {
+  for (const auto& [key, value] : overrides.items()) {
+    const bool ok = std::any_of(known.begin(), known.end(), [&](const char* k) { return key == k; });
+    if (!ok) {
+      std::string list;
+      for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+      throw ConfigError(owner + "." + key, value.dump(), "unknown parameter; known: " + list);
+    }
+  }
+}
+
+}  // namespace compctl

@@ -1,0 +1,2 @@
+compctl_library(compctl_tasks tasks)
+target_link_libraries(compctl_tasks PUBLIC compctl_core compctl_sims)
