@@ -1,0 +1,15 @@
+#pragma once
+/// The subcommands of the compctl program, one function each that adds it to the application.
+#include <CLI/CLI.hpp>
+
+namespace compctl::cli {
+
+void add_list_command(CLI::App& app);
+void add_optimize_command(CLI::App& app);
+void add_compare_command(CLI::App& app);
+
+class Flags;
+/// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.
+void add_problem_flags(CLI::App& command, Flags& flags);
+
+}  // namespace compctl::cli

@@ -1,0 +1,213 @@
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/core/statistics.hpp>
+#include <compctl/optimizers/registry.hpp>
+
+#include "commands.hpp"
+#include "flags.hpp"
+#include "output.hpp"
+#include "problem.hpp"
+#include "progress.hpp"
+
+namespace compctl::cli {
+namespace {
+
+struct TrialRecord {
+  std::string optimizer;
+  int trial = 0;
+  std::uint64_t seed = 0;
+  RunResult result;
+};
+
+struct Summary {
+  std::string optimizer;
+  int trials = 0;
+  int successes = 0;
+  double evals_q1 = 0, evals_median = 0, evals_q3 = 0;  // over successful trials
+  double best_median = 0;
+  double seconds_median = 0;
+
+  nlohmann::json to_json(bool has_target) const {
+    return {{"optimizer", optimizer},
+            {"trials", trials},
+            {"successes", has_target ? nlohmann::json(successes) : nlohmann::json()},
+            {"success_rate", has_target ? nlohmann::json(static_cast<double>(successes) / trials) : nlohmann::json()},
+            {"evaluations_to_target",
+             {{"q1", double_to_json(evals_q1)}, {"median", double_to_json(evals_median)}, {"q3", double_to_json(evals_q3)}}},
+            {"best_fitness_median", double_to_json(best_median)},
+            {"seconds_median", seconds_median}};
+  }
+};
+
+Summary summarise(const std::string& optimizer, const std::vector<TrialRecord>& records) {
+  Summary s;
+  s.optimizer = optimizer;
+  std::vector<double> evals, best, seconds;
+  for (const auto& r : records) {
+    if (r.optimizer != optimizer) continue;
+    ++s.trials;
+    if (r.result.evaluations_to_target) {
+      ++s.successes;
+      evals.push_back(static_cast<double>(*r.result.evaluations_to_target));
+    }
+    best.push_back(r.result.best.fitness);
+    seconds.push_back(r.result.seconds);
+  }
+  s.evals_q1 = quantile(evals, 0.25);
+  s.evals_median = median(evals);
+  s.evals_q3 = quantile(evals, 0.75);
+  s.best_median = median(best);
+  s.seconds_median = median(seconds);
+  return s;
+}
+
+std::string summary_table(const std::vector<Summary>& rows, bool has_target) {
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-22s %9s %10s %10s %10s %12s %9s\n", "optimizer", "success", "evals q1",
+                "median", "q3", "median best", "median s");
+  out << line;
+  for (const auto& s : rows) {
+    const std::string success =
+        has_target ? std::to_string(s.successes) + "/" + std::to_string(s.trials) : std::string("-");
+    std::snprintf(line, sizeof line, "%-22s %9s %10s %10s %10s %12s %9.3f\n", s.optimizer.c_str(), success.c_str(),
+                  short_number(s.evals_q1).c_str(), short_number(s.evals_median).c_str(),
+                  short_number(s.evals_q3).c_str(), short_number(s.best_median).c_str(), s.seconds_median);
+    out << line;
+  }
+  return out.str();
+}
+
+struct CompareCommand {
+  Flags flags;
+  bool quiet = false;
+
+  void run() const {
+    Settings settings = flags.settings();
+    settings.reject_unknown({"task", "dim", "task_settings", "optimizers", "optimizer_params", "trials", "seed",
+                             "threads", "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    const std::unique_ptr<Task> task = resolve_task(settings);
+    const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
+    Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
+    // Success means reaching the known optimum to 1e-8 unless a target is given.
+    if (!budget.target && task->known_optimum()) budget.target = *task->known_optimum() + 1e-8;
+    budget.validate();
+    const auto trials = static_cast<int>(settings.integer("trials", 11, 1, 100000));
+    const auto first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
+    const std::vector<std::string> names = settings.list("optimizers", "cma-es");
+    // Build each optimiser once up front so that an unknown name or bad parameter fails before any run.
+    nlohmann::json parameters = nlohmann::json::object();
+    for (const auto& name : names)
+      parameters[name] = make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, true), first_seed)->parameters();
+    const std::string out = settings.text("out", "");
+    if (!out.empty()) prepare_output_folder(out);
+
+    Progress progress(quiet);
+    std::vector<TrialRecord> records;
+    for (const auto& name : names) {
+      for (int trial = 0; trial < trials; ++trial) {
+        const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(trial);
+        const std::unique_ptr<Optimizer> optimizer =
+            make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, true), seed);
+        RunOptions options;
+        options.budget = budget;
+        options.seed = seed;
+        options.record_history = false;
+        const std::string label = name + " trial " + std::to_string(trial + 1) + "/" + std::to_string(trials);
+        options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
+          progress.update(label + ": " + std::to_string(r.evaluations) + " evaluations, best " + short_number(r.best_fitness));
+          return true;
+        });
+        records.push_back({name, trial, seed, compctl::run(*optimizer, *task, *evaluator, options)});
+        const RunResult& r = records.back().result;
+        progress.update(label + ": best " + short_number(r.best.fitness) + " after " + std::to_string(r.evaluations) +
+                        " evaluations (" + std::string(stop_name(r.stop_reason)) + ")");
+      }
+    }
+    progress.line("compare: " + std::to_string(records.size()) + " runs done");
+
+    std::vector<Summary> summaries;
+    for (const auto& name : names) summaries.push_back(summarise(name, records));
+    const bool has_target = budget.target.has_value();
+    const std::string table = summary_table(summaries, has_target);
+
+    if (!out.empty()) {
+      nlohmann::json runs = nlohmann::json::array(), summary = nlohmann::json::array();
+      std::ostringstream trials_csv, summary_csv;
+      trials_csv << "optimizer,trial,seed,best_fitness,evaluations,evaluations_to_target,success,stop_reason,seconds\n";
+      for (const auto& r : records) {
+        const auto& res = r.result;
+        runs.push_back({{"optimizer", r.optimizer},
+                        {"trial", r.trial + 1},
+                        {"seed", r.seed},
+                        {"best_fitness", double_to_json(res.best.fitness)},
+                        {"best_genotype", vector_to_json(res.best.x)},
+                        {"evaluations", res.evaluations},
+                        {"evaluations_to_target", res.evaluations_to_target ? nlohmann::json(*res.evaluations_to_target) : nlohmann::json()},
+                        {"success", has_target ? nlohmann::json(res.evaluations_to_target.has_value()) : nlohmann::json()},
+                        {"stop_reason", stop_name(res.stop_reason)},
+                        {"non_finite", res.non_finite},
+                        {"seconds", res.seconds}});
+        char line[512];
+        std::snprintf(line, sizeof line, "%s,%d,%llu,%.17g,%llu,%s,%s,%s,%.6f\n", r.optimizer.c_str(), r.trial + 1,
+                      static_cast<unsigned long long>(r.seed), res.best.fitness,
+                      static_cast<unsigned long long>(res.evaluations),
+                      res.evaluations_to_target ? std::to_string(*res.evaluations_to_target).c_str() : "",
+                      has_target ? (res.evaluations_to_target ? "true" : "false") : "",
+                      std::string(stop_name(res.stop_reason)).c_str(), res.seconds);
+        trials_csv << line;
+      }
+      summary_csv << "optimizer,trials,successes,success_rate,evals_q1,evals_median,evals_q3,best_fitness_median,seconds_median\n";
+      for (const auto& s : summaries) {
+        summary.push_back(s.to_json(has_target));
+        char line[512];
+        std::snprintf(line, sizeof line, "%s,%d,%d,%.6g,%.10g,%.10g,%.10g,%.10g,%.6f\n", s.optimizer.c_str(), s.trials,
+                      s.successes, static_cast<double>(s.successes) / s.trials, s.evals_q1, s.evals_median, s.evals_q3,
+                      s.best_median, s.seconds_median);
+        summary_csv << line;
+      }
+      const nlohmann::json report = {{"command", "compare"},
+                                     {"build", build_info()},
+                                     {"settings",
+                                      {{"task", task->describe()},
+                                       {"optimizers", names},
+                                       {"optimizer_parameters", parameters},
+                                       {"trials", trials},
+                                       {"seeds", {{"first", first_seed}, {"rule", "trial i (1-based) uses seed first + i - 1"}}},
+                                       {"evaluator", evaluator->describe()},
+                                       {"budget", budget.to_json()},
+                                       {"success", "best fitness <= budget.target; evaluation quartiles over successful trials"}}},
+                                     {"summary", summary},
+                                     {"runs", runs}};
+      write_output(out, "compare.json", report.dump(1) + "\n");
+      write_output(out, "compare.csv", summary_csv.str());
+      write_output(out, "trials.csv", trials_csv.str());
+    }
+    std::printf("%s on %s (dimension %lld), %d trials, target %s, budget %llu evaluations\n\n%s", "compare",
+                task->name().c_str(), static_cast<long long>(task->dimension()), trials,
+                has_target ? short_number(*budget.target).c_str() : "none",
+                static_cast<unsigned long long>(budget.max_evaluations), table.c_str());
+    if (!out.empty()) std::printf("\nwritten %s/compare.json, compare.csv, trials.csv\n", out.c_str());
+  }
+};
+
+}  // namespace
+
+void add_compare_command(CLI::App& app) {
+  auto state = std::make_shared<CompareCommand>();
+  CLI::App* command = app.add_subcommand("compare", "run several optimisers on the same task and seeds; writes DIR/compare.json and CSVs");
+  add_problem_flags(*command, state->flags);
+  state->flags.add(*command, "optimizers", "comma-separated optimiser names, default cma-es");
+  state->flags.add(*command, "optimizer-params", "parameters per optimiser as a JSON object keyed by name, e.g. '{\"cma-es\":{\"popsize\":20}}'");
+  state->flags.add(*command, "trials", "trials per optimiser (seeds seed .. seed + trials - 1), default 11");
+  add_config_flag(*command, state->flags);
+  command->add_flag("--quiet", state->quiet, "no progress line");
+  command->callback([state] { state->run(); });
+}
+
+}  // namespace compctl::cli

@@ -1,0 +1,102 @@
+#include <cstdio>
+#include <memory>
+
+#include <compctl/core/json.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/optimizers/registry.hpp>
+
+#include "commands.hpp"
+#include "flags.hpp"
+#include "output.hpp"
+#include "problem.hpp"
+#include "progress.hpp"
+
+namespace compctl::cli {
+namespace {
+
+constexpr const char* kProblemFlags[][2] = {
+    {"task", "task name (`compctl list`), default sphere"},
+    {"dim", "task dimension (test functions), default 10"},
+    {"task-settings", "task settings as a JSON object, e.g. '{\"init_lower\":-5}'"},
+    {"seed", "run seed (the optimiser's and the evaluations' streams derive from it), default 1"},
+    {"threads", "evaluation threads, default 2"},
+    {"evaluator", "serial or openmp, default openmp"},
+    {"max-evals", "evaluation budget (default 10000 x dimension when no other budget is set)"},
+    {"max-generations", "generation budget"},
+    {"target", "stop once the best fitness is <= this"},
+    {"max-seconds", "wall-time budget"},
+    {"out", "results folder (run.json); nothing is written without it"},
+};
+
+struct OptimizeCommand {
+  Flags flags;
+  bool quiet = false;
+
+  void run() const {
+    Settings settings = flags.settings();
+    settings.reject_unknown({"task", "dim", "task_settings", "optimizer", "optimizer_params", "seed", "threads",
+                             "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    // Resolve and validate everything before anything is written.
+    const std::unique_ptr<Task> task = resolve_task(settings);
+    const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
+    const Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
+    budget.validate();
+    const auto seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
+    const std::string name = settings.text("optimizer", "cma-es");
+    const std::unique_ptr<Optimizer> optimizer =
+        make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, false), seed);
+    const std::string out = settings.text("out", "");
+    if (!out.empty()) prepare_output_folder(out);
+
+    Progress progress(quiet);
+    RunOptions options;
+    options.budget = budget;
+    options.seed = seed;
+    options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
+      progress.update(name + " on " + task->name() + ": generation " + std::to_string(r.generation) + ", " +
+                      std::to_string(r.evaluations) + " evaluations, best " + short_number(r.best_fitness));
+      return true;
+    });
+    const RunResult result = compctl::run(*optimizer, *task, *evaluator, options);
+    progress.line(name + " on " + task->name() + ": " + std::string(stop_message(result.stop_reason)));
+
+    nlohmann::json report = {{"command", "optimize"},
+                             {"build", build_info()},
+                             {"settings",
+                              {{"task", task->describe()},
+                               {"optimizer", name},
+                               {"optimizer_parameters", optimizer->parameters()},
+                               {"seed", seed},
+                               {"evaluator", evaluator->describe()},
+                               {"budget", budget.to_json()}}}};
+    report.update(result.to_json());
+    if (!out.empty()) write_output(out, "run.json", report.dump(1) + "\n");
+
+    std::printf("optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
+                "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
+                name.c_str(), task->name().c_str(), static_cast<long long>(task->dimension()), result.best.fitness,
+                static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
+                std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
+                result.seconds);
+    if (!out.empty()) std::printf("written      %s/run.json\n", out.c_str());
+  }
+};
+
+}  // namespace
+
+void add_problem_flags(CLI::App& command, Flags& flags) {
+  for (const auto& [name, help] : kProblemFlags) flags.add(command, name, help);
+}
+
+void add_optimize_command(CLI::App& app) {
+  auto state = std::make_shared<OptimizeCommand>();
+  CLI::App* command = app.add_subcommand("optimize", "run one optimiser on one task; writes DIR/run.json");
+  add_problem_flags(*command, state->flags);
+  state->flags.add(*command, "optimizer", "optimiser name (`compctl list`), default cma-es");
+  state->flags.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object, e.g. '{\"popsize\":20}'");
+  add_config_flag(*command, state->flags);
+  command->add_flag("--quiet", state->quiet, "no progress line");
+  command->callback([state] { state->run(); });
+}
+
+}  // namespace compctl::cli

@@ -1,0 +1,28 @@
+#pragma once
+/// The parts every optimisation command resolves from its settings: the task, the optimiser, the
+/// evaluator and the budget. All validation happens here, before anything is written.
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include <compctl/core/evaluator.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/core/task.hpp>
+
+#include "settings.hpp"
+
+namespace compctl::cli {
+
+/// Builds the task from "task", "dim" and "task_settings". Throws ConfigError.
+std::unique_ptr<Task> resolve_task(const Settings& settings);
+/// Builds the evaluator from "evaluator" (default openmp) and "threads" (default 2).
+std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings);
+/// The budget from "max_evals", "max_generations", "target", "max_seconds"; default_evals applies when
+/// none of them is set.
+Budget resolve_budget(const Settings& settings, std::uint64_t default_evals);
+/// "optimizer_params" for one optimiser: either the parameters themselves (one optimiser) or an object
+/// keyed by optimiser name (several).
+nlohmann::json optimizer_parameters(const Settings& settings, const std::string& optimizer, bool keyed_by_name);
+
+}  // namespace compctl::cli

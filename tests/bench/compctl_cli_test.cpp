@@ -1,0 +1,156 @@
+// Tests of the compctl program itself: real processes, real files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Outcome compctl(const std::string& arguments) {
+  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_cli_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// Everything but wall times and the evaluator's own description (the thread count is the point).
+nlohmann::json without_timings(nlohmann::json j) {
+  j.erase("seconds");
+  j["settings"].erase("evaluator");
+  for (auto& row : j["history"]) row.erase("seconds");
+  return j;
+}
+
+void expect_same_run_for_1_and_2_threads(const std::string& arguments) {
+  const fs::path a = fresh_dir("t1"), b = fresh_dir("t2");
+  ASSERT_EQ(compctl("optimize " + arguments + " --threads 1 --quiet --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(compctl("optimize " + arguments + " --threads 2 --quiet --out " + b.string()).exit_code, 0);
+  const auto ja = read_json(a / "run.json"), jb = read_json(b / "run.json");
+  EXPECT_EQ(ja["settings"]["evaluator"]["threads"], 1);
+  EXPECT_EQ(jb["settings"]["evaluator"]["threads"], 2);
+  EXPECT_GT(ja["history"].size(), 3u);
+  EXPECT_EQ(without_timings(ja).dump(), without_timings(jb).dump());
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CompctlCli, ListNamesOptimizersAndTasks) {
+  const Outcome o = compctl("list");
+  EXPECT_EQ(o.exit_code, 0);
+  EXPECT_NE(o.output.find("random-search"), std::string::npos);
+  EXPECT_NE(o.output.find("rosenbrock"), std::string::npos);
+}
+
+TEST(CompctlCli, OptimizeWritesTheRecordTheIssueAsksFor) {
+  const fs::path dir = fresh_dir("record");
+  const Outcome o = compctl("optimize --task rosenbrock --dim 3 --optimizer random-search --seed 4 --max-evals 500 --quiet --out " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto j = read_json(dir / "run.json");
+  EXPECT_EQ(j["settings"]["task"]["name"], "rosenbrock");
+  EXPECT_EQ(j["settings"]["task"]["dimension"], 3);
+  EXPECT_EQ(j["settings"]["optimizer"], "random-search");
+  EXPECT_EQ(j["settings"]["seed"], 4);
+  EXPECT_EQ(j["settings"]["budget"]["max_evaluations"], 500);
+  EXPECT_EQ(j["best"]["genotype"].size(), 3u);
+  EXPECT_EQ(j["stop_reason"], "max_evaluations");
+  EXPECT_EQ(j["evaluations"], 512);
+  EXPECT_EQ(j["generations"], 32);
+  EXPECT_EQ(j["history"].size(), 32u);
+  EXPECT_EQ(j["history"].back()["best_fitness"], j["best"]["fitness"]);
+  fs::remove_all(dir);
+}
+
+TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreads) {
+  expect_same_run_for_1_and_2_threads("--task rastrigin --dim 4 --optimizer random-search --seed 9 --max-evals 800");
+}
+
+TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
+  const fs::path dir = fresh_dir("config");
+  fs::create_directories(dir);
+  std::ofstream(dir / "settings.json") << R"({"task": "sphere", "dim": 2, "optimizer": "random-search", "max_evals": 64, "seed": 3})";
+  const Outcome o = compctl("optimize --config " + (dir / "settings.json").string() + " --dim 5 --quiet --out " + (dir / "out").string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto j = read_json(dir / "out" / "run.json");
+  EXPECT_EQ(j["settings"]["task"]["dimension"], 5);  // the flag wins
+  EXPECT_EQ(j["settings"]["seed"], 3);               // the file counts
+  EXPECT_EQ(j["evaluations"], 64);
+  fs::remove_all(dir);
+}
+
+TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
+  const fs::path dir = fresh_dir("bad");
+  ASSERT_EQ(compctl("optimize --optimizer random-search --dim 2 --max-evals 64 --quiet --out " + dir.string()).exit_code, 0);
+  const std::string before = read_json(dir / "run.json").dump();
+
+  struct Case {
+    std::string arguments, expected;
+  };
+  fs::create_directories(dir / "cfg");
+  std::ofstream(dir / "cfg" / "broken.json") << "{\"task\": \"sphere\",";
+  std::ofstream(dir / "cfg" / "unknown.json") << R"({"max_evalz": 5})";
+  const std::vector<Case> cases = {
+      {"--optimizer simulated-annealing", "'optimizer' = 'simulated-annealing'"},
+      {"--task levy", "'task' = 'levy'"},
+      {"--optimizer random-search --max-evals -5", "'--max-evals' = -5"},
+      {"--optimizer random-search --optimizer-params '{\"batch\":0}'", "'random-search.batch' = 0"},
+      {"--optimizer random-search --dim 0", "'--dim' = 0"},
+      {"--optimizer random-search --task-settings '{\"init_lower\":9}'", "'sphere.init_lower' = 9"},
+      {"--optimizer random-search --threads 0", "'--threads' = 0"},
+      {"--optimizer random-search --config " + (dir / "cfg" / "broken.json").string(), "broken.json"},
+      {"--optimizer random-search --config " + (dir / "cfg" / "unknown.json").string(), "unknown.json: max_evalz"},
+      {"--optimizer random-search --config /nonexistent/settings.json", "/nonexistent/settings.json"},
+  };
+  for (const auto& c : cases) {
+    const Outcome o = compctl("optimize " + c.arguments + " --quiet --out " + dir.string());
+    EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
+    EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.arguments << "\n" << o.output;
+    EXPECT_EQ(o.output.find("terminate"), std::string::npos) << o.output;
+  }
+  EXPECT_EQ(read_json(dir / "run.json").dump(), before);
+  fs::remove_all(dir);
+}
+
+TEST(CompctlCli, CompareWritesTablesForEveryOptimizer) {
+  const fs::path dir = fresh_dir("compare");
+  const Outcome o = compctl("compare --optimizers random-search --task sphere --dim 2 --trials 4 --max-evals 3000 --target 1e-2 --quiet --out " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("random-search"), std::string::npos);
+  const auto j = read_json(dir / "compare.json");
+  ASSERT_EQ(j["summary"].size(), 1u);
+  EXPECT_EQ(j["summary"][0]["trials"], 4);
+  EXPECT_EQ(j["runs"].size(), 4u);
+  int successes = 0;
+  for (const auto& run : j["runs"]) successes += run["success"].get<bool>();
+  EXPECT_EQ(j["summary"][0]["successes"], successes);
+  EXPECT_TRUE(fs::exists(dir / "compare.csv"));
+  EXPECT_TRUE(fs::exists(dir / "trials.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
