@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -10,6 +11,7 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#include "gnuplot.hpp"
 #include "output.hpp"
 #include "problem.hpp"
 #include "progress.hpp"
@@ -81,6 +83,39 @@ std::string summary_table(const std::vector<Summary>& rows, bool has_target) {
     out << line;
   }
   return out.str();
+}
+
+// Box plots per optimiser: the best fitness of every trial, and the evaluations to target of the
+// successful ones.
+void write_distribution_figure(const std::string& out, const std::vector<std::string>& names,
+                               const std::vector<TrialRecord>& records, const std::string& task) {
+  std::ostringstream data;
+  data << "# optimizer_index best_fitness evaluations_to_target(NaN if not reached)\n";
+  for (const auto& r : records) {
+    const auto index = std::find(names.begin(), names.end(), r.optimizer) - names.begin();
+    char line[256];
+    std::snprintf(line, sizeof line, "%ld %.17g %s\n", static_cast<long>(index), std::max(r.result.best.fitness, 1e-300),
+                  r.result.evaluations_to_target ? std::to_string(*r.result.evaluations_to_target).c_str() : "NaN");
+    data << line;
+  }
+  write_output(out, "compare_trials.dat", data.str());
+  std::string xtics;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    xtics += (i ? ", " : "") + std::string("\"") + names[i] + "\" " + std::to_string(i);
+  const std::string common = "set style fill solid 0.3\nset style data boxplot\nset xtics (" + xtics +
+                             ") rotate by -30\nset xrange [-0.6:" + std::to_string(names.size() - 0.4) +
+                             "]\nunset key\nset grid ytics\n";
+  const std::string last = std::to_string(names.size() - 1);
+  auto panel = [&](const std::string& column) {
+    return "plot for [i=0:" + last + "] 'compare_trials.dat' using (i):($1==i ? $" + column +
+           " : NaN):(0.5) lc i+1, '' using 1:" + column + " with points pt 7 ps 0.5 lc rgb 'black'\n";
+  };
+  const std::string script = "set multiplot layout 1,2 title 'compare on " + task + "'\n" + common +
+                             "set logscale y\nset format y '10^{%L}'\nset title 'best fitness per trial'\n" +
+                             panel("2") +
+                             "unset logscale y\nset format y '%g'\nset title 'evaluations to target (successful trials)'\n" +
+                             panel("3") + "unset multiplot\n";
+  render_figure(out, "compare", script, 1100, 500);
 }
 
 struct CompareCommand {
@@ -187,6 +222,7 @@ struct CompareCommand {
       write_output(out, "compare.json", report.dump(1) + "\n");
       write_output(out, "compare.csv", summary_csv.str());
       write_output(out, "trials.csv", trials_csv.str());
+      write_distribution_figure(out, names, records, task->name());
     }
     std::printf("%s on %s (dimension %lld), %d trials, target %s, budget %llu evaluations\n\n%s", "compare",
                 task->name().c_str(), static_cast<long long>(task->dimension()), trials,
