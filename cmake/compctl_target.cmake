@@ -12,6 +12,8 @@ function(compctl_library name folder)
   file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
   add_library(${name} ${sources})
   add_library(compctl::${folder} ALIAS ${name})
+  # Our headers use C++20, so every user of them compiles as C++20 too.
+  target_compile_features(${name} PUBLIC cxx_std_20)
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
   # Headers are included as <compctl/core/task.hpp>; the build tree maps the project root to that prefix.
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>

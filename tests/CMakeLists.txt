@@ -14,3 +14,17 @@ foreach(folder core optimizers tasks sims bench)
   endif()
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
 endforeach()
+
+# The installed package works for a separate project (find_package(compctl)).
+add_test(NAME consumer_project
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer_test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_project.cmake)
+set_tests_properties(consumer_project PROPERTIES LABELS install TIMEOUT 600)
+
+# The examples run and reach what they promise (their exit code says so).
+foreach(example custom_task custom_optimizer)
+  if(TARGET example_${example})
+    add_test(NAME example_${example} COMMAND example_${example})
+    set_tests_properties(example_${example} PROPERTIES LABELS examples)
+  endif()
+endforeach()
