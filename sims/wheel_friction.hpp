@@ -1,0 +1,25 @@
+#pragma once
+/// Wheel friction: the ground's effect on one snake segment with passive wheels, as the impulse applied at
+/// its centre of mass once per physics substep. Kept free of Box2D so that it can be read and tested alone.
+///
+/// Along each of the segment's two axes, the impulse cancels the velocity component, clamped at the
+/// Coulomb limit mu m g dt: across the segment (mu_n, the wheels' grip) the segment holds until the
+/// sideways force needed exceeds mu_n m g, then skids; along it (mu_t) it is a small rolling resistance that
+/// stops a slow segment but never reverses it. With mu_n = mu_t the friction is (nearly) isotropic.
+#include "vec2.hpp"
+
+namespace compctl {
+
+/// The ground as the wheels feel it.
+struct WheelFriction {
+  double normal_coefficient = 1.0;      ///< mu_n, across the segment
+  double tangential_coefficient = 0.1;  ///< mu_t, along the segment
+  double gravity = 9.81;                ///< m/s^2
+};
+
+/// The impulse (N s, world frame) on a segment of the given mass (kg) moving at velocity (m/s, world frame)
+/// with its long axis at angle (rad) during a substep of dt seconds. Inputs are trusted (the simulation
+/// validated them); no throw.
+Vec2 wheel_friction_impulse(const WheelFriction& friction, double mass, Vec2 velocity, double angle, double dt);
+
+}  // namespace compctl

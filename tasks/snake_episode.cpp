@@ -1,0 +1,142 @@
+#include "snake_episode.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <compctl/core/error.hpp>
+#include <compctl/sims/snake_simulation.hpp>
+#include <numbers>
+#include <sstream>
+
+namespace compctl {
+namespace {
+
+std::string text(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+// A point in the initial frame: origin, axes along and to the left of the initial heading.
+struct Frame {
+  Vec2 origin;
+  double c = 1.0, s = 0.0;
+  Vec2 to_local(Vec2 p) const {
+    const double dx = p.x - origin.x;
+    const double dy = p.y - origin.y;
+    return {c * dx + s * dy, -s * dx + c * dy};
+  }
+};
+
+}  // namespace
+
+std::string to_string(SnakeStyle style) {
+  switch (style) {
+    case SnakeStyle::straight:
+      return "straight";
+    case SnakeStyle::left:
+      return "left";
+    case SnakeStyle::right:
+      return "right";
+  }
+  return "straight";
+}
+
+SnakeStyle parse_snake_style(const std::string& name) {
+  for (SnakeStyle style : {SnakeStyle::straight, SnakeStyle::left, SnakeStyle::right})
+    if (to_string(style) == name) return style;
+  throw ConfigError("style", "'" + name + "'", "must be straight, left or right");
+}
+
+std::string to_string(SnakeRewardMode mode) { return mode == SnakeRewardMode::forward ? "forward" : "paper"; }
+
+SnakeRewardMode parse_snake_reward_mode(const std::string& name) {
+  for (SnakeRewardMode mode : {SnakeRewardMode::paper, SnakeRewardMode::forward})
+    if (to_string(mode) == name) return mode;
+  throw ConfigError("episode.reward_mode", "'" + name + "'", "must be paper or forward");
+}
+
+double side_sign(SnakeStyle style) {
+  switch (style) {
+    case SnakeStyle::left:
+      return 1.0;
+    case SnakeStyle::right:
+      return -1.0;
+    case SnakeStyle::straight:
+      return 0.0;
+  }
+  return 0.0;
+}
+
+void SnakeEpisodeSettings::validate() const {
+  if (control_steps < 1 || control_steps > 1000000)
+    throw ConfigError("episode.control_steps", std::to_string(control_steps), "must be between 1 and 1000000");
+  if (!std::isfinite(distance_reward))
+    throw ConfigError("episode.distance_reward", text(distance_reward), "must be finite");
+  if (!std::isfinite(side_reward)) throw ConfigError("episode.side_reward", text(side_reward), "must be finite");
+  if (!(std::isfinite(turn_limit) && turn_limit > 0.0))
+    throw ConfigError("episode.turn_limit", text(turn_limit), "must be finite and > 0 (radians)");
+  if (reward_mode != SnakeRewardMode::paper && reward_mode != SnakeRewardMode::forward)
+    throw ConfigError("episode.reward_mode", std::to_string(static_cast<int>(reward_mode)), "unknown mode");
+}
+
+double snake_reward(SnakeStyle style, double distance, double forward, double side,
+                    const SnakeEpisodeSettings& settings) {
+  const double progress = settings.reward_mode == SnakeRewardMode::forward ? std::max(forward, 0.0) : distance;
+  return settings.distance_reward * std::log(progress + 1.0) + side_sign(style) * settings.side_reward * side;
+}
+
+SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const CpgSettings& cpg_settings,
+                                     const SnakeEpisodeSettings& settings, std::span<const double> amplitudes,
+                                     std::span<const double> offsets, SnakeStyle style) {
+  settings.validate();
+  SnakeSimulation sim(definition);
+  Cpg cpg(sim.joint_count(), cpg_settings);
+  cpg.set_table(amplitudes, offsets);
+
+  const double dt = definition.substep_duration();
+  const double heading0 = sim.head_heading();
+  const Frame frame{sim.centre_of_mass(), std::cos(heading0), std::sin(heading0)};
+  const double turn_sign = side_sign(style);
+
+  SnakeEpisodeResult result;
+  if (settings.record_trajectories) {
+    result.head_trajectory.reserve(static_cast<std::size_t>(settings.control_steps) + 1);
+    result.centre_of_mass_trajectory.reserve(static_cast<std::size_t>(settings.control_steps) + 1);
+    result.head_trajectory.push_back(frame.to_local(sim.head_position()));
+    result.centre_of_mass_trajectory.push_back(frame.to_local(sim.centre_of_mass()));
+  }
+  std::vector<double> targets(static_cast<std::size_t>(sim.joint_count()));
+  for (int step = 0; step < settings.control_steps; ++step) {
+    for (int k = 0; k < definition.substeps; ++k) {
+      cpg.advance(dt);
+      cpg.outputs(targets);
+      sim.set_joint_targets(targets);
+      sim.substep();
+    }
+    result.steps = step + 1;
+    if (settings.record_trajectories) {
+      result.head_trajectory.push_back(frame.to_local(sim.head_position()));
+      result.centre_of_mass_trajectory.push_back(frame.to_local(sim.centre_of_mass()));
+    }
+    if (turn_sign != 0.0 && turn_sign * (sim.head_heading() - heading0) >= settings.turn_limit) {
+      result.turn_reached = true;
+      break;
+    }
+  }
+
+  const Vec2 displacement = frame.to_local(sim.centre_of_mass());
+  result.forward = displacement.x;
+  result.side = displacement.y;
+  result.distance = std::hypot(displacement.x, displacement.y);
+  result.heading_degrees = (sim.head_heading() - heading0) * (180.0 / std::numbers::pi);
+  result.reward = snake_reward(style, result.distance, result.forward, result.side, settings);
+  return result;
+}
+
+SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const CpgSettings& cpg,
+                                     const SnakeEpisodeSettings& settings, const CpgTable& table, SnakeStyle style) {
+  return run_snake_episode(definition, cpg, settings, table.amplitudes, table.offsets, style);
+}
+
+}  // namespace compctl

@@ -1,0 +1,89 @@
+#pragma once
+/// One snake locomotion episode of the paper's second experiment, as a pure function: a fresh
+/// SnakeSimulation driven by a Cpg whose table (R, X) is fixed for the episode, scored with the paper's
+/// reward. Same inputs, same result bit for bit, whatever thread runs it (no shared state).
+///
+/// The CPG is advanced and the servo set-points refreshed at every physics substep (5 ms); the episode
+/// counts control steps (50 ms) and measures after each one.
+///
+/// Frames and signs. Measurements are in the snake's initial frame: origin at the initial centre of mass,
+/// x along the initial heading (forward), y to its left. d = |displacement of the centre of mass|, s = its y
+/// component (left positive), f = its x component. The heading is the head segment's angle minus its
+/// initial angle, unwrapped (left = counter-clockwise = positive).
+///
+/// Reward (paper mode): R = R_dist log(d + 1) + beta R_side s, beta = +1 left, -1 right, 0 straight.
+/// Forward mode replaces d by max(f, 0): only progress along the initial heading counts, so "straight"
+/// no longer pays for drifting sideways (snake.md). A turning episode ends after the control step at which
+/// the heading reaches turn_limit towards the turn.
+#include <compctl/sims/snake_definition.hpp>
+#include <compctl/sims/vec2.hpp>
+#include <numbers>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cpg.hpp"
+#include "cpg_table.hpp"
+
+namespace compctl {
+
+enum class SnakeStyle { straight, left, right };
+enum class SnakeRewardMode {
+  paper,    ///< R_dist log(d + 1) + beta R_side s
+  forward,  ///< R_dist log(max(f, 0) + 1) + beta R_side s
+};
+
+/// "straight", "left", "right".
+std::string to_string(SnakeStyle style);
+/// Throws ConfigError (field "style") for another name.
+SnakeStyle parse_snake_style(const std::string& name);
+/// "paper", "forward".
+std::string to_string(SnakeRewardMode mode);
+/// Throws ConfigError (field "episode.reward_mode") for another name.
+SnakeRewardMode parse_snake_reward_mode(const std::string& name);
+/// beta: +1 left, -1 right, 0 straight.
+double side_sign(SnakeStyle style);
+
+/// The episode's length and reward constants; the paper's values by default.
+struct SnakeEpisodeSettings {
+  int control_steps = 120;                           ///< E: 120 x 50 ms = 6 s
+  double distance_reward = 10.0;                     ///< R_dist
+  double side_reward = 20.0;                         ///< R_side
+  double turn_limit = 2.0 * std::numbers::pi / 3.0;  ///< rad (120 degrees): turning episodes end there
+  SnakeRewardMode reward_mode = SnakeRewardMode::paper;
+  bool record_trajectories = true;  ///< fill the result's trajectories (cheap)
+
+  /// Throws ConfigError naming the bad field ("episode.control_steps") and its value.
+  void validate() const;
+};
+
+struct SnakeEpisodeResult {
+  double reward = 0.0;
+  double distance = 0.0;         ///< d (m)
+  double side = 0.0;             ///< s (m), left positive
+  double forward = 0.0;          ///< f (m), along the initial heading
+  double heading_degrees = 0.0;  ///< final head heading against the initial one, unwrapped, left positive
+  int steps = 0;                 ///< control steps run (fewer than control_steps when the turn ended it)
+  bool turn_reached = false;     ///< a turning episode ended at turn_limit
+  /// The head's and the centre of mass's positions in the initial frame, one point per control step with
+  /// the start first (steps + 1 points); empty unless record_trajectories.
+  std::vector<Vec2> head_trajectory;
+  std::vector<Vec2> centre_of_mass_trajectory;
+  friend bool operator==(const SnakeEpisodeResult&, const SnakeEpisodeResult&) = default;
+};
+
+/// The reward of a displacement (d, f, s in metres) for a style under settings' mode and constants.
+double snake_reward(SnakeStyle style, double distance, double forward, double side,
+                    const SnakeEpisodeSettings& settings);
+
+/// Runs one episode. amplitudes (R_i >= 0) and offsets (X_i) in radians, one per joint, head first.
+/// Throws ConfigError for invalid definition or settings (naming the field), std::invalid_argument when a
+/// table's size differs from the joint count or a value is not finite (or an amplitude negative).
+SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const CpgSettings& cpg,
+                                     const SnakeEpisodeSettings& settings, std::span<const double> amplitudes,
+                                     std::span<const double> offsets, SnakeStyle style);
+/// The same with a CpgTable.
+SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const CpgSettings& cpg,
+                                     const SnakeEpisodeSettings& settings, const CpgTable& table, SnakeStyle style);
+
+}  // namespace compctl

@@ -1,0 +1,26 @@
+#pragma once
+/// JSON for the snake's settings structs, so that snake tasks can describe themselves and be rebuilt from
+/// the task registry. Every field is optional when reading (missing fields keep the struct's default);
+/// unknown fields and wrong types are errors. Angles are radians, as in the structs.
+#include <compctl/sims/snake_definition.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cpg.hpp"
+#include "cpg_table.hpp"
+#include "snake_episode.hpp"
+
+namespace compctl {
+
+nlohmann::json to_json(const SnakeDefinition& definition);
+nlohmann::json to_json(const CpgSettings& settings);
+nlohmann::json to_json(const SnakeEpisodeSettings& settings);
+nlohmann::json to_json(const CpgTableRange& range);
+
+/// Each reads an object over the defaults and validates the result. Throws ConfigError naming
+/// "snake.<field>" (resp. "cpg.", "episode.", "table.") for an unknown field, a wrong type or a bad value.
+SnakeDefinition snake_definition_from_json(const nlohmann::json& j);
+CpgSettings cpg_settings_from_json(const nlohmann::json& j);
+SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j);
+CpgTableRange cpg_table_range_from_json(const nlohmann::json& j);
+
+}  // namespace compctl
