@@ -1,6 +1,6 @@
 #pragma once
 /// SnakeDefinition: every dimension, mass, gain and coefficient of the planar snake, with the defaults of
-/// docs/design snake.md (Box2D style: a plain struct you fill in, then pass to SnakeSimulation).
+/// design page snake.md (Box2D style: a plain struct you fill in, then pass to SnakeSimulation).
 ///
 /// Conventions. The world is seen from above with y up; angles are radians, counter-clockwise positive.
 /// Segment 0 is the head. Joint i links segment i (head side) to segment i + 1 (tail side); its angle is
@@ -10,6 +10,7 @@
 
 namespace compctl {
 
+/// The snake and its ground, Box2D style: fill in, then pass to SnakeSimulation (which validates it).
 struct SnakeDefinition {
   // Body. The real ACM-R5H is about 1.7 m long; 9 x 0.18 m keeps its proportions at a smaller scale.
   int segment_count = 9;         ///< rigid segments in a line; segment_count - 1 joints
@@ -41,7 +42,9 @@ struct SnakeDefinition {
   double initial_y = 0.0;        ///< m
   double initial_heading = 0.0;  ///< rad
 
+  /// segment_count - 1.
   int joint_count() const { return segment_count - 1; }
+  /// control_step / substeps (s).
   double substep_duration() const { return control_step / substeps; }
   /// Throws ConfigError naming the first bad field ("snake.segment_length") and its value.
   void validate() const;

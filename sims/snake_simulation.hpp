@@ -25,6 +25,7 @@ struct SegmentPose {
   friend bool operator==(const SegmentPose&, const SegmentPose&) = default;
 };
 
+/// One planar snake in its own Box2D world. Movable, not copyable (it owns the world).
 class SnakeSimulation {
  public:
   /// Builds the world with the snake straight at its initial pose, at rest, all targets 0.

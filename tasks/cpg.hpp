@@ -29,13 +29,16 @@ struct CpgSettings {
   void validate() const;
 };
 
+/// The oscillator chain and its state; advance() integrates it. A value type (copyable), no shared state.
 class Cpg {
  public:
   /// A chain of oscillators (one per joint) at the travelling wave's phases theta_i = -i phi, with r = 0,
   /// dr/dt = 0 and R = X = 0. Throws ConfigError for bad settings or oscillators < 1.
   Cpg(int oscillators, const CpgSettings& settings);
 
+  /// Oscillators (= joints).
   int size() const { return static_cast<int>(n_); }
+  /// The settings it was built with.
   const CpgSettings& settings() const { return settings_; }
   /// phi, the phase bias between neighbours (rad).
   double phase_bias() const { return phase_bias_; }

@@ -27,7 +27,9 @@
 
 namespace compctl {
 
+/// The three locomotion styles of the paper; they differ only in beta and the turn ending.
 enum class SnakeStyle { straight, left, right };
+/// Which distance the reward counts.
 enum class SnakeRewardMode {
   paper,    ///< R_dist log(d + 1) + beta R_side s
   forward,  ///< R_dist log(max(f, 0) + 1) + beta R_side s
@@ -57,8 +59,9 @@ struct SnakeEpisodeSettings {
   void validate() const;
 };
 
+/// What an episode measured. Compared with == for bit-for-bit determinism tests.
 struct SnakeEpisodeResult {
-  double reward = 0.0;
+  double reward = 0.0;           ///< the reward (to maximise; SnakeTableTask minimises -reward)
   double distance = 0.0;         ///< d (m)
   double side = 0.0;             ///< s (m), left positive
   double forward = 0.0;          ///< f (m), along the initial heading

@@ -11,6 +11,7 @@
 
 namespace compctl {
 
+/// Every field of the struct, by its C++ name (enums by name: "reward_mode": "paper").
 nlohmann::json to_json(const SnakeDefinition& definition);
 nlohmann::json to_json(const CpgSettings& settings);
 nlohmann::json to_json(const SnakeEpisodeSettings& settings);

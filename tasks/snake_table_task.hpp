@@ -29,6 +29,7 @@ struct SnakeTableSettings {
   void validate() const;
 };
 
+/// The task itself; see the file comment.
 class SnakeTableTask final : public Task {
  public:
   /// Throws ConfigError for invalid settings.
@@ -51,7 +52,9 @@ class SnakeTableTask final : public Task {
   /// The table a genotype decodes to. Throws as evaluate().
   CpgTable table(const Genotype& x) const;
 
+  /// The style it was built for.
   SnakeStyle style() const { return style_; }
+  /// Its settings, validated.
   const SnakeTableSettings& settings() const { return settings_; }
 
  private:
