@@ -1,9 +1,10 @@
 #include "snake_definition.hpp"
 
 #include <cmath>
-#include <compctl/core/error.hpp>
 #include <sstream>
 #include <string>
+
+#include <compctl/core/error.hpp>
 
 namespace compctl {
 namespace {

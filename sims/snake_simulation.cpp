@@ -1,7 +1,6 @@
 #include "snake_simulation.hpp"
 
 #include <box2d/box2d.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>

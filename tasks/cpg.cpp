@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <compctl/core/error.hpp>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include <compctl/core/error.hpp>
 
 namespace compctl {
 namespace {

@@ -1,10 +1,11 @@
 #include "cpg_table.hpp"
 
 #include <cmath>
-#include <compctl/core/error.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include <compctl/core/error.hpp>
 
 namespace compctl {
 namespace {

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <compctl/core/error.hpp>
-#include <compctl/sims/snake_simulation.hpp>
 #include <numbers>
 #include <sstream>
+
+#include <compctl/core/error.hpp>
+#include <compctl/sims/snake_simulation.hpp>
 
 namespace compctl {
 namespace {

@@ -15,12 +15,13 @@
 /// Forward mode replaces d by max(f, 0): only progress along the initial heading counts, so "straight"
 /// no longer pays for drifting sideways (snake.md). A turning episode ends after the control step at which
 /// the heading reaches turn_limit towards the turn.
-#include <compctl/sims/snake_definition.hpp>
-#include <compctl/sims/vec2.hpp>
 #include <numbers>
 #include <span>
 #include <string>
 #include <vector>
+
+#include <compctl/sims/snake_definition.hpp>
+#include <compctl/sims/vec2.hpp>
 
 #include "cpg.hpp"
 #include "cpg_table.hpp"

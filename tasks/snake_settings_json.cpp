@@ -1,9 +1,10 @@
 #include "snake_settings_json.hpp"
 
-#include <compctl/core/error.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include <compctl/core/error.hpp>
 
 namespace compctl {
 namespace {

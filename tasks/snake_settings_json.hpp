@@ -2,8 +2,9 @@
 /// JSON for the snake's settings structs, so that snake tasks can describe themselves and be rebuilt from
 /// the task registry. Every field is optional when reading (missing fields keep the struct's default);
 /// unknown fields and wrong types are errors. Angles are radians, as in the structs.
-#include <compctl/sims/snake_definition.hpp>
 #include <nlohmann/json.hpp>
+
+#include <compctl/sims/snake_definition.hpp>
 
 #include "cpg.hpp"
 #include "cpg_table.hpp"

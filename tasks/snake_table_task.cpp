@@ -1,9 +1,10 @@
 #include "snake_table_task.hpp"
 
 #include <cmath>
-#include <compctl/core/error.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include <compctl/core/error.hpp>
 
 #include "snake_settings_json.hpp"
 

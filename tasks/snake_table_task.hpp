@@ -3,11 +3,12 @@
 /// locomotion style. The genotype is 2 n genes for n joints (16 for the 9-segment snake), amplitudes first,
 /// decoded by decode_cpg_table; the fitness is minus the episode's reward. Registered as
 /// "snake-table:straight", "snake-table:left" and "snake-table:right".
-#include <compctl/core/task.hpp>
-#include <compctl/sims/snake_definition.hpp>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <compctl/core/task.hpp>
+#include <compctl/sims/snake_definition.hpp>
 
 #include "cpg.hpp"
 #include "cpg_table.hpp"

@@ -1,13 +1,13 @@
 // The snake's costs: one episode (120 control steps of 10 physics substeps), and a population of 16
 // episodes through the serial and the OpenMP evaluator, whose ratio is the parallel speed-up.
 #include <benchmark/benchmark.h>
+#include <numbers>
+#include <vector>
 
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/snake_episode.hpp>
 #include <compctl/tasks/snake_table_task.hpp>
-#include <numbers>
-#include <vector>
 
 namespace {
 
