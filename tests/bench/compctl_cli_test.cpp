@@ -90,6 +90,10 @@ TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreads) {
   expect_same_run_for_1_and_2_threads("--task rastrigin --dim 4 --optimizer random-search --seed 9 --max-evals 800");
 }
 
+TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreadsCmaEs) {
+  expect_same_run_for_1_and_2_threads("--task rosenbrock --dim 8 --optimizer cma-es --seed 3 --max-evals 3000");
+}
+
 TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
   const fs::path dir = fresh_dir("config");
   fs::create_directories(dir);
