@@ -6,6 +6,7 @@
 
 #include <compctl/core/error.hpp>
 
+#include "function_fitting.hpp"
 #include "test_functions.hpp"
 
 namespace compctl {
@@ -15,6 +16,7 @@ namespace {
 std::vector<TaskInfo> builtin_tasks() {
   std::vector<TaskInfo> all;
   for (auto& info : test_function_infos()) all.push_back(std::move(info));
+  for (auto& info : fit_task_infos()) all.push_back(std::move(info));
   return all;
 }
 

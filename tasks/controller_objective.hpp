@@ -1,0 +1,57 @@
+#pragma once
+/// ControllerObjective: a sequence of tasks on which a compositional controller is scored, the input of the
+/// incremental learner. Task j of the objective is scored through one gating row of the controller:
+/// loss(controller, row, j). Rows and tasks are apart on purpose: a target learnt from scratch is task 0
+/// of a fresh controller, the same target learnt after a pretrained basis is row 3 of a larger one.
+///
+/// OpenLoopObjective is the common special case where each task feeds the controller a fixed input
+/// sequence and scores only the output sequence: function fitting (a cosine in, the target's samples
+/// scored) and the snake (no inputs, one step: the mixed CPG table scored by an episode). The learner
+/// uses the special case to compute every frozen sub-controller's outputs once per task, rather than once
+/// per evaluation.
+#include <cstddef>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include <compctl/core/task.hpp>
+
+#include "compositional_controller.hpp"
+
+namespace compctl {
+
+class OpenLoopObjective;
+
+class ControllerObjective {
+ public:
+  virtual ~ControllerObjective() = default;
+
+  /// Number of tasks.
+  virtual std::size_t task_count() const = 0;
+  /// A short name per task ("B1", "left").
+  virtual std::string task_name(std::size_t task) const = 0;
+  /// The loss (to minimise) of the controller's gating row `row` on task `task`. May throw; must be a pure
+  /// function of its arguments (the same bits every time, on any thread).
+  virtual double loss(const CompositionalController& controller, std::size_t row, std::size_t task) const = 0;
+  /// How loss() may be called from several threads; basic means one clone() per thread.
+  virtual ThreadSafety thread_safety() const { return ThreadSafety::constant; }
+  virtual std::unique_ptr<ControllerObjective> clone() const = 0;
+  /// Every setting, written next to results.
+  virtual nlohmann::json describe() const = 0;
+  /// This objective as an open-loop one, or null.
+  virtual const OpenLoopObjective* open_loop() const { return nullptr; }
+};
+
+class OpenLoopObjective : public ControllerObjective {
+ public:
+  /// The input sequence of a task: input_size x T, column t the input at step t (T >= 1).
+  virtual const Eigen::MatrixXd& inputs(std::size_t task) const = 0;
+  /// The loss of an output sequence (output_size x T) on a task.
+  virtual double output_loss(std::size_t task, const Eigen::Ref<const Eigen::MatrixXd>& outputs) const = 0;
+
+  /// output_loss(task, the row's response to inputs(task)).
+  double loss(const CompositionalController& controller, std::size_t row, std::size_t task) const override;
+  const OpenLoopObjective* open_loop() const override { return this; }
+};
+
+}  // namespace compctl

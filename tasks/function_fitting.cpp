@@ -1,0 +1,312 @@
+#include "function_fitting.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/optimizers/parameters.hpp>
+
+namespace compctl {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double b1(double x) { return std::sin(x); }
+double b2(double x) { return std::sin(2.0 * x); }
+double b3(double x) { return std::sin(3.0 * x); }
+double t1(double x) { return std::cos(x) / 2.0 + std::sin(2.0 * x) / 2.0; }
+double t2(double x) {
+  const double s = std::sin(x);
+  return s * s * s;
+}
+double t3(double x) { return 1.0 / (1.0 + std::exp(-20.0 * std::sin(x + kPi / 6.0))) - 0.5; }
+double t4(double x) {
+  return (8.0 / (kPi * kPi)) * (std::sin(x) - std::sin(3.0 * x) / 9.0 + std::sin(5.0 * x) / 25.0);
+}
+double t2_cubed_argument(double x) { return std::sin(x * x * x); }
+
+std::vector<std::string> read_names(const nlohmann::json& j, const char* field) {
+  const std::string where = std::string("fitting.") + field;
+  if (!j.is_array()) throw ConfigError(where, j.dump(), "must be an array of target names");
+  std::vector<std::string> names;
+  for (const auto& e : j) {
+    if (!e.is_string()) throw ConfigError(where, e.dump(), "must be a target name");
+    names.push_back(e.get<std::string>());
+  }
+  return names;
+}
+
+}  // namespace
+
+const std::vector<FittingTarget>& fitting_targets() {
+  static const std::vector<FittingTarget> all = {
+      {"B1", "sin x", b1},
+      {"B2", "sin 2x", b2},
+      {"B3", "sin 3x", b3},
+      {"T1", "cos(x)/2 + sin(2x)/2", t1},
+      {"T2", "(sin x)^3", t2},
+      {"T3", "sigmoid(20 sin(x + pi/6)) - 0.5", t3},
+      {"T4", "(8/pi^2) (sin x - sin(3x)/9 + sin(5x)/25)", t4},
+      {"T2-cubed-argument", "sin(x^3)", t2_cubed_argument},
+  };
+  return all;
+}
+
+const FittingTarget& fitting_target(const std::string& name) {
+  for (const auto& t : fitting_targets())
+    if (t.name == name) return t;
+  throw ConfigError("target", "'" + name + "'", "unknown; choose B1, B2, B3, T1, T2, T3, T4 or T2-cubed-argument");
+}
+
+std::vector<std::string> basis_names() { return {"B1", "B2", "B3"}; }
+std::vector<std::string> target_names() { return {"T1", "T2", "T3", "T4"}; }
+
+// ---------------------------------------------------------------------------------------------------------
+// FittingSamples
+
+void FittingSamples::validate() const {
+  require(steps >= 1 && steps <= 1000000, "samples", "steps", steps, "must be between 1 and 1000000");
+  require(period >= 1 && period <= 1000000, "samples", "period", period, "must be between 1 and 1000000");
+}
+
+nlohmann::json FittingSamples::to_json() const {
+  return {{"steps", steps}, {"period", period}, {"phase", "x_t = t * 2 pi / period, t = 0 .. steps - 1"},
+          {"input", "cos(x_t)"}, {"loss", "sum over t of (out_t - f(x_t))^2"}, {"initial_state", 0}};
+}
+
+FittingSamples FittingSamples::from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw ConfigError("samples", j.dump(), "must be a JSON object");
+  // The descriptive fields of to_json() are accepted back but carry no setting.
+  reject_unknown_fields("samples", j, {"steps", "period", "phase", "input", "loss", "initial_state"});
+  FittingSamples s;
+  read_field("samples", j, "steps", s.steps);
+  read_field("samples", j, "period", s.period);
+  s.validate();
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// FunctionFitting
+
+FunctionFitting::FunctionFitting(std::vector<std::string> targets, FittingSamples samples)
+    : targets_(std::move(targets)), samples_(samples) {
+  samples_.validate();
+  if (targets_.empty()) throw ConfigError("targets", "[]", "at least one target is needed");
+  const int n = samples_.steps;
+  phases_.resize(n);
+  inputs_.resize(1, n);
+  for (int t = 0; t < n; ++t) {
+    phases_[t] = static_cast<double>(t) * (2.0 * kPi) / static_cast<double>(samples_.period);
+    inputs_(0, t) = std::cos(phases_[t]);
+  }
+  for (const auto& name : targets_) {
+    const FittingTarget& target = fitting_target(name);
+    Eigen::VectorXd values(n);
+    for (int t = 0; t < n; ++t) values[t] = target.f(phases_[t]);
+    values_.push_back(std::move(values));
+  }
+}
+
+std::string FunctionFitting::task_name(std::size_t task) const {
+  if (task >= targets_.size())
+    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(targets_.size()) + " targets");
+  return targets_[task];
+}
+
+nlohmann::json FunctionFitting::describe() const {
+  nlohmann::json formulas = nlohmann::json::array();
+  for (const auto& name : targets_) formulas.push_back(fitting_target(name).formula);
+  return {{"name", "function-fitting"}, {"targets", targets_}, {"formulas", formulas}, {"samples", samples_.to_json()}};
+}
+
+const Eigen::VectorXd& FunctionFitting::target(std::size_t task) const {
+  if (task >= targets_.size())
+    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(targets_.size()) + " targets");
+  return values_[task];
+}
+
+double FunctionFitting::output_loss(std::size_t task, const Eigen::Ref<const Eigen::MatrixXd>& outputs) const {
+  const Eigen::VectorXd& y = target(task);
+  if (outputs.rows() < 1 || outputs.cols() != y.size())
+    throw ConfigError("outputs", std::to_string(outputs.rows()) + "x" + std::to_string(outputs.cols()),
+                      "expected at least one output row of " + std::to_string(y.size()) + " steps");
+  double error = 0.0;
+  for (Eigen::Index t = 0; t < y.size(); ++t) {
+    const double d = outputs(0, t) - y[t];
+    error += d * d;
+  }
+  return error;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// FittingExperiment
+
+void FittingExperiment::validate() const {
+  learner.validate("fitting.learner");
+  network.validate("fitting.network");
+  if (network.inputs != 1)
+    throw ConfigError("fitting.network.inputs", std::to_string(network.inputs), "the cosine is the one input: must be 1");
+  samples.validate();
+  if (!std::isfinite(tau) || tau < 0.0) throw ConfigError("fitting.tau", std::to_string(tau), "must be finite and >= 0");
+  if (basis.empty() && targets.empty()) throw ConfigError("fitting.targets", "[]", "no function to learn");
+  for (const auto& name : basis) fitting_target(name);
+  for (const auto& name : targets) fitting_target(name);
+}
+
+nlohmann::json FittingExperiment::to_json() const {
+  return {{"learner", learner.to_json()},
+          {"network", network.to_json()},
+          {"network_parameters", network.parameter_count()},
+          {"samples", samples.to_json()},
+          {"tau", double_to_json(tau)},
+          {"basis", basis},
+          {"targets", targets},
+          {"scratch_basis", scratch_basis},
+          {"epoch", "one generation of the optimiser"},
+          {"task_seed", "IncrementalLearner::task_seed(trial seed, index in basis + targets)"}};
+}
+
+FittingExperiment FittingExperiment::from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw ConfigError("fitting", j.dump(), "must be a JSON object");
+  reject_unknown_fields("fitting", j,
+                        {"learner", "network", "network_parameters", "samples", "tau", "basis", "targets",
+                         "scratch_basis", "epoch", "task_seed"});
+  FittingExperiment e;
+  if (j.contains("learner")) e.learner = LearnerSettings::from_json(j["learner"], "fitting.learner");
+  if (j.contains("network")) e.network = RecurrentNetworkSettings::from_json(j["network"], "fitting.network");
+  if (j.contains("samples")) e.samples = FittingSamples::from_json(j["samples"]);
+  if (j.contains("tau")) {
+    if (!j["tau"].is_number()) throw ConfigError("fitting.tau", j["tau"].dump(), "must be a number");
+    e.tau = j["tau"].get<double>();
+  }
+  if (j.contains("basis")) e.basis = read_names(j["basis"], "basis");
+  if (j.contains("targets")) e.targets = read_names(j["targets"], "targets");
+  read_field("fitting", j, "scratch_basis", e.scratch_basis);
+  e.validate();
+  return e;
+}
+
+FunctionFitting FittingExperiment::objective() const {
+  std::vector<std::string> all = basis;
+  all.insert(all.end(), targets.begin(), targets.end());
+  return FunctionFitting(all, samples);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Scenarios
+
+nlohmann::json ScenarioResult::to_json(bool with_timings) const {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& r : tasks) t.push_back(r.to_json(with_timings));
+  nlohmann::json c = nlohmann::json::array();
+  for (const auto& controller : controllers) c.push_back(controller.to_json());
+  return {{"scenario", scenario}, {"seed", std::to_string(seed)}, {"tasks", t}, {"controllers", c}};
+}
+
+ScenarioResult fit_scratch(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
+                           const LearnerCallback& callback) {
+  experiment.validate();
+  const FunctionFitting objective = experiment.objective();
+  const RecurrentNetwork prototype(experiment.network);
+  IncrementalLearner learner(experiment.learner, evaluator);
+  if (callback) learner.on_generation(callback);
+  ScenarioResult result{"scratch", seed, {}, {}};
+  const std::size_t first = experiment.scratch_basis ? 0 : experiment.basis.size();
+  for (std::size_t j = first; j < objective.task_count(); ++j) {
+    CompositionalController controller(experiment.tau);
+    result.tasks.push_back(learner.learn_task(controller, objective, j, prototype, IncrementalLearner::task_seed(seed, j)));
+    result.controllers.push_back(std::move(controller));
+    if (result.tasks.back().stop_reason == StopReason::callback) break;
+  }
+  return result;
+}
+
+ScenarioResult fit_pretrained(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
+                              const LearnerCallback& callback) {
+  experiment.validate();
+  const FunctionFitting objective = experiment.objective();
+  const RecurrentNetwork prototype(experiment.network);
+  IncrementalLearner learner(experiment.learner, evaluator);
+  if (callback) learner.on_generation(callback);
+  ScenarioResult result{"pretrained", seed, {}, {}};
+  CompositionalController controller(experiment.tau);
+  result.tasks = learner.learn_tasks(controller, objective, prototype, seed);
+  result.controllers.push_back(std::move(controller));
+  return result;
+}
+
+nlohmann::json fitting_results_json(const FittingExperiment& experiment, const std::vector<ScenarioResult>& trials,
+                                    bool with_timings) {
+  const FunctionFitting objective = experiment.objective();
+  nlohmann::json targets = nlohmann::json::object();
+  for (std::size_t j = 0; j < objective.task_count(); ++j)
+    targets[objective.task_name(j)] = vector_to_json(objective.target(j));
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& trial : trials) rows.push_back(trial.to_json(with_timings));
+  return {{"experiment", experiment.to_json()},
+          {"objective", objective.describe()},
+          {"phases", vector_to_json(objective.phases())},
+          {"inputs", vector_to_json(objective.inputs(0).row(0).transpose())},
+          {"targets", targets},
+          {"trials", rows}};
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// FitTask
+
+FitTask::FitTask(const std::string& target, const nlohmann::json& settings) : target_(target) {
+  const std::string owner = "fit:" + target;
+  fitting_target(target);
+  if (!settings.is_object()) throw ConfigError(owner, settings.dump(), "task settings must be a JSON object");
+  static constexpr const char* kRegion[] = {"init_lower", "init_upper", "gating_init_lower", "gating_init_upper",
+                                            "lower",      "upper",      "gating_lower",      "gating_upper"};
+  reject_unknown_fields(owner, settings,
+                        {"network", "samples", "tau", "pretrained", "init_lower", "init_upper", "gating_init_lower",
+                         "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
+  nlohmann::json region = nlohmann::json::object();
+  for (const char* key : kRegion)
+    if (settings.contains(key)) region[key] = settings[key];
+  const LearnerSettings learner = LearnerSettings::from_json(region, owner);
+  const RecurrentNetworkSettings network =
+      RecurrentNetworkSettings::from_json(settings.value("network", nlohmann::json::object()), owner + ".network");
+  if (network.inputs != 1)
+    throw ConfigError(owner + ".network.inputs", std::to_string(network.inputs), "the cosine is the one input: must be 1");
+  const FittingSamples samples = FittingSamples::from_json(settings.value("samples", nlohmann::json::object()));
+
+  CompositionalController controller;
+  std::string pretrained;
+  if (settings.contains("pretrained")) {
+    if (!settings["pretrained"].is_string())
+      throw ConfigError(owner + ".pretrained", settings["pretrained"].dump(), "must be the path of a saved controller");
+    pretrained = settings["pretrained"].get<std::string>();
+    if (settings.contains("tau"))
+      throw ConfigError(owner + ".tau", settings["tau"].dump(), "a pretrained controller brings its own tau");
+    controller = CompositionalController::load(pretrained);
+  } else if (settings.contains("tau")) {
+    if (!settings["tau"].is_number()) throw ConfigError(owner + ".tau", settings["tau"].dump(), "must be a number");
+    controller = CompositionalController(settings["tau"].get<double>());
+  }
+  const RecurrentNetwork prototype(network);
+  task_ = std::make_shared<const IncrementalTask>(controller, FunctionFitting({target}, samples), 0, prototype, learner);
+
+  description_ = {{"name", name()}, {"network", network.to_json()}, {"samples", {{"steps", samples.steps}, {"period", samples.period}}}};
+  const nlohmann::json resolved = learner.to_json();
+  for (const char* key : kRegion) description_[key] = resolved[key];
+  if (pretrained.empty()) description_["tau"] = double_to_json(controller.tau());
+  else description_["pretrained"] = pretrained;
+}
+
+std::vector<TaskInfo> fit_task_infos() {
+  std::vector<TaskInfo> all;
+  for (const auto& t : fitting_targets()) {
+    const std::string name = t.name;
+    all.push_back({"fit:" + name, "learn " + t.formula + " from a cosine as a new row of a compositional controller",
+                   [name](const nlohmann::json& settings) -> std::unique_ptr<Task> {
+                     return std::make_unique<FitTask>(name, settings);
+                   }});
+  }
+  return all;
+}
+
+}  // namespace compctl

@@ -1,0 +1,156 @@
+#pragma once
+/// Function fitting, the paper's first experiment (section IV): a compositional controller of recurrent
+/// sub-controllers, fed a cosine, learns the periodic functions of Table 1, one sub-controller per function.
+///
+/// Samples (our choice, each a setting): phases x_t = t * 2 pi / period for t = 0 .. steps - 1 (default
+/// 100 steps of period 50: two periods), input cos(x_t), target f(x_t); loss = sum over t of the squared
+/// error; the network state starts at 0.
+///
+/// Targets (Table 1): B1 sin x, B2 sin 2x, B3 sin 3x (the basis), T1 cos(x)/2 + sin(2x)/2, T2 (sin x)^3,
+/// T3 sigmoid(20 sin(x + pi/6)) - 0.5, T4 (8 / pi^2)(sin x - sin(3x)/9 + sin(5x)/25); "T2-cubed-argument"
+/// is the other reading of T2, sin(x^3).
+///
+/// Two scenarios (the paper's Fig. 5), trial seed s the same in both, objective task j always seeded with
+/// IncrementalLearner::task_seed(s, j) over the list basis + targets:
+///   scratch:    each target learnt by a controller holding only its own sub-controller;
+///   pretrained: B1, B2, B3 learnt first (B1 is then the same run as from scratch), then T1..T4 in
+///               sequence, each adding its own sub-controller and gating row and re-using all earlier ones.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include <compctl/core/evaluator.hpp>
+#include <compctl/core/task.hpp>
+
+#include "compositional_controller.hpp"
+#include "controller_objective.hpp"
+#include "incremental_learner.hpp"
+#include "recurrent_network.hpp"
+#include "registry.hpp"
+
+namespace compctl {
+
+/// One target function.
+struct FittingTarget {
+  std::string name;     ///< "B1"
+  std::string formula;  ///< "sin x"
+  double (*f)(double);
+};
+
+/// B1, B2, B3, T1, T2, T3, T4 (Table 1, in order), then T2-cubed-argument.
+const std::vector<FittingTarget>& fitting_targets();
+/// Throws ConfigError ("target") naming an unknown target.
+const FittingTarget& fitting_target(const std::string& name);
+/// {"B1", "B2", "B3"} and {"T1", "T2", "T3", "T4"}.
+std::vector<std::string> basis_names();
+std::vector<std::string> target_names();
+
+/// Where the functions are sampled (all optional in JSON).
+struct FittingSamples {
+  int steps = 100;   ///< T
+  int period = 50;   ///< steps per period of the cosine: x_t = t * 2 pi / period
+  /// Throws ConfigError ("samples.steps", "samples.period"): both in [1, 1000000].
+  void validate() const;
+  nlohmann::json to_json() const;
+  static FittingSamples from_json(const nlohmann::json& j);
+};
+
+/// The fitting objective: task j is target targets[j]; inputs 1 x T (the cosine, the same for every task);
+/// output_loss = sum_t (out_t - f(x_t))^2 over the first output row, summed in t order.
+class FunctionFitting final : public OpenLoopObjective {
+ public:
+  /// Throws ConfigError for an unknown target name, an empty list or invalid samples.
+  explicit FunctionFitting(std::vector<std::string> targets, FittingSamples samples = {});
+
+  std::size_t task_count() const override { return targets_.size(); }
+  std::string task_name(std::size_t task) const override;
+  std::unique_ptr<ControllerObjective> clone() const override { return std::make_unique<FunctionFitting>(*this); }
+  /// {"name": "function-fitting", "targets": [...], "samples": {...}, "formulas": [...], "loss": ...}
+  nlohmann::json describe() const override;
+  const Eigen::MatrixXd& inputs(std::size_t) const override { return inputs_; }
+  /// Throws ConfigError when outputs is not 1 x steps (or wider) or task is out of range.
+  double output_loss(std::size_t task, const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
+
+  const Eigen::VectorXd& phases() const { return phases_; }
+  /// f(x_t) of a task. Throws ConfigError when out of range.
+  const Eigen::VectorXd& target(std::size_t task) const;
+  const FittingSamples& samples() const { return samples_; }
+
+ private:
+  std::vector<std::string> targets_;
+  FittingSamples samples_;
+  Eigen::VectorXd phases_;
+  Eigen::MatrixXd inputs_;
+  std::vector<Eigen::VectorXd> values_;
+};
+
+/// Every setting of the experiment (all optional in JSON; errors name "fitting.<field>").
+struct FittingExperiment {
+  LearnerSettings learner;                 ///< optimiser, threshold 0.9, 20000 epochs, region [-0.5, 0.5]
+  RecurrentNetworkSettings network;        ///< 7 neurons, 1 input, 1 output: 56 parameters
+  FittingSamples samples;
+  double tau = 4.0;
+  std::vector<std::string> basis = basis_names();
+  std::vector<std::string> targets = target_names();
+  bool scratch_basis = false;  ///< the scratch scenario also learns the basis functions, each on its own
+
+  /// Throws ConfigError naming the field (the network must have 1 input).
+  void validate() const;
+  nlohmann::json to_json() const;
+  static FittingExperiment from_json(const nlohmann::json& j);
+  /// The objective of both scenarios: basis then targets.
+  FunctionFitting objective() const;
+};
+
+/// What one trial of a scenario gave.
+struct ScenarioResult {
+  std::string scenario;  ///< "scratch" or "pretrained"
+  std::uint64_t seed = 0;
+  std::vector<TaskResult> tasks;  ///< scratch: one per target; pretrained: basis then targets, in order
+  std::vector<CompositionalController> controllers;  ///< scratch: one per target; pretrained: one, all rows
+  /// {"scenario", "seed", "tasks": [...], "controllers": [...]}.
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// The scratch scenario of one trial (each target on a fresh controller, objective task j seeded with
+/// task_seed(seed, j)). Throws what IncrementalLearner throws.
+ScenarioResult fit_scratch(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
+                           const LearnerCallback& callback = {});
+/// The pretrained scenario of one trial: basis then targets, all on one controller.
+ScenarioResult fit_pretrained(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
+                              const LearnerCallback& callback = {});
+/// {"experiment": settings, "objective": ..., "phases": [...], "inputs": [...], "targets": {name: [...]},
+///  "trials": [ScenarioResult...]}: a self-describing results file.
+nlohmann::json fitting_results_json(const FittingExperiment& experiment, const std::vector<ScenarioResult>& trials,
+                                    bool with_timings = true);
+
+/// The Task "fit:<NAME>": learning one target as a new row of a controller, the genotype being
+/// [56 network parameters, g_0..g_k] (IncrementalTask's layout). Settings (all optional): "network",
+/// "samples", "tau", the learner's region and bound fields ("init_lower", ..., "gating_upper"), and
+/// "pretrained": the path of a saved controller (e.g. B1..B3) the target is learnt on top of (its tau is
+/// used); without it the controller is empty (scratch).
+class FitTask final : public Task {
+ public:
+  /// Throws ConfigError naming a bad setting, or when the pretrained file cannot be read; StateError when it
+  /// is malformed.
+  FitTask(const std::string& target, const nlohmann::json& settings);
+
+  std::string name() const override { return "fit:" + target_; }
+  SearchSpace search_space() const override { return task_->search_space(); }
+  double evaluate(const Genotype& x, const EvalContext& context) const override { return task_->evaluate(x, context); }
+  std::unique_ptr<Task> clone() const override { return std::make_unique<FitTask>(*this); }
+  nlohmann::json describe() const override { return description_; }
+
+  const IncrementalTask& incremental_task() const { return *task_; }
+
+ private:
+  std::string target_;
+  nlohmann::json description_;
+  std::shared_ptr<const IncrementalTask> task_;
+};
+
+/// "fit:B1" ... "fit:T4", "fit:T2-cubed-argument", for the task registry.
+std::vector<TaskInfo> fit_task_infos();
+
+}  // namespace compctl

@@ -1,0 +1,335 @@
+#include "incremental_learner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/core/rng.hpp>
+#include <compctl/optimizers/parameters.hpp>
+#include <compctl/optimizers/registry.hpp>
+
+#include "sub_controller_registry.hpp"
+
+namespace compctl {
+namespace {
+
+// The purpose constant of the per-task seed streams (any fixed value; it only has to stay fixed).
+constexpr std::uint64_t kTaskSeedPurpose = 0x1ea57a5c;
+
+// A number, or "inf"/"-inf" for bounds.
+void read_number(const std::string& owner, const nlohmann::json& j, const char* field, double& target) {
+  const auto it = j.find(field);
+  if (it == j.end()) return;
+  if (it->is_number()) {
+    target = it->get<double>();
+    return;
+  }
+  if (it->is_string() && (*it == "inf" || *it == "-inf")) {
+    target = *it == "inf" ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    return;
+  }
+  throw ConfigError(owner + "." + field, it->dump(), "must be a number (or \"inf\", \"-inf\")");
+}
+
+void check_region(const std::string& owner, const char* lo_name, double lo, double hi, double lower, double upper) {
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+    throw ConfigError(owner + "." + lo_name, std::to_string(lo),
+                      "the initial region must be finite and non-empty (upper end " + std::to_string(hi) + ")");
+  if (!(lower < upper))
+    throw ConfigError(owner + "." + lo_name, std::to_string(lower),
+                      "the hard bounds must be non-empty (upper " + std::to_string(upper) + ")");
+  if (lo < lower || hi > upper)
+    throw ConfigError(owner + "." + lo_name, std::to_string(lo),
+                      "the initial region must lie within the hard bounds [" + std::to_string(lower) + ", " +
+                          std::to_string(upper) + "]");
+}
+
+// Per-thread working space of the open-loop fast path: grown once, then reused by every evaluation.
+struct Workspace {
+  std::vector<double> weights, state, sub_out, mixed;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// LearnerSettings
+
+void LearnerSettings::validate(const std::string& owner) const {
+  if (optimizer.empty()) throw ConfigError(owner + ".optimizer", "''", "an optimiser name is required");
+  if (!optimizer_parameters.is_object())
+    throw ConfigError(owner + ".optimizer_parameters", optimizer_parameters.dump(), "must be a JSON object");
+  if (threshold && !std::isfinite(*threshold))
+    throw ConfigError(owner + ".threshold", std::to_string(*threshold), "must be finite (or null for none)");
+  if (max_epochs == 0 && !threshold)
+    throw ConfigError(owner + ".max_epochs", "0", "with no threshold either, a task would never stop");
+  check_region(owner, "init_lower", init_lower, init_upper, lower, upper);
+  check_region(owner, "gating_init_lower", gating_init_lower, gating_init_upper, gating_lower, gating_upper);
+}
+
+nlohmann::json LearnerSettings::to_json() const {
+  return {{"optimizer", optimizer},
+          {"optimizer_parameters", optimizer_parameters},
+          {"threshold", threshold ? double_to_json(*threshold) : nlohmann::json()},
+          {"max_epochs", max_epochs},
+          {"init_lower", double_to_json(init_lower)},
+          {"init_upper", double_to_json(init_upper)},
+          {"gating_init_lower", double_to_json(gating_init_lower)},
+          {"gating_init_upper", double_to_json(gating_init_upper)},
+          {"lower", double_to_json(lower)},
+          {"upper", double_to_json(upper)},
+          {"gating_lower", double_to_json(gating_lower)},
+          {"gating_upper", double_to_json(gating_upper)},
+          {"record_history", record_history}};
+}
+
+LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, const std::string& owner) {
+  if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
+  reject_unknown_fields(owner, overrides,
+                        {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "init_lower", "init_upper",
+                         "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper",
+                         "record_history"});
+  LearnerSettings s;
+  read_field(owner, overrides, "optimizer", s.optimizer);
+  if (overrides.contains("optimizer_parameters")) s.optimizer_parameters = overrides["optimizer_parameters"];
+  if (overrides.contains("threshold")) {
+    const nlohmann::json& t = overrides["threshold"];
+    if (t.is_null()) s.threshold.reset();
+    else if (t.is_number()) s.threshold = t.get<double>();
+    else throw ConfigError(owner + ".threshold", t.dump(), "must be a number or null");
+  }
+  if (overrides.contains("max_epochs")) {
+    const nlohmann::json& m = overrides["max_epochs"];
+    if (!m.is_number_integer() || m.get<std::int64_t>() < 0)
+      throw ConfigError(owner + ".max_epochs", m.dump(), "must be a non-negative integer");
+    s.max_epochs = m.get<std::uint64_t>();
+  }
+  for (auto [field, target] : {std::pair{"init_lower", &s.init_lower}, {"init_upper", &s.init_upper},
+                               {"gating_init_lower", &s.gating_init_lower}, {"gating_init_upper", &s.gating_init_upper},
+                               {"lower", &s.lower}, {"upper", &s.upper}, {"gating_lower", &s.gating_lower},
+                               {"gating_upper", &s.gating_upper}})
+    read_number(owner, overrides, field, *target);
+  read_field(owner, overrides, "record_history", s.record_history);
+  s.validate(owner);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// IncrementalTask
+
+IncrementalTask::IncrementalTask(const CompositionalController& frozen, const ControllerObjective& objective,
+                                 std::size_t task, const SubController& prototype, const LearnerSettings& settings)
+    : frozen_(std::make_shared<const CompositionalController>(frozen)),
+      objective_(objective.clone()),
+      prototype_(prototype.clone()),
+      task_(task),
+      row_(frozen.task_count()),
+      settings_(settings) {
+  settings_.validate();
+  if (task >= objective.task_count())
+    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(objective.task_count()) + " tasks");
+  if (frozen.task_count() > 0 &&
+      (prototype.input_size() != frozen.input_size() || prototype.output_size() != frozen.output_size()))
+    throw ConfigError("prototype", prototype.kind(),
+                      "its inputs and outputs differ from the frozen sub-controllers' (" + std::to_string(frozen.input_size()) +
+                          "->" + std::to_string(frozen.output_size()) + ")");
+  if (const OpenLoopObjective* open = objective_->open_loop()) {
+    const Eigen::MatrixXd& in = open->inputs(task);
+    if (in.rows() != prototype.input_size())
+      throw ConfigError("prototype", prototype.kind(),
+                        "takes " + std::to_string(prototype.input_size()) + " inputs, the task gives " + std::to_string(in.rows()));
+    auto cache = std::make_shared<std::vector<Eigen::MatrixXd>>();
+    for (std::size_t s = 0; s < row_; ++s) cache->push_back(frozen.sub_controller(s).response(in));
+    frozen_outputs_ = std::move(cache);
+  }
+}
+
+std::string IncrementalTask::name() const { return "incremental:" + objective_->task_name(task_); }
+
+SearchSpace IncrementalTask::search_space() const {
+  const Eigen::Index p = prototype_->parameter_count();
+  const auto g = static_cast<Eigen::Index>(row_ + 1);
+  SearchSpace space;
+  space.lower.resize(p + g);
+  space.upper.resize(p + g);
+  space.init_lower.resize(p + g);
+  space.init_upper.resize(p + g);
+  space.lower << Eigen::VectorXd::Constant(p, settings_.lower), Eigen::VectorXd::Constant(g, settings_.gating_lower);
+  space.upper << Eigen::VectorXd::Constant(p, settings_.upper), Eigen::VectorXd::Constant(g, settings_.gating_upper);
+  space.init_lower << Eigen::VectorXd::Constant(p, settings_.init_lower),
+      Eigen::VectorXd::Constant(g, settings_.gating_init_lower);
+  space.init_upper << Eigen::VectorXd::Constant(p, settings_.init_upper),
+      Eigen::VectorXd::Constant(g, settings_.gating_init_upper);
+  return space;
+}
+
+double IncrementalTask::evaluate(const Genotype& x, const EvalContext&) const {
+  const Eigen::Index p = prototype_->parameter_count();
+  const auto g = static_cast<Eigen::Index>(row_ + 1);
+  if (x.size() != p + g)
+    throw std::invalid_argument(name() + ": genotype of dimension " + std::to_string(x.size()) + ", expected " +
+                                std::to_string(p + g));
+  const OpenLoopObjective* open = objective_->open_loop();
+  if (!open) return evaluate_by_decoding(x);
+
+  // The fast path: only the new sub-controller runs; the frozen ones' outputs come from the cache. The
+  // arithmetic is that of CompositionalController::respond(): softmax, then 0 + w_0 o_0 + ... + w_k o_k.
+  const Eigen::MatrixXd& in = open->inputs(task_);
+  const Eigen::Index rows = prototype_->output_size();
+  const Eigen::Index n = rows * in.cols();
+  static thread_local Workspace ws;
+  ws.weights.resize(static_cast<std::size_t>(g));
+  ws.state.resize(static_cast<std::size_t>(prototype_->state_size()));
+  ws.sub_out.resize(static_cast<std::size_t>(n));
+  ws.mixed.resize(static_cast<std::size_t>(n));
+  Eigen::Map<Eigen::VectorXd> w(ws.weights.data(), g);
+  gating_softmax(x.tail(g), frozen_->tau(), w);
+  Eigen::Map<Eigen::MatrixXd> sub_out(ws.sub_out.data(), rows, in.cols());
+  Eigen::Map<Eigen::VectorXd> state(ws.state.data(), prototype_->state_size());
+  prototype_->respond(x.head(p), in, sub_out, state);
+  double* mixed = ws.mixed.data();
+  for (Eigen::Index i = 0; i < n; ++i) mixed[i] = 0.0;
+  const std::vector<Eigen::MatrixXd>& cache = *frozen_outputs_;
+  for (std::size_t s = 0; s < row_; ++s) accumulate_weighted(w[static_cast<Eigen::Index>(s)], cache[s].data(), mixed, n);
+  accumulate_weighted(w[g - 1], ws.sub_out.data(), mixed, n);
+  return open->output_loss(task_, Eigen::Map<const Eigen::MatrixXd>(mixed, rows, in.cols()));
+}
+
+std::unique_ptr<Task> IncrementalTask::clone() const {
+  auto copy = std::make_unique<IncrementalTask>(*this);
+  // A basic objective holds scratch state of its own: each copy gets its own objective.
+  if (objective_->thread_safety() != ThreadSafety::constant) copy->objective_ = objective_->clone();
+  return copy;
+}
+
+nlohmann::json IncrementalTask::describe() const {
+  return {{"name", name()},
+          {"task", task_},
+          {"row", row_},
+          {"objective", objective_->describe()},
+          {"prototype", {{"kind", prototype_->kind()}, {"settings", prototype_->settings()}}},
+          {"tau", double_to_json(frozen_->tau())},
+          {"learner", settings_.to_json()}};
+}
+
+CompositionalController IncrementalTask::decode(const Genotype& x) const {
+  const Eigen::Index p = prototype_->parameter_count();
+  const auto g = static_cast<Eigen::Index>(row_ + 1);
+  if (x.size() != p + g)
+    throw std::invalid_argument(name() + ": genotype of dimension " + std::to_string(x.size()) + ", expected " +
+                                std::to_string(p + g));
+  CompositionalController c(*frozen_);
+  std::unique_ptr<SubController> sub = prototype_->clone();
+  sub->set_parameters(x.head(p));
+  c.add_task(std::move(sub), x.tail(g), objective_->task_name(task_));
+  return c;
+}
+
+double IncrementalTask::evaluate_by_decoding(const Genotype& x) const {
+  return objective_->loss(decode(x), row_, task_);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// TaskResult
+
+nlohmann::json TaskResult::to_json(bool with_timings) const {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : history) rows.push_back(r.to_json(with_timings));
+  nlohmann::json j = {{"row", row},
+                      {"task", task},
+                      {"name", name},
+                      {"seed", std::to_string(seed)},
+                      {"epochs", epochs},
+                      {"evaluations", evaluations},
+                      {"error", double_to_json(error)},
+                      {"reached_threshold", reached_threshold},
+                      {"stop_reason", stop_name(stop_reason)},
+                      {"gating_coefficients", vector_to_json(gating_coefficients)},
+                      {"gating_weights", vector_to_json(gating_weights)},
+                      {"outputs", matrix_to_json(outputs)},
+                      {"optimizer", optimizer},
+                      {"history", rows}};
+  if (with_timings) j["seconds"] = seconds;
+  return j;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// IncrementalLearner
+
+IncrementalLearner::IncrementalLearner(LearnerSettings settings, Evaluator& evaluator)
+    : settings_(std::move(settings)), evaluator_(&evaluator) {
+  settings_.validate();
+}
+
+std::uint64_t IncrementalLearner::task_seed(std::uint64_t trial_seed, std::size_t task) {
+  return Rng::stream(trial_seed, kTaskSeedPurpose, task).next();
+}
+
+TaskResult IncrementalLearner::learn_task(CompositionalController& controller, const ControllerObjective& objective,
+                                          std::size_t task, const SubController& prototype, std::uint64_t seed) {
+  const auto start = std::chrono::steady_clock::now();
+  const IncrementalTask problem(controller, objective, task, prototype, settings_);
+  const std::unique_ptr<Optimizer> optimizer =
+      make_optimizer(settings_.optimizer, problem.search_space(), settings_.optimizer_parameters, seed);
+
+  RunOptions options;
+  options.budget.max_generations = settings_.max_epochs;
+  options.budget.target = settings_.threshold;
+  options.seed = seed;
+  options.record_history = settings_.record_history;
+  const std::size_t row = problem.row();
+  for (const auto& callback : callbacks_)
+    options.callbacks.push_back([&callback, row, task](const GenerationRecord& record, const Optimizer& o) {
+      return callback(row, task, record, o);
+    });
+  RunResult run_result = run(*optimizer, problem, *evaluator_, options);
+  if (run_result.best.x.size() == 0)
+    throw std::runtime_error("learning task '" + objective.task_name(task) + "': no evaluation gave a finite loss");
+
+  const Eigen::Index p = problem.sub_parameter_count();
+  const auto g = static_cast<Eigen::Index>(row + 1);
+  std::unique_ptr<SubController> sub = prototype.clone();
+  sub->set_parameters(run_result.best.x.head(p));
+  controller.add_task(std::move(sub), run_result.best.x.tail(g), objective.task_name(task));
+
+  TaskResult r;
+  r.row = row;
+  r.task = task;
+  r.name = objective.task_name(task);
+  r.seed = seed;
+  r.epochs = run_result.generations;
+  r.evaluations = run_result.evaluations;
+  r.error = run_result.best.fitness;
+  r.reached_threshold = settings_.threshold && r.error <= *settings_.threshold;
+  r.stop_reason = run_result.stop_reason;
+  r.gating_coefficients = controller.gating_coefficients(row);
+  r.gating_weights = controller.gating_weights(row).head(g);
+  if (const OpenLoopObjective* open = objective.open_loop()) r.outputs = controller.response(row, open->inputs(task));
+  r.optimizer = {{"name", optimizer->name()}, {"parameters", optimizer->parameters()}};
+  r.history = std::move(run_result.history);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+std::vector<TaskResult> IncrementalLearner::learn_tasks(CompositionalController& controller,
+                                                        const ControllerObjective& objective,
+                                                        const std::vector<std::size_t>& tasks,
+                                                        const SubController& prototype, std::uint64_t trial_seed) {
+  std::vector<TaskResult> results;
+  for (std::size_t task : tasks) {
+    results.push_back(learn_task(controller, objective, task, prototype, task_seed(trial_seed, task)));
+    if (results.back().stop_reason == StopReason::callback) break;
+  }
+  return results;
+}
+
+std::vector<TaskResult> IncrementalLearner::learn_tasks(CompositionalController& controller,
+                                                        const ControllerObjective& objective,
+                                                        const SubController& prototype, std::uint64_t trial_seed) {
+  std::vector<std::size_t> all(objective.task_count());
+  for (std::size_t j = 0; j < all.size(); ++j) all[j] = j;
+  return learn_tasks(controller, objective, all, prototype, trial_seed);
+}
+
+}  // namespace compctl

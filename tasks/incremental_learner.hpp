@@ -1,0 +1,161 @@
+#pragma once
+/// The incremental learner (the paper's section III, last paragraphs): tasks are learnt one after another;
+/// task j adds a new sub-controller and a gating row to the compositional controller and trains only them,
+/// the genotype [new sub-controller's parameters, g_0..g_k], while the earlier sub-controllers and gating
+/// rows stay frozen. Any optimiser of the registry does the training, through the framework's run loop and
+/// an Evaluator (serial or parallel: the results are the same bits), until the loss reaches the threshold
+/// (Budget::target) or the epoch limit (Budget::max_generations; one epoch is one generation).
+///
+/// Genotype layout of IncrementalTask for a new row k (k frozen rows before it), P = prototype's
+/// parameter_count():  [0, P) the new sub-controller's parameters (in its kind's layout, e.g. the RNN's
+/// input then recurrent weights), [P, P + k + 1) the gating coefficients g_0..g_k of row k.
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <compctl/core/evaluator.hpp>
+#include <compctl/core/optimizer.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/core/task.hpp>
+
+#include "compositional_controller.hpp"
+#include "controller_objective.hpp"
+#include "sub_controller.hpp"
+
+namespace compctl {
+
+/// How each task is trained (all optional in JSON, "learner.<field>" in errors). The defaults are the
+/// paper's and the design page's: threshold 0.9, 20000 epochs, genes starting in [-0.5, 0.5], unbounded.
+struct LearnerSettings {
+  std::string optimizer = "cma-es";                              ///< registry name
+  nlohmann::json optimizer_parameters = nlohmann::json::object();  ///< its parameter overrides
+  std::optional<double> threshold = 0.9;  ///< stop a task once its loss <= threshold (JSON null: never)
+  std::uint64_t max_epochs = 20000;       ///< generations per task (0: no limit; then a threshold is needed)
+  double init_lower = -0.5;               ///< initial region of the sub-controller's genes
+  double init_upper = 0.5;
+  double gating_init_lower = -0.5;        ///< initial region of the gating coefficients
+  double gating_init_upper = 0.5;
+  double lower = -std::numeric_limits<double>::infinity();  ///< hard bounds of the sub-controller's genes
+  double upper = std::numeric_limits<double>::infinity();
+  double gating_lower = -std::numeric_limits<double>::infinity();  ///< hard bounds of the gating coefficients
+  double gating_upper = std::numeric_limits<double>::infinity();
+  bool record_history = false;  ///< keep every generation's record in the task results
+
+  /// Throws ConfigError ("<owner>.<field>"): regions finite and non-empty, inside the bounds; some limit set.
+  void validate(const std::string& owner = "learner") const;
+  /// Every field, infinities as "inf"/"-inf".
+  nlohmann::json to_json() const;
+  /// Throws ConfigError naming an unknown, ill-typed or invalid field.
+  static LearnerSettings from_json(const nlohmann::json& overrides, const std::string& owner = "learner");
+};
+
+/// The optimisation problem of training one new row: a Task whose genotype is the new sub-controller's
+/// parameters followed by the row's gating coefficients (layout above). evaluate() is
+/// objective.loss(decode(x), row, task); for an open-loop objective it is computed without building the
+/// controller, from the frozen sub-controllers' outputs cached at construction, with the same bits.
+class IncrementalTask final : public Task {
+ public:
+  /// Trains row k = frozen.task_count() for objective task `task`, with a new sub-controller shaped like
+  /// prototype (its parameters are ignored). Copies what it needs. Throws ConfigError when the task index is
+  /// out of range, the prototype does not fit the frozen controller, or the settings are invalid.
+  IncrementalTask(const CompositionalController& frozen, const ControllerObjective& objective, std::size_t task,
+                  const SubController& prototype, const LearnerSettings& settings);
+
+  /// "incremental:<task name>".
+  std::string name() const override;
+  SearchSpace search_space() const override;
+  /// Throws std::invalid_argument on a genotype of the wrong dimension, or what the objective throws.
+  double evaluate(const Genotype& x, const EvalContext& context) const override;
+  ThreadSafety thread_safety() const override { return objective_->thread_safety(); }
+  std::unique_ptr<Task> clone() const override;
+  /// {"name", "task", "row", "objective", "prototype", "learner"}: for results; not rebuildable by the task
+  /// registry (the frozen controller is not in it).
+  nlohmann::json describe() const override;
+
+  /// The controller genotype x stands for: the frozen rows plus row k (named after the task).
+  CompositionalController decode(const Genotype& x) const;
+  /// objective.loss(decode(x), row, task): the slow path, for tests and for objectives that are not open loop.
+  double evaluate_by_decoding(const Genotype& x) const;
+
+  std::size_t row() const { return row_; }
+  std::size_t task() const { return task_; }
+  Eigen::Index sub_parameter_count() const { return prototype_->parameter_count(); }
+
+ private:
+  std::shared_ptr<const CompositionalController> frozen_;
+  std::shared_ptr<const ControllerObjective> objective_;
+  std::shared_ptr<const SubController> prototype_;
+  std::size_t task_;
+  std::size_t row_;
+  LearnerSettings settings_;
+  // Open-loop objectives only: the frozen sub-controllers' responses to the task's inputs.
+  std::shared_ptr<const std::vector<Eigen::MatrixXd>> frozen_outputs_;
+};
+
+/// What training one task gave.
+struct TaskResult {
+  std::size_t row = 0;   ///< its gating row and sub-controller in the controller
+  std::size_t task = 0;  ///< its index in the objective
+  std::string name;
+  std::uint64_t seed = 0;         ///< optimiser seed and run seed
+  std::uint64_t epochs = 0;       ///< generations used
+  std::uint64_t evaluations = 0;
+  double error = 0.0;             ///< loss of the genotype kept (the best one seen)
+  bool reached_threshold = false;
+  StopReason stop_reason = StopReason::none;
+  Eigen::VectorXd gating_coefficients;  ///< g_0..g_k of the row
+  Eigen::VectorXd gating_weights;       ///< w_0..w_k of the row
+  Eigen::MatrixXd outputs;  ///< the row's response to the task's inputs (open-loop objectives; else empty)
+  nlohmann::json optimizer;  ///< {"name", "parameters"} as resolved
+  double seconds = 0.0;
+  std::vector<GenerationRecord> history;  ///< when LearnerSettings::record_history
+
+  /// with_timings = false leaves out wall times, for bit-for-bit comparisons.
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// Called after every generation of every task; return false to stop (the current task keeps its best so
+/// far, with StopReason::callback, and learn_tasks() trains no further task).
+using LearnerCallback =
+    std::function<bool(std::size_t row, std::size_t task, const GenerationRecord& record, const Optimizer& optimizer)>;
+
+class IncrementalLearner {
+ public:
+  /// Throws ConfigError for invalid settings. The evaluator must outlive the learner.
+  IncrementalLearner(LearnerSettings settings, Evaluator& evaluator);
+
+  const LearnerSettings& settings() const { return settings_; }
+  /// Adds a per-generation callback.
+  void on_generation(LearnerCallback callback) { callbacks_.push_back(std::move(callback)); }
+
+  /// Trains objective task `task` as a new row of controller (appended, named after the task) with a new
+  /// sub-controller shaped like prototype; optimiser and run seeded with seed. Throws ConfigError (unknown
+  /// optimiser, bad sizes), EvaluationError (the objective threw), std::runtime_error when no evaluation
+  /// gave a finite loss.
+  TaskResult learn_task(CompositionalController& controller, const ControllerObjective& objective, std::size_t task,
+                        const SubController& prototype, std::uint64_t seed);
+  /// learn_task() for each of tasks in order, task j with seed task_seed(trial_seed, j); stops early when a
+  /// callback stops a task.
+  std::vector<TaskResult> learn_tasks(CompositionalController& controller, const ControllerObjective& objective,
+                                      const std::vector<std::size_t>& tasks, const SubController& prototype,
+                                      std::uint64_t trial_seed);
+  /// Every task of the objective, in order.
+  std::vector<TaskResult> learn_tasks(CompositionalController& controller, const ControllerObjective& objective,
+                                      const SubController& prototype, std::uint64_t trial_seed);
+
+  /// The seed of objective task j in a trial: a hash of (trial_seed, j), so that a task draws the same
+  /// optimiser seed whether it is learnt from scratch or after others.
+  static std::uint64_t task_seed(std::uint64_t trial_seed, std::size_t task);
+
+ private:
+  LearnerSettings settings_;
+  Evaluator* evaluator_;
+  std::vector<LearnerCallback> callbacks_;
+};
+
+}  // namespace compctl

@@ -1,0 +1,92 @@
+#include "recurrent_network.hpp"
+
+#include <cmath>
+
+#include <compctl/core/error.hpp>
+#include <compctl/optimizers/parameters.hpp>
+
+namespace compctl {
+namespace {
+
+// One update of every neuron: next = tanh(v prev + u x). Shared by step() and respond() so the two give
+// the same bits. Raw pointers: this is the innermost loop of every fitting run.
+inline void update(const double* u, const double* v, int n, int inputs, const double* prev, const double* x,
+                   double* next) {
+  for (int i = 0; i < n; ++i) {
+    const double* vi = v + static_cast<std::ptrdiff_t>(i) * n;
+    const double* ui = u + static_cast<std::ptrdiff_t>(i) * inputs;
+    double a = 0.0;
+    for (int j = 0; j < n; ++j) a += vi[j] * prev[j];
+    for (int k = 0; k < inputs; ++k) a += ui[k] * x[k];
+    next[i] = std::tanh(a);
+  }
+}
+
+}  // namespace
+
+void RecurrentNetworkSettings::validate(const std::string& owner) const {
+  require(neurons >= 1 && neurons <= 4096, owner, "neurons", neurons, "must be between 1 and 4096");
+  require(inputs >= 0 && inputs <= 4096, owner, "inputs", inputs, "must be between 0 and 4096");
+  require(outputs >= 1 && outputs <= neurons, owner, "outputs", outputs,
+          "must be between 1 and the number of neurons (" + std::to_string(neurons) + ")");
+}
+
+RecurrentNetworkSettings RecurrentNetworkSettings::from_json(const nlohmann::json& j, const std::string& owner) {
+  if (!j.is_object()) throw ConfigError(owner, j.dump(), "network settings must be a JSON object");
+  reject_unknown_fields(owner, j, {"neurons", "inputs", "outputs"});
+  RecurrentNetworkSettings s;
+  read_field(owner, j, "neurons", s.neurons);
+  read_field(owner, j, "inputs", s.inputs);
+  read_field(owner, j, "outputs", s.outputs);
+  s.validate(owner);
+  return s;
+}
+
+nlohmann::json RecurrentNetworkSettings::to_json() const {
+  return {{"neurons", neurons}, {"inputs", inputs}, {"outputs", outputs}};
+}
+
+Eigen::Index RecurrentNetworkSettings::parameter_count() const {
+  const Eigen::Index n = neurons;
+  return n * inputs + n * n;
+}
+
+RecurrentNetwork::RecurrentNetwork(RecurrentNetworkSettings settings) : settings_(settings) {
+  settings_.validate();
+  reset_parameters(settings_.parameter_count());
+}
+
+void RecurrentNetwork::step(const Eigen::Ref<const Eigen::VectorXd>& parameters, Eigen::Ref<Eigen::VectorXd> state,
+                            const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) const {
+  const int n = settings_.neurons;
+  eigen_assert(parameters.size() == parameter_count() && state.size() == state_size());
+  const double* u = parameters.data();
+  const double* v = u + Eigen::Index{n} * settings_.inputs;
+  double* prev = state.data();
+  double* next = prev + n;
+  update(u, v, n, settings_.inputs, prev, input.data(), next);
+  for (int i = 0; i < n; ++i) prev[i] = next[i];
+  for (int m = 0; m < settings_.outputs; ++m) output[m] = prev[m];
+}
+
+void RecurrentNetwork::respond(const Eigen::Ref<const Eigen::VectorXd>& parameters,
+                               const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::Ref<Eigen::MatrixXd> outputs,
+                               Eigen::Ref<Eigen::VectorXd> state) const {
+  const int n = settings_.neurons;
+  eigen_assert(parameters.size() == parameter_count() && state.size() == state_size());
+  eigen_assert(inputs.rows() == settings_.inputs && outputs.rows() == settings_.outputs &&
+               outputs.cols() == inputs.cols());
+  const double* u = parameters.data();
+  const double* v = u + Eigen::Index{n} * settings_.inputs;
+  // Ping-pong between the two halves of the state instead of copying o(t) back every step.
+  double* prev = state.data();
+  double* next = prev + n;
+  for (int i = 0; i < n; ++i) prev[i] = 0.0;
+  for (Eigen::Index t = 0; t < inputs.cols(); ++t) {
+    update(u, v, n, settings_.inputs, prev, inputs.data() + t * inputs.outerStride(), next);
+    for (int m = 0; m < settings_.outputs; ++m) outputs(m, t) = next[m];
+    std::swap(prev, next);
+  }
+}
+
+}  // namespace compctl

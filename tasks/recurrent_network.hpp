@@ -1,0 +1,65 @@
+#pragma once
+/// RecurrentNetwork: the paper's sub-controller (eq. 2), a fully connected recurrent network of tanh
+/// neurons without biases. Every neuron sees every neuron's previous output and every input:
+///   o_i(t) = tanh( sum_j v_ij o_j(t-1) + sum_k u_ik x_k(t) ),   o(-1) = 0.
+/// The first `outputs` neurons are the output neurons: output m at step t is o_m(t).
+///
+/// Genotype layout (parameter_count() = N*I + N*N for N neurons, I inputs):
+///   [0, N*I)          input weights u, row-major: u_ik at i*I + k
+///   [N*I, N*I + N*N)  recurrent weights v, row-major: v_ij at N*I + i*N + j
+/// The paper's network (7 neurons, 1 input, 1 output) has 7 + 49 = 56 parameters.
+///
+/// Summation order (fixed, so that results are reproducible bit for bit): the recurrent terms for
+/// j = 0..N-1 first, then the input terms for k = 0..I-1, each added to a running sum that starts at 0.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sub_controller.hpp"
+
+namespace compctl {
+
+/// Sizes of a RecurrentNetwork (all optional in JSON: {"neurons": 7, "inputs": 1, "outputs": 1}).
+struct RecurrentNetworkSettings {
+  int neurons = 7;
+  int inputs = 1;
+  int outputs = 1;  ///< the first `outputs` neurons; 1 <= outputs <= neurons
+
+  /// Throws ConfigError ("<owner>.neurons" etc.): neurons in [1, 4096], inputs in [0, 4096], outputs in [1, neurons].
+  void validate(const std::string& owner = "rnn") const;
+  /// Throws ConfigError on an unknown or ill-typed field, or invalid sizes.
+  static RecurrentNetworkSettings from_json(const nlohmann::json& j, const std::string& owner = "rnn");
+  nlohmann::json to_json() const;
+  /// N*I + N*N.
+  Eigen::Index parameter_count() const;
+};
+
+class RecurrentNetwork final : public SubController {
+ public:
+  /// Zero weights. Throws ConfigError for invalid settings.
+  explicit RecurrentNetwork(RecurrentNetworkSettings settings = {});
+
+  std::string kind() const override { return "rnn"; }
+  nlohmann::json settings() const override { return settings_.to_json(); }
+  Eigen::Index input_size() const override { return settings_.inputs; }
+  Eigen::Index output_size() const override { return settings_.outputs; }
+  Eigen::Index parameter_count() const override { return settings_.parameter_count(); }
+  /// 2N: o(t-1) in the first N entries, working space in the rest.
+  Eigen::Index state_size() const override { return 2 * Eigen::Index{settings_.neurons}; }
+  void step(const Eigen::Ref<const Eigen::VectorXd>& parameters, Eigen::Ref<Eigen::VectorXd> state,
+            const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) const override;
+  void respond(const Eigen::Ref<const Eigen::VectorXd>& parameters, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+               Eigen::Ref<Eigen::MatrixXd> outputs, Eigen::Ref<Eigen::VectorXd> state) const override;
+  std::unique_ptr<SubController> clone() const override { return std::make_unique<RecurrentNetwork>(*this); }
+
+  const RecurrentNetworkSettings& network_settings() const { return settings_; }
+  /// Offsets into the genotype (see the layout above).
+  Eigen::Index input_weight_index(Eigen::Index i, Eigen::Index k) const { return i * settings_.inputs + k; }
+  Eigen::Index recurrent_weight_index(Eigen::Index i, Eigen::Index j) const {
+    return Eigen::Index{settings_.neurons} * settings_.inputs + i * settings_.neurons + j;
+  }
+
+ private:
+  RecurrentNetworkSettings settings_;
+};
+
+}  // namespace compctl

@@ -1,0 +1,86 @@
+#pragma once
+/// TableSubController: a sub-controller whose output is a constant table decoded from its genes, the same
+/// at every step, whatever the input. The snake's sub-controllers are such tables (8 CPG amplitudes and 8
+/// offsets); the compositional controller mixes the decoded tables linearly with the gating row, as the
+/// paper's eq. (1) mixes any sub-controller's outputs.
+///
+/// The decode is data, so that a saved controller rebuilds it: a list of segments, each turning `count`
+/// consecutive genes into table entries value = offset + scale * f(gene), f one of
+///   identity: x;  logistic: 1 / (1 + e^-x);  tanh: tanh(x);  clip: x clamped to [-1, 1].
+/// The snake's table is {8 x logistic, scale R_max} then {8 x tanh (or clip), scale X_max}. A decode that
+/// segments cannot express is a new sub-controller kind (register_sub_controller()).
+///
+/// Genotype layout: one gene per table entry, in table order; parameter_count() = output_size().
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sub_controller.hpp"
+
+namespace compctl {
+
+enum class TableTransform { identity, logistic, tanh, clip };
+
+/// "identity", "logistic", "tanh", "clip".
+std::string table_transform_name(TableTransform t);
+/// Inverse of table_transform_name. Throws ConfigError (field) naming the value otherwise.
+TableTransform table_transform_from_name(const std::string& name, const std::string& field);
+
+struct TableSegment {
+  int count = 1;
+  TableTransform transform = TableTransform::identity;
+  double scale = 1.0;
+  double offset = 0.0;
+};
+
+/// How genes become table entries (see the file comment).
+struct TableDecode {
+  std::vector<TableSegment> segments;
+
+  /// A table of n entries equal to their genes.
+  static TableDecode identity(int n);
+  /// Total entries (the sum of the counts).
+  Eigen::Index size() const;
+  /// values[i] for every entry i from genes[i]; both arrays of size() doubles.
+  void apply(const double* genes, double* values) const;
+  /// Throws ConfigError ("<owner>.segments[i].count" etc.): at least one segment, counts >= 1 (total <= 65536),
+  /// scale and offset finite.
+  void validate(const std::string& owner = "table") const;
+  /// [{"count": 8, "transform": "logistic", "scale": 0.785, "offset": 0}, ...]
+  nlohmann::json to_json() const;
+  /// Throws ConfigError naming the field.
+  static TableDecode from_json(const nlohmann::json& j, const std::string& owner = "table");
+};
+
+class TableSubController final : public SubController {
+ public:
+  /// Zero genes. inputs: how many input signals it accepts (and ignores), so that it can sit in a
+  /// controller whose inputs are given. Throws ConfigError for an invalid decode or inputs < 0.
+  explicit TableSubController(TableDecode decode, int inputs = 0);
+
+  std::string kind() const override { return "table"; }
+  /// {"inputs": I, "segments": [...]}
+  nlohmann::json settings() const override;
+  Eigen::Index input_size() const override { return inputs_; }
+  Eigen::Index output_size() const override { return decode_.size(); }
+  Eigen::Index parameter_count() const override { return decode_.size(); }
+  Eigen::Index state_size() const override { return 0; }
+  void step(const Eigen::Ref<const Eigen::VectorXd>& parameters, Eigen::Ref<Eigen::VectorXd> state,
+            const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) const override;
+  void respond(const Eigen::Ref<const Eigen::VectorXd>& parameters, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+               Eigen::Ref<Eigen::MatrixXd> outputs, Eigen::Ref<Eigen::VectorXd> state) const override;
+  std::unique_ptr<SubController> clone() const override { return std::make_unique<TableSubController>(*this); }
+
+  const TableDecode& decode() const { return decode_; }
+  /// The decoded table of the held parameters.
+  Eigen::VectorXd table() const;
+
+  /// Builds from settings() JSON. Throws ConfigError naming the field.
+  static TableSubController from_settings(const nlohmann::json& settings);
+
+ private:
+  TableDecode decode_;
+  int inputs_;
+};
+
+}  // namespace compctl
