@@ -85,6 +85,7 @@ nlohmann::json LearnerSettings::to_json() const {
 }
 
 LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, const std::string& owner) {
+  if (overrides.is_null()) return from_json(nlohmann::json::object(), owner);
   if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
   reject_unknown_fields(owner, overrides,
                         {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "init_lower", "init_upper",

@@ -1,0 +1,63 @@
+// Evaluations per second of the function-fitting task (one evaluation = one 100-step rollout of the new
+// sub-controller, the mixing of the frozen outputs, and the squared error): from scratch (B1, row 0) and
+// T4 after the basis B1..B3 (row 3), by the cached fast path and by decoding a whole controller.
+#include <benchmark/benchmark.h>
+
+#include <compctl/core/rng.hpp>
+#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/incremental_learner.hpp>
+
+namespace compctl {
+namespace {
+
+CompositionalController basis_controller(std::size_t rows) {
+  CompositionalController c(4.0);
+  Rng rng(7);
+  for (std::size_t k = 0; k < rows; ++k) {
+    auto net = std::make_unique<RecurrentNetwork>();
+    Eigen::VectorXd p(56);
+    for (Eigen::Index i = 0; i < 56; ++i) p[i] = rng.uniform(-0.5, 0.5);
+    net->set_parameters(p);
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(k + 1));
+    c.add_task(std::move(net), g);
+  }
+  return c;
+}
+
+Population genotypes(Eigen::Index n) {
+  Rng rng(3);
+  Population pop;
+  for (int i = 0; i < 64; ++i) {
+    Genotype x(n);
+    for (Eigen::Index d = 0; d < n; ++d) x[d] = rng.uniform(-0.5, 0.5);
+    pop.push_back(x);
+  }
+  return pop;
+}
+
+void run_bench(benchmark::State& state, std::size_t frozen, std::size_t task, bool decode) {
+  const FunctionFitting objective({"B1", "B2", "B3", "T4"});
+  LearnerSettings settings;
+  const IncrementalTask problem(basis_controller(frozen), objective, task, RecurrentNetwork(), settings);
+  const Population pop = genotypes(problem.dimension());
+  std::size_t i = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    const Genotype& x = pop[i++ % pop.size()];
+    sum += decode ? problem.evaluate_by_decoding(x) : problem.evaluate(x, {});
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["evals/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_ScratchB1(benchmark::State& s) { run_bench(s, 0, 0, false); }
+void BM_T4AfterBasis(benchmark::State& s) { run_bench(s, 3, 3, false); }
+void BM_T4AfterBasisByDecoding(benchmark::State& s) { run_bench(s, 3, 3, true); }
+BENCHMARK(BM_ScratchB1);
+BENCHMARK(BM_T4AfterBasis);
+BENCHMARK(BM_T4AfterBasisByDecoding);
+
+}  // namespace
+}  // namespace compctl
+
+BENCHMARK_MAIN();
