@@ -1,7 +1,6 @@
 #include "compositional_controller.hpp"
 
 #include <cmath>
-
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 
@@ -67,12 +66,14 @@ std::size_t CompositionalController::add_task(std::unique_ptr<SubController> sub
                                               std::string name) {
   if (!sub) throw ConfigError("sub_controller", "null", "a task needs its sub-controller");
   if (!subs_.empty() && (sub->input_size() != input_size() || sub->output_size() != output_size()))
-    throw ConfigError("sub_controller", sub->kind() + " " + std::to_string(sub->input_size()) + "->" + std::to_string(sub->output_size()),
+    throw ConfigError("sub_controller",
+                      sub->kind() + " " + std::to_string(sub->input_size()) + "->" + std::to_string(sub->output_size()),
                       "every sub-controller must have the inputs and outputs of the first (" +
                           std::to_string(input_size()) + "->" + std::to_string(output_size()) + ")");
   const std::size_t k = subs_.size();
   if (gating.size() != static_cast<Eigen::Index>(k + 1))
-    throw ConfigError("gating", std::to_string(gating.size()) + " coefficients", "task " + std::to_string(k) + " needs " + std::to_string(k + 1));
+    throw ConfigError("gating", std::to_string(gating.size()) + " coefficients",
+                      "task " + std::to_string(k) + " needs " + std::to_string(k + 1));
   subs_.push_back(std::move(sub));
   gating_.push_back(std::move(gating));
   names_.push_back(std::move(name));
@@ -107,7 +108,8 @@ const Eigen::VectorXd& CompositionalController::gating_coefficients(std::size_t 
 void CompositionalController::set_gating_coefficients(std::size_t k, const Eigen::VectorXd& g) {
   check_task(k, "task");
   if (g.size() != static_cast<Eigen::Index>(k + 1))
-    throw ConfigError("gating", std::to_string(g.size()) + " coefficients", "task " + std::to_string(k) + " needs " + std::to_string(k + 1));
+    throw ConfigError("gating", std::to_string(g.size()) + " coefficients",
+                      "task " + std::to_string(k) + " needs " + std::to_string(k + 1));
   gating_[k] = g;
 }
 
@@ -129,8 +131,9 @@ void CompositionalController::respond(std::size_t k, const Eigen::Ref<const Eige
                                       Eigen::Ref<Eigen::MatrixXd> outputs) const {
   check_task(k, "task");
   if (inputs.rows() != input_size() || outputs.rows() != output_size() || outputs.cols() != inputs.cols())
-    throw ConfigError("inputs", std::to_string(inputs.rows()) + "x" + std::to_string(inputs.cols()) + " -> " +
-                                    std::to_string(outputs.rows()) + "x" + std::to_string(outputs.cols()),
+    throw ConfigError("inputs",
+                      std::to_string(inputs.rows()) + "x" + std::to_string(inputs.cols()) + " -> " +
+                          std::to_string(outputs.rows()) + "x" + std::to_string(outputs.cols()),
                       "expected " + std::to_string(input_size()) + " inputs and " + std::to_string(output_size()) +
                           " outputs per step, as many steps out as in");
   const auto n = static_cast<Eigen::Index>(k + 1);
@@ -170,15 +173,17 @@ void CompositionalController::step(StepState& state, const Eigen::Ref<const Eige
                                    Eigen::Ref<Eigen::VectorXd> output) const {
   check_task(state.task, "task");
   if (input.size() != input_size() || output.size() != output_size())
-    throw ConfigError("input", std::to_string(input.size()) + " -> " + std::to_string(output.size()),
-                      "expected " + std::to_string(input_size()) + " inputs and " + std::to_string(output_size()) + " outputs");
+    throw ConfigError(
+        "input", std::to_string(input.size()) + " -> " + std::to_string(output.size()),
+        "expected " + std::to_string(input_size()) + " inputs and " + std::to_string(output_size()) + " outputs");
   output.setZero();
   Eigen::Index offset = 0;
   for (std::size_t s = 0; s <= state.task; ++s) {
     const SubController& sub = *subs_[s];
     sub.step(sub.parameters(), state.sub_state.segment(offset, sub.state_size()), input, state.sub_output);
     offset += sub.state_size();
-    accumulate_weighted(state.weights[static_cast<Eigen::Index>(s)], state.sub_output.data(), output.data(), output.size());
+    accumulate_weighted(state.weights[static_cast<Eigen::Index>(s)], state.sub_output.data(), output.data(),
+                        output.size());
   }
 }
 
@@ -199,7 +204,8 @@ CompositionalController CompositionalController::from_json(const nlohmann::json&
   if (!j.is_object()) throw StateError("a compositional controller must be a JSON object");
   for (const char* key : {"format", "version", "tau", "tasks"})
     if (!j.contains(key)) throw StateError(std::string("'") + key + "' is missing from the compositional controller");
-  if (j["format"] != kFormat) throw StateError("'format' must be \"" + std::string(kFormat) + "\", got " + j["format"].dump());
+  if (j["format"] != kFormat)
+    throw StateError("'format' must be \"" + std::string(kFormat) + "\", got " + j["format"].dump());
   if (j["version"] != kVersion) throw StateError("'version' " + j["version"].dump() + " is not supported (1 is)");
   const double tau = double_from_json(j["tau"], "tau");
   if (!std::isfinite(tau) || tau < 0.0) throw StateError("'tau' must be finite and >= 0, got " + j["tau"].dump());
@@ -227,8 +233,12 @@ CompositionalController CompositionalController::from_json(const nlohmann::json&
   return c;
 }
 
-void CompositionalController::save(const std::string& path) const { write_file_atomically(path, to_json().dump(1) + "\n"); }
+void CompositionalController::save(const std::string& path) const {
+  write_file_atomically(path, to_json().dump(1) + "\n");
+}
 
-CompositionalController CompositionalController::load(const std::string& path) { return from_json(read_json_file(path)); }
+CompositionalController CompositionalController::load(const std::string& path) {
+  return from_json(read_json_file(path));
+}
 
 }  // namespace compctl

@@ -65,7 +65,8 @@ class CompositionalController {
 
   /// Task k's response to a whole input sequence from the zero state: inputs is input_size() x T, outputs
   /// output_size() x T. Throws ConfigError when k is out of range or the sizes differ.
-  void respond(std::size_t k, const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::Ref<Eigen::MatrixXd> outputs) const;
+  void respond(std::size_t k, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+               Eigen::Ref<Eigen::MatrixXd> outputs) const;
   /// respond() into a new matrix.
   Eigen::MatrixXd response(std::size_t k, const Eigen::MatrixXd& inputs) const;
 

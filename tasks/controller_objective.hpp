@@ -9,12 +9,11 @@
 /// scored) and the snake (no inputs, one step: the mixed CPG table scored by an episode). The learner
 /// uses the special case to compute every frozen sub-controller's outputs once per task, rather than once
 /// per evaluation.
+#include <compctl/core/task.hpp>
 #include <cstddef>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-
-#include <compctl/core/task.hpp>
 
 #include "compositional_controller.hpp"
 

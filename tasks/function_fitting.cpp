@@ -1,11 +1,10 @@
 #include "function_fitting.hpp"
 
 #include <cmath>
-#include <numbers>
-
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/optimizers/parameters.hpp>
+#include <numbers>
 
 namespace compctl {
 namespace {
@@ -21,9 +20,7 @@ double t2(double x) {
   return s * s * s;
 }
 double t3(double x) { return 1.0 / (1.0 + std::exp(-20.0 * std::sin(x + kPi / 6.0))) - 0.5; }
-double t4(double x) {
-  return (8.0 / (kPi * kPi)) * (std::sin(x) - std::sin(3.0 * x) / 9.0 + std::sin(5.0 * x) / 25.0);
-}
+double t4(double x) { return (8.0 / (kPi * kPi)) * (std::sin(x) - std::sin(3.0 * x) / 9.0 + std::sin(5.0 * x) / 25.0); }
 double t2_cubed_argument(double x) { return std::sin(x * x * x); }
 
 std::vector<std::string> read_names(const nlohmann::json& j, const char* field) {
@@ -71,8 +68,12 @@ void FittingSamples::validate() const {
 }
 
 nlohmann::json FittingSamples::to_json() const {
-  return {{"steps", steps}, {"period", period}, {"phase", "x_t = t * 2 pi / period, t = 0 .. steps - 1"},
-          {"input", "cos(x_t)"}, {"loss", "sum over t of (out_t - f(x_t))^2"}, {"initial_state", 0}};
+  return {{"steps", steps},
+          {"period", period},
+          {"phase", "x_t = t * 2 pi / period, t = 0 .. steps - 1"},
+          {"input", "cos(x_t)"},
+          {"loss", "sum over t of (out_t - f(x_t))^2"},
+          {"initial_state", 0}};
 }
 
 FittingSamples FittingSamples::from_json(const nlohmann::json& j) {
@@ -110,7 +111,8 @@ FunctionFitting::FunctionFitting(std::vector<std::string> targets, FittingSample
 
 std::string FunctionFitting::task_name(std::size_t task) const {
   if (task >= targets_.size())
-    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(targets_.size()) + " targets");
+    throw ConfigError("task", std::to_string(task),
+                      "the objective has " + std::to_string(targets_.size()) + " targets");
   return targets_[task];
 }
 
@@ -122,7 +124,8 @@ nlohmann::json FunctionFitting::describe() const {
 
 const Eigen::VectorXd& FunctionFitting::target(std::size_t task) const {
   if (task >= targets_.size())
-    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(targets_.size()) + " targets");
+    throw ConfigError("task", std::to_string(task),
+                      "the objective has " + std::to_string(targets_.size()) + " targets");
   return values_[task];
 }
 
@@ -146,9 +149,11 @@ void FittingExperiment::validate() const {
   learner.validate("fitting.learner");
   network.validate("fitting.network");
   if (network.inputs != 1)
-    throw ConfigError("fitting.network.inputs", std::to_string(network.inputs), "the cosine is the one input: must be 1");
+    throw ConfigError("fitting.network.inputs", std::to_string(network.inputs),
+                      "the cosine is the one input: must be 1");
   samples.validate();
-  if (!std::isfinite(tau) || tau < 0.0) throw ConfigError("fitting.tau", std::to_string(tau), "must be finite and >= 0");
+  if (!std::isfinite(tau) || tau < 0.0)
+    throw ConfigError("fitting.tau", std::to_string(tau), "must be finite and >= 0");
   if (basis.empty() && targets.empty()) throw ConfigError("fitting.targets", "[]", "no function to learn");
   for (const auto& name : basis) fitting_target(name);
   for (const auto& name : targets) fitting_target(name);
@@ -215,7 +220,8 @@ ScenarioResult fit_scratch(const FittingExperiment& experiment, Evaluator& evalu
   const std::size_t first = experiment.scratch_basis ? 0 : experiment.basis.size();
   for (std::size_t j = first; j < objective.task_count(); ++j) {
     CompositionalController controller(experiment.tau);
-    result.tasks.push_back(learner.learn_task(controller, objective, j, prototype, IncrementalLearner::task_seed(seed, j)));
+    result.tasks.push_back(
+        learner.learn_task(controller, objective, j, prototype, IncrementalLearner::task_seed(seed, j)));
     result.controllers.push_back(std::move(controller));
     if (result.tasks.back().stop_reason == StopReason::callback) break;
   }
@@ -271,7 +277,8 @@ FitTask::FitTask(const std::string& target, const nlohmann::json& settings) : ta
   const RecurrentNetworkSettings network =
       RecurrentNetworkSettings::from_json(settings.value("network", nlohmann::json::object()), owner + ".network");
   if (network.inputs != 1)
-    throw ConfigError(owner + ".network.inputs", std::to_string(network.inputs), "the cosine is the one input: must be 1");
+    throw ConfigError(owner + ".network.inputs", std::to_string(network.inputs),
+                      "the cosine is the one input: must be 1");
   const FittingSamples samples = FittingSamples::from_json(settings.value("samples", nlohmann::json::object()));
 
   CompositionalController controller;
@@ -288,13 +295,18 @@ FitTask::FitTask(const std::string& target, const nlohmann::json& settings) : ta
     controller = CompositionalController(settings["tau"].get<double>());
   }
   const RecurrentNetwork prototype(network);
-  task_ = std::make_shared<const IncrementalTask>(controller, FunctionFitting({target}, samples), 0, prototype, learner);
+  task_ =
+      std::make_shared<const IncrementalTask>(controller, FunctionFitting({target}, samples), 0, prototype, learner);
 
-  description_ = {{"name", name()}, {"network", network.to_json()}, {"samples", {{"steps", samples.steps}, {"period", samples.period}}}};
+  description_ = {{"name", name()},
+                  {"network", network.to_json()},
+                  {"samples", {{"steps", samples.steps}, {"period", samples.period}}}};
   const nlohmann::json resolved = learner.to_json();
   for (const char* key : kRegion) description_[key] = resolved[key];
-  if (pretrained.empty()) description_["tau"] = double_to_json(controller.tau());
-  else description_["pretrained"] = pretrained;
+  if (pretrained.empty())
+    description_["tau"] = double_to_json(controller.tau());
+  else
+    description_["pretrained"] = pretrained;
 }
 
 std::vector<TaskInfo> fit_task_infos() {

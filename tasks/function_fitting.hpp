@@ -15,13 +15,12 @@
 ///   scratch:    each target learnt by a controller holding only its own sub-controller;
 ///   pretrained: B1, B2, B3 learnt first (B1 is then the same run as from scratch), then T1..T4 in
 ///               sequence, each adding its own sub-controller and gating row and re-using all earlier ones.
+#include <compctl/core/evaluator.hpp>
+#include <compctl/core/task.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <compctl/core/evaluator.hpp>
-#include <compctl/core/task.hpp>
 
 #include "compositional_controller.hpp"
 #include "controller_objective.hpp"
@@ -48,8 +47,8 @@ std::vector<std::string> target_names();
 
 /// Where the functions are sampled (all optional in JSON).
 struct FittingSamples {
-  int steps = 100;   ///< T
-  int period = 50;   ///< steps per period of the cosine: x_t = t * 2 pi / period
+  int steps = 100;  ///< T
+  int period = 50;  ///< steps per period of the cosine: x_t = t * 2 pi / period
   /// Throws ConfigError ("samples.steps", "samples.period"): both in [1, 1000000].
   void validate() const;
   nlohmann::json to_json() const;
@@ -87,8 +86,8 @@ class FunctionFitting final : public OpenLoopObjective {
 
 /// Every setting of the experiment (all optional in JSON; errors name "fitting.<field>").
 struct FittingExperiment {
-  LearnerSettings learner;                 ///< optimiser, threshold 0.9, 20000 epochs, region [-0.5, 0.5]
-  RecurrentNetworkSettings network;        ///< 7 neurons, 1 input, 1 output: 56 parameters
+  LearnerSettings learner;           ///< optimiser, threshold 0.9, 20000 epochs, region [-0.5, 0.5]
+  RecurrentNetworkSettings network;  ///< 7 neurons, 1 input, 1 output: 56 parameters
   FittingSamples samples;
   double tau = 4.0;
   std::vector<std::string> basis = basis_names();

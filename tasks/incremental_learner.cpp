@@ -2,13 +2,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
-
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/optimizers/parameters.hpp>
 #include <compctl/optimizers/registry.hpp>
+#include <stdexcept>
 
 #include "sub_controller_registry.hpp"
 
@@ -87,18 +86,21 @@ nlohmann::json LearnerSettings::to_json() const {
 LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, const std::string& owner) {
   if (overrides.is_null()) return from_json(nlohmann::json::object(), owner);
   if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
-  reject_unknown_fields(owner, overrides,
-                        {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "init_lower", "init_upper",
-                         "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper",
-                         "record_history"});
+  reject_unknown_fields(
+      owner, overrides,
+      {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "init_lower", "init_upper", "gating_init_lower",
+       "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper", "record_history"});
   LearnerSettings s;
   read_field(owner, overrides, "optimizer", s.optimizer);
   if (overrides.contains("optimizer_parameters")) s.optimizer_parameters = overrides["optimizer_parameters"];
   if (overrides.contains("threshold")) {
     const nlohmann::json& t = overrides["threshold"];
-    if (t.is_null()) s.threshold.reset();
-    else if (t.is_number()) s.threshold = t.get<double>();
-    else throw ConfigError(owner + ".threshold", t.dump(), "must be a number or null");
+    if (t.is_null())
+      s.threshold.reset();
+    else if (t.is_number())
+      s.threshold = t.get<double>();
+    else
+      throw ConfigError(owner + ".threshold", t.dump(), "must be a number or null");
   }
   if (overrides.contains("max_epochs")) {
     const nlohmann::json& m = overrides["max_epochs"];
@@ -106,9 +108,13 @@ LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, cons
       throw ConfigError(owner + ".max_epochs", m.dump(), "must be a non-negative integer");
     s.max_epochs = m.get<std::uint64_t>();
   }
-  for (auto [field, target] : {std::pair{"init_lower", &s.init_lower}, {"init_upper", &s.init_upper},
-                               {"gating_init_lower", &s.gating_init_lower}, {"gating_init_upper", &s.gating_init_upper},
-                               {"lower", &s.lower}, {"upper", &s.upper}, {"gating_lower", &s.gating_lower},
+  for (auto [field, target] : {std::pair{"init_lower", &s.init_lower},
+                               {"init_upper", &s.init_upper},
+                               {"gating_init_lower", &s.gating_init_lower},
+                               {"gating_init_upper", &s.gating_init_upper},
+                               {"lower", &s.lower},
+                               {"upper", &s.upper},
+                               {"gating_lower", &s.gating_lower},
                                {"gating_upper", &s.gating_upper}})
     read_number(owner, overrides, field, *target);
   read_field(owner, overrides, "record_history", s.record_history);
@@ -129,17 +135,19 @@ IncrementalTask::IncrementalTask(const CompositionalController& frozen, const Co
       settings_(settings) {
   settings_.validate();
   if (task >= objective.task_count())
-    throw ConfigError("task", std::to_string(task), "the objective has " + std::to_string(objective.task_count()) + " tasks");
+    throw ConfigError("task", std::to_string(task),
+                      "the objective has " + std::to_string(objective.task_count()) + " tasks");
   if (frozen.task_count() > 0 &&
       (prototype.input_size() != frozen.input_size() || prototype.output_size() != frozen.output_size()))
     throw ConfigError("prototype", prototype.kind(),
-                      "its inputs and outputs differ from the frozen sub-controllers' (" + std::to_string(frozen.input_size()) +
-                          "->" + std::to_string(frozen.output_size()) + ")");
+                      "its inputs and outputs differ from the frozen sub-controllers' (" +
+                          std::to_string(frozen.input_size()) + "->" + std::to_string(frozen.output_size()) + ")");
   if (const OpenLoopObjective* open = objective_->open_loop()) {
     const Eigen::MatrixXd& in = open->inputs(task);
     if (in.rows() != prototype.input_size())
-      throw ConfigError("prototype", prototype.kind(),
-                        "takes " + std::to_string(prototype.input_size()) + " inputs, the task gives " + std::to_string(in.rows()));
+      throw ConfigError(
+          "prototype", prototype.kind(),
+          "takes " + std::to_string(prototype.input_size()) + " inputs, the task gives " + std::to_string(in.rows()));
     auto cache = std::make_shared<std::vector<Eigen::MatrixXd>>();
     for (std::size_t s = 0; s < row_; ++s) cache->push_back(frozen.sub_controller(s).response(in));
     frozen_outputs_ = std::move(cache);
@@ -192,7 +200,8 @@ double IncrementalTask::evaluate(const Genotype& x, const EvalContext&) const {
   double* mixed = ws.mixed.data();
   for (Eigen::Index i = 0; i < n; ++i) mixed[i] = 0.0;
   const std::vector<Eigen::MatrixXd>& cache = *frozen_outputs_;
-  for (std::size_t s = 0; s < row_; ++s) accumulate_weighted(w[static_cast<Eigen::Index>(s)], cache[s].data(), mixed, n);
+  for (std::size_t s = 0; s < row_; ++s)
+    accumulate_weighted(w[static_cast<Eigen::Index>(s)], cache[s].data(), mixed, n);
   accumulate_weighted(w[g - 1], ws.sub_out.data(), mixed, n);
   return open->output_loss(task_, Eigen::Map<const Eigen::MatrixXd>(mixed, rows, in.cols()));
 }

@@ -9,6 +9,10 @@
 /// Genotype layout of IncrementalTask for a new row k (k frozen rows before it), P = prototype's
 /// parameter_count():  [0, P) the new sub-controller's parameters (in its kind's layout, e.g. the RNN's
 /// input then recurrent weights), [P, P + k + 1) the gating coefficients g_0..g_k of row k.
+#include <compctl/core/evaluator.hpp>
+#include <compctl/core/optimizer.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/core/task.hpp>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -17,11 +21,6 @@
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <compctl/core/evaluator.hpp>
-#include <compctl/core/optimizer.hpp>
-#include <compctl/core/run.hpp>
-#include <compctl/core/task.hpp>
 
 #include "compositional_controller.hpp"
 #include "controller_objective.hpp"
@@ -32,13 +31,13 @@ namespace compctl {
 /// How each task is trained (all optional in JSON, "learner.<field>" in errors). The defaults are the
 /// paper's and the design page's: threshold 0.9, 20000 epochs, genes starting in [-0.5, 0.5], unbounded.
 struct LearnerSettings {
-  std::string optimizer = "cma-es";                              ///< registry name
+  std::string optimizer = "cma-es";                                ///< registry name
   nlohmann::json optimizer_parameters = nlohmann::json::object();  ///< its parameter overrides
   std::optional<double> threshold = 0.9;  ///< stop a task once its loss <= threshold (JSON null: never)
   std::uint64_t max_epochs = 20000;       ///< generations per task (0: no limit; then a threshold is needed)
   double init_lower = -0.5;               ///< initial region of the sub-controller's genes
   double init_upper = 0.5;
-  double gating_init_lower = -0.5;        ///< initial region of the gating coefficients
+  double gating_init_lower = -0.5;  ///< initial region of the gating coefficients
   double gating_init_upper = 0.5;
   double lower = -std::numeric_limits<double>::infinity();  ///< hard bounds of the sub-controller's genes
   double upper = std::numeric_limits<double>::infinity();
@@ -102,16 +101,16 @@ struct TaskResult {
   std::size_t row = 0;   ///< its gating row and sub-controller in the controller
   std::size_t task = 0;  ///< its index in the objective
   std::string name;
-  std::uint64_t seed = 0;         ///< optimiser seed and run seed
-  std::uint64_t epochs = 0;       ///< generations used
+  std::uint64_t seed = 0;    ///< optimiser seed and run seed
+  std::uint64_t epochs = 0;  ///< generations used
   std::uint64_t evaluations = 0;
-  double error = 0.0;             ///< loss of the genotype kept (the best one seen)
+  double error = 0.0;  ///< loss of the genotype kept (the best one seen)
   bool reached_threshold = false;
   StopReason stop_reason = StopReason::none;
   Eigen::VectorXd gating_coefficients;  ///< g_0..g_k of the row
   Eigen::VectorXd gating_weights;       ///< w_0..w_k of the row
-  Eigen::MatrixXd outputs;  ///< the row's response to the task's inputs (open-loop objectives; else empty)
-  nlohmann::json optimizer;  ///< {"name", "parameters"} as resolved
+  Eigen::MatrixXd outputs;              ///< the row's response to the task's inputs (open-loop objectives; else empty)
+  nlohmann::json optimizer;             ///< {"name", "parameters"} as resolved
   double seconds = 0.0;
   std::vector<GenerationRecord> history;  ///< when LearnerSettings::record_history
 

@@ -1,7 +1,6 @@
 #include "recurrent_network.hpp"
 
 #include <cmath>
-
 #include <compctl/core/error.hpp>
 #include <compctl/optimizers/parameters.hpp>
 

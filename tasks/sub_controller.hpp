@@ -41,8 +41,9 @@ class SubController {
   /// x(t)), outputs is output_size() x T. state is working space of state_size() doubles; its content on
   /// entry does not matter. The default steps through the sequence; kinds override it for speed, giving the
   /// same bits.
-  virtual void respond(const Eigen::Ref<const Eigen::VectorXd>& parameters, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
-                       Eigen::Ref<Eigen::MatrixXd> outputs, Eigen::Ref<Eigen::VectorXd> state) const;
+  virtual void respond(const Eigen::Ref<const Eigen::VectorXd>& parameters,
+                       const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::Ref<Eigen::MatrixXd> outputs,
+                       Eigen::Ref<Eigen::VectorXd> state) const;
 
   virtual std::unique_ptr<SubController> clone() const = 0;
 

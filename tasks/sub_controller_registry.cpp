@@ -1,11 +1,10 @@
 #include "sub_controller_registry.hpp"
 
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
 #include <map>
 #include <mutex>
 #include <stdexcept>
-
-#include <compctl/core/error.hpp>
-#include <compctl/core/json.hpp>
 
 #include "recurrent_network.hpp"
 #include "table_sub_controller.hpp"
@@ -66,7 +65,8 @@ std::unique_ptr<SubController> make_sub_controller(const std::string& kind, cons
     Registry& r = registry();
     std::lock_guard lock(r.mutex);
     const auto it = r.by_kind.find(kind);
-    if (it == r.by_kind.end()) throw ConfigError("sub_controller.kind", "'" + kind + "'", "unknown sub-controller kind");
+    if (it == r.by_kind.end())
+      throw ConfigError("sub_controller.kind", "'" + kind + "'", "unknown sub-controller kind");
     make = it->second.make;
   }
   return make(settings.is_null() ? nlohmann::json::object() : settings);

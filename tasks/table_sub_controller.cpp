@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/optimizers/parameters.hpp>
@@ -51,7 +50,8 @@ std::string table_transform_name(TableTransform t) {
 }
 
 TableTransform table_transform_from_name(const std::string& name, const std::string& field) {
-  for (TableTransform t : {TableTransform::identity, TableTransform::logistic, TableTransform::tanh, TableTransform::clip})
+  for (TableTransform t :
+       {TableTransform::identity, TableTransform::logistic, TableTransform::tanh, TableTransform::clip})
     if (table_transform_name(t) == name) return t;
   throw ConfigError(field, "'" + name + "'", "unknown transform; choose identity, logistic, tanh or clip");
 }
@@ -76,8 +76,10 @@ void TableDecode::validate(const std::string& owner) const {
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const TableSegment& s = segments[i];
     if (s.count < 1 || s.count > 65536)
-      throw ConfigError(indexed(owner, "segments", i) + ".count", std::to_string(s.count), "must be between 1 and 65536");
-    if (!std::isfinite(s.scale)) throw ConfigError(indexed(owner, "segments", i) + ".scale", std::to_string(s.scale), "must be finite");
+      throw ConfigError(indexed(owner, "segments", i) + ".count", std::to_string(s.count),
+                        "must be between 1 and 65536");
+    if (!std::isfinite(s.scale))
+      throw ConfigError(indexed(owner, "segments", i) + ".scale", std::to_string(s.scale), "must be finite");
     if (!std::isfinite(s.offset))
       throw ConfigError(indexed(owner, "segments", i) + ".offset", std::to_string(s.offset), "must be finite");
     total += s.count;

@@ -1,13 +1,12 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/compositional_controller.hpp>
 #include <compctl/tasks/recurrent_network.hpp>
 #include <compctl/tasks/table_sub_controller.hpp>
-
-#include <gtest/gtest.h>
-
-#include <cmath>
 #include <filesystem>
 #include <limits>
 
@@ -81,7 +80,8 @@ TEST(CompositionalController, OutputIsTheWeightedSumOfSubControllers) {
   const Eigen::MatrixXd out = c.response(2, x);
   for (Eigen::Index t = 0; t < 100; t += 7) {
     double expected = 0.0;
-    for (std::size_t s = 0; s < 3; ++s) expected = expected + w[static_cast<Eigen::Index>(s)] * c.sub_controller(s).response(x)(0, t);
+    for (std::size_t s = 0; s < 3; ++s)
+      expected = expected + w[static_cast<Eigen::Index>(s)] * c.sub_controller(s).response(x)(0, t);
     EXPECT_EQ(out(0, t), expected);
   }
   // Row 0 is sub-controller 0 alone, exactly.
@@ -189,20 +189,25 @@ TEST(CompositionalController, MalformedFilesNameTheField) {
   EXPECT_NE(with([](nlohmann::json& j) { j["tau"] = "hot"; }).find("'tau'"), std::string::npos);
   EXPECT_NE(with([](nlohmann::json& j) { j["tau"] = -1; }).find("'tau'"), std::string::npos);
   EXPECT_NE(with([](nlohmann::json& j) { j["format"] = "other"; }).find("'format'"), std::string::npos);
-  EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][1]["gating_coefficients"] = {0.5}; })
-                .find("tasks[1].gating_coefficients"),
+  EXPECT_NE(with([](nlohmann::json& j) {
+              j["tasks"][1]["gating_coefficients"] = {0.5};
+            }).find("tasks[1].gating_coefficients"),
             std::string::npos);
-  EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][1]["gating_coefficients"][0] = "x"; })
-                .find("tasks[1].gating_coefficients[0]"),
+  EXPECT_NE(with([](nlohmann::json& j) {
+              j["tasks"][1]["gating_coefficients"][0] = "x";
+            }).find("tasks[1].gating_coefficients[0]"),
             std::string::npos);
-  EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][0]["sub_controller"]["kind"] = "lstm"; })
-                .find("tasks[0].sub_controller.kind"),
+  EXPECT_NE(with([](nlohmann::json& j) {
+              j["tasks"][0]["sub_controller"]["kind"] = "lstm";
+            }).find("tasks[0].sub_controller.kind"),
             std::string::npos);
-  EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][0]["sub_controller"]["settings"]["neurons"] = 0; })
-                .find("tasks[0].sub_controller.settings"),
+  EXPECT_NE(with([](nlohmann::json& j) {
+              j["tasks"][0]["sub_controller"]["settings"]["neurons"] = 0;
+            }).find("tasks[0].sub_controller.settings"),
             std::string::npos);
-  EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][1]["sub_controller"]["settings"]["outputs"] = 2; })
-                .find("tasks[1].sub_controller"),
+  EXPECT_NE(with([](nlohmann::json& j) {
+              j["tasks"][1]["sub_controller"]["settings"]["outputs"] = 2;
+            }).find("tasks[1].sub_controller"),
             std::string::npos);
   EXPECT_NE(with([](nlohmann::json& j) { j["tasks"][0].erase("name"); }).find("tasks[0].name"), std::string::npos);
   EXPECT_EQ(state_error_of(good), "no error");

@@ -1,12 +1,11 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/function_fitting.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
-
-#include <gtest/gtest.h>
-
-#include <cmath>
 
 #include "test_es.hpp"
 
@@ -267,9 +266,9 @@ TEST(LearnerSettings, JsonRoundTripAndErrorsNameTheField) {
   }
   EXPECT_EQ(c.task_count(), 0u);
   EXPECT_THROW(learner.learn_task(c, FunctionFitting({"B1"}), 1, RecurrentNetwork(), 1), ConfigError);
-  EXPECT_THROW(learner.learn_task(c, FunctionFitting({"B1"}), 0,
-                                  RecurrentNetwork({.neurons = 7, .inputs = 2, .outputs = 1}), 1),
-               ConfigError);
+  EXPECT_THROW(
+      learner.learn_task(c, FunctionFitting({"B1"}), 0, RecurrentNetwork({.neurons = 7, .inputs = 2, .outputs = 1}), 1),
+      ConfigError);
 }
 
 }  // namespace

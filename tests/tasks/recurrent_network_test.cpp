@@ -1,11 +1,10 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/recurrent_network.hpp>
 #include <compctl/tasks/sub_controller_registry.hpp>
-
-#include <gtest/gtest.h>
-
-#include <cmath>
 
 namespace compctl {
 namespace {
@@ -34,9 +33,9 @@ TEST(RecurrentNetwork, HandComputedThreeSteps) {
   // Two neurons, one input, neuron 0 the output. u = (1, -0.5), v = [[0.5, 0.25], [-1, 0]].
   RecurrentNetwork net({.neurons = 2, .inputs = 1, .outputs = 1});
   Eigen::VectorXd p(6);
-  p << 1.0, -0.5,    // u_0, u_1
-      0.5, 0.25,     // v_00, v_01
-      -1.0, 0.0;     // v_10, v_11
+  p << 1.0, -0.5,  // u_0, u_1
+      0.5, 0.25,   // v_00, v_01
+      -1.0, 0.0;   // v_10, v_11
   net.set_parameters(p);
   Eigen::MatrixXd x(1, 3);
   x << 1.0, 0.0, -2.0;

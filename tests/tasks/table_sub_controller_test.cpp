@@ -1,11 +1,10 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/tasks/compositional_controller.hpp>
 #include <compctl/tasks/sub_controller_registry.hpp>
 #include <compctl/tasks/table_sub_controller.hpp>
-
-#include <gtest/gtest.h>
-
-#include <cmath>
 
 namespace compctl {
 namespace {

@@ -8,13 +8,12 @@
 /// evaluates lambda children parent + sigma N(0, I), clipped to the hard bounds; the best child replaces
 /// the parent when it is no worse, and sigma *= exp((success - 1/5) / sqrt(n + 1)).
 #include <cmath>
-#include <mutex>
-
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer.hpp>
 #include <compctl/optimizers/parameters.hpp>
 #include <compctl/optimizers/registry.hpp>
+#include <mutex>
 
 namespace compctl::testing {
 
@@ -35,7 +34,8 @@ struct TestEsParameters {
 
 class TestEs final : public Optimizer {
  public:
-  TestEs(SearchSpace space, TestEsParameters p, std::uint64_t seed) : Optimizer(std::move(space), seed), p_(p), sigma_(p.sigma) {}
+  TestEs(SearchSpace space, TestEsParameters p, std::uint64_t seed)
+      : Optimizer(std::move(space), seed), p_(p), sigma_(p.sigma) {}
   std::string name() const override { return "test-es"; }
   nlohmann::json parameters() const override { return p_.to_json(); }
 
@@ -85,10 +85,11 @@ class TestEs final : public Optimizer {
 inline void register_test_es() {
   static std::once_flag once;
   std::call_once(once, [] {
-    register_optimizer({"test-es", "(1+lambda)-ES with the 1/5th rule, tests only",
-                        [](const SearchSpace& space, const nlohmann::json& p, std::uint64_t seed) -> std::unique_ptr<Optimizer> {
-                          return std::make_unique<TestEs>(space, TestEsParameters::from_json(p), seed);
-                        }});
+    register_optimizer(
+        {"test-es", "(1+lambda)-ES with the 1/5th rule, tests only",
+         [](const SearchSpace& space, const nlohmann::json& p, std::uint64_t seed) -> std::unique_ptr<Optimizer> {
+           return std::make_unique<TestEs>(space, TestEsParameters::from_json(p), seed);
+         }});
   });
 }
 

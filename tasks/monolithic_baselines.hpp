@@ -1,0 +1,107 @@
+#pragma once
+/// The two baselines a reviewer asks of the compositional controller, on any open-loop objective (function
+/// fitting), each a single recurrent network of about the same number of parameters:
+///   sequential: one RNN trained on the tasks in sequence, each task fine-tuning the weights the previous
+///               one left (task 0 starts in the learner's initial region, task j > 0 in a box of half-width
+///               finetune_radius around the weights after task j - 1). What it forgets is the point.
+///   selector:   one RNN with a task-selector input (the objective's inputs plus a one-hot row per task),
+///               trained on all tasks together: loss = the sum over tasks. It stops once every task's error
+///               is <= the threshold, or after joint_max_epochs.
+/// Parameter budgets, against the compositional controller after 7 tasks of 56-parameter RNNs:
+///   7 * 56 + (1 + 2 + ... + 7) = 392 + 28 = 420 (compositional_parameter_count(56, 7));
+///   sequential: 20 neurons, 1 input: 20 + 400 = 420;
+///   selector:   17 neurons, 1 + 7 inputs: 17 * 8 + 289 = 425.
+/// forgetting_table() puts the three side by side: each task's error when it was learnt and after all
+/// training.
+#include <compctl/core/evaluator.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "compositional_controller.hpp"
+#include "controller_objective.hpp"
+#include "incremental_learner.hpp"
+#include "recurrent_network.hpp"
+
+namespace compctl {
+
+/// Parameters of a compositional controller of `tasks` sub-controllers of `sub_parameters` each, with its
+/// gating coefficients: tasks * sub_parameters + tasks (tasks + 1) / 2.
+Eigen::Index compositional_parameter_count(Eigen::Index sub_parameters, std::size_t tasks);
+
+/// Settings of both baselines (all optional in JSON; errors name "baselines.<field>").
+struct MonolithicSettings {
+  /// Optimiser, threshold and epochs per task, initial region and bounds of the weights (its gating fields
+  /// are unused).
+  LearnerSettings learner;
+  int sequential_neurons = 20;         ///< 20 + 400 = 420 parameters
+  int selector_neurons = 17;           ///< 17 * (1 + 7) + 289 = 425 parameters with 7 tasks
+  double finetune_radius = 0.1;        ///< half-width of the start box around the previous task's weights
+  std::uint64_t joint_max_epochs = 0;  ///< selector epochs; 0: learner.max_epochs times the number of tasks
+
+  /// Throws ConfigError naming the field.
+  void validate() const;
+  nlohmann::json to_json() const;
+  static MonolithicSettings from_json(const nlohmann::json& j);
+};
+
+/// What the sequential baseline gave.
+struct SequentialBaselineResult {
+  RecurrentNetworkSettings network;
+  Eigen::Index parameter_count = 0;
+  std::vector<TaskResult> tasks;  ///< per task, at the end of its own training (no gating fields)
+  Eigen::MatrixXd errors;         ///< errors(i, j): error on task j after training task i (forgetting matrix)
+  Eigen::VectorXd weights;        ///< after the last task
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// What the selector baseline gave.
+struct SelectorBaselineResult {
+  RecurrentNetworkSettings network;
+  Eigen::Index parameter_count = 0;
+  TaskResult training;                   ///< the one joint run (its error is the sum over tasks; task = task_count())
+  Eigen::VectorXd errors;                ///< per task, after training
+  bool reached_threshold = false;        ///< every task's error <= threshold
+  std::vector<Eigen::MatrixXd> outputs;  ///< per task
+  Eigen::VectorXd weights;
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// Task j's selector input: objective.inputs(j) with task_count() rows appended, row j ones, others zeros.
+Eigen::MatrixXd selector_inputs(const OpenLoopObjective& objective, std::size_t task);
+
+/// Trains the sequential baseline on every task of the objective in order, task j seeded with
+/// IncrementalLearner::task_seed(seed, j) (as the compositional learner seeds it). The callback sees
+/// row 0 and task j. Throws ConfigError for bad settings or an unknown optimiser, EvaluationError when the
+/// objective throws.
+SequentialBaselineResult train_sequential_baseline(const OpenLoopObjective& objective,
+                                                   const MonolithicSettings& settings, Evaluator& evaluator,
+                                                   std::uint64_t seed, const LearnerCallback& callback = {});
+/// Trains the selector baseline on all tasks together (its own seed, derived from seed). The callback sees
+/// row 0 and task = task_count().
+SelectorBaselineResult train_selector_baseline(const OpenLoopObjective& objective, const MonolithicSettings& settings,
+                                               Evaluator& evaluator, std::uint64_t seed,
+                                               const LearnerCallback& callback = {});
+
+/// Errors per task and method, after all training: "does it forget?".
+struct ForgettingTable {
+  struct Row {
+    std::string method;  ///< "compositional", "sequential", "selector"
+    Eigen::Index parameters = 0;
+    Eigen::VectorXd when_learnt;  ///< error on each task at the end of its own training (selector: joint)
+    Eigen::VectorXd after_all;    ///< error on each task after the last task was trained
+  };
+  std::vector<std::string> tasks;
+  std::vector<Row> rows;
+  nlohmann::json to_json() const;
+};
+
+/// The table for a compositional controller trained on every task of the objective (compositional[k] the
+/// result of task k, its row in controller) and the two baselines. Throws ConfigError when the sizes do not
+/// match the objective.
+ForgettingTable forgetting_table(const OpenLoopObjective& objective, const CompositionalController& controller,
+                                 const std::vector<TaskResult>& compositional,
+                                 const SequentialBaselineResult& sequential, const SelectorBaselineResult& selector);
+
+}  // namespace compctl
