@@ -1,9 +1,12 @@
 #include "function_fitting.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/optimizers/parameters.hpp>
+#include <exception>
+#include <map>
 #include <numbers>
 
 namespace compctl {
@@ -242,6 +245,95 @@ ScenarioResult fit_pretrained(const FittingExperiment& experiment, Evaluator& ev
   return result;
 }
 
+std::vector<ScenarioResult> fit_trials(const FittingExperiment& experiment, const std::string& scenario,
+                                       const std::vector<std::uint64_t>& seeds, int threads,
+                                       const TrialCallback& callback) {
+  if (scenario != "scratch" && scenario != "pretrained")
+    throw ConfigError("scenario", "'" + scenario + "'", "choose scratch or pretrained");
+  if (threads < 1) throw ConfigError("threads", std::to_string(threads), "must be at least 1");
+  experiment.validate();
+  std::vector<ScenarioResult> results(seeds.size());
+  std::vector<std::exception_ptr> errors(seeds.size());
+  const auto n = static_cast<std::int64_t>(seeds.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    try {
+      SerialEvaluator evaluator;
+      const std::uint64_t seed = seeds[k];
+      LearnerCallback per_trial;
+      if (callback)
+        per_trial = [&callback, seed](std::size_t row, std::size_t task, const GenerationRecord& r,
+                                      const Optimizer& o) { return callback(seed, row, task, r, o); };
+      results[k] = scenario == "scratch" ? fit_scratch(experiment, evaluator, seed, per_trial)
+                                         : fit_pretrained(experiment, evaluator, seed, per_trial);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  return results;
+}
+
+nlohmann::json fitting_summary(const std::vector<ScenarioResult>& trials) {
+  // scenario -> function -> the trials' results, in the order first seen.
+  std::map<std::string, std::vector<std::string>> order;
+  std::map<std::string, std::map<std::string, std::vector<const TaskResult*>>> by;
+  std::map<std::string, std::vector<Eigen::MatrixXd>> tables;
+  for (const auto& trial : trials) {
+    for (const auto& r : trial.tasks) {
+      auto& list = by[trial.scenario][r.name];
+      if (list.empty()) order[trial.scenario].push_back(r.name);
+      list.push_back(&r);
+    }
+    if (trial.scenario == "pretrained" && trial.controllers.size() == 1)
+      tables[trial.scenario].push_back(trial.controllers[0].gating_table());
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [scenario, names] : order) {
+    nlohmann::json functions = nlohmann::json::object();
+    for (const auto& name : names) {
+      const auto& list = by[scenario][name];
+      std::vector<double> epochs;
+      double error_sum = 0.0, error_max = 0.0;
+      int reached = 0;
+      for (const TaskResult* r : list) {
+        epochs.push_back(static_cast<double>(r->epochs));
+        error_sum += r->error;
+        error_max = std::max(error_max, r->error);
+        reached += r->reached_threshold ? 1 : 0;
+      }
+      std::vector<double> sorted = epochs;
+      std::sort(sorted.begin(), sorted.end());
+      const std::size_t m = sorted.size();
+      const double median = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+      double sum = 0.0;
+      for (double e : epochs) sum += e;
+      functions[name] = {{"trials", m},
+                         {"reached", reached},
+                         {"epochs",
+                          {{"mean", sum / static_cast<double>(m)},
+                           {"median", median},
+                           {"min", sorted.front()},
+                           {"max", sorted.back()},
+                           {"all", epochs}}},
+                         {"error", {{"mean", error_sum / static_cast<double>(m)}, {"max", error_max}}}};
+    }
+    nlohmann::json entry = {{"functions", functions}, {"order", names}};
+    const auto& t = tables[scenario];
+    bool same_shape = !t.empty();
+    for (const auto& table : t) same_shape = same_shape && table.rows() == t[0].rows();
+    if (same_shape) {
+      Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(t[0].rows(), t[0].cols());
+      for (const auto& table : t) mean += table;
+      entry["gating"] = matrix_to_json(mean / static_cast<double>(t.size()));
+    }
+    out[scenario] = entry;
+  }
+  return out;
+}
+
 nlohmann::json fitting_results_json(const FittingExperiment& experiment, const std::vector<ScenarioResult>& trials,
                                     bool with_timings) {
   const FunctionFitting objective = experiment.objective();
@@ -255,6 +347,7 @@ nlohmann::json fitting_results_json(const FittingExperiment& experiment, const s
           {"phases", vector_to_json(objective.phases())},
           {"inputs", vector_to_json(objective.inputs(0).row(0).transpose())},
           {"targets", targets},
+          {"summary", fitting_summary(trials)},
           {"trials", rows}};
 }
 

@@ -18,6 +18,7 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/task.hpp>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -119,8 +120,29 @@ ScenarioResult fit_scratch(const FittingExperiment& experiment, Evaluator& evalu
 /// The pretrained scenario of one trial: basis then targets, all on one controller.
 ScenarioResult fit_pretrained(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
                               const LearnerCallback& callback = {});
+/// Called from fit_trials() after every generation of every task of every trial; return false to stop that
+/// trial (as LearnerCallback does). Called from worker threads: it must be thread-safe.
+using TrialCallback = std::function<bool(std::uint64_t seed, std::size_t row, std::size_t task,
+                                         const GenerationRecord& record, const Optimizer& optimizer)>;
+
+/// One scenario ("scratch" or "pretrained") for each seed, the trials spread over `threads` OpenMP threads,
+/// each trial with a SerialEvaluator: a fitting evaluation (about 10 us) is too short to share out within a
+/// generation, so the trials are the unit of parallel work. Results in the order of seeds, the same bits for
+/// any thread count. Throws ConfigError ("scenario", "threads"); a trial's exception is rethrown (the first
+/// failing seed's) after every trial has ended.
+std::vector<ScenarioResult> fit_trials(const FittingExperiment& experiment, const std::string& scenario,
+                                       const std::vector<std::uint64_t>& seeds, int threads,
+                                       const TrialCallback& callback = {});
+
+/// Per scenario and function, over the trials: {"trials", "reached" (how many reached the threshold),
+/// "epochs": {"mean", "median", "min", "max", "all"}, "error": {"mean", "max"}} (a trial that missed the
+/// threshold counts with the epochs it used, the whole budget: the mean is then a lower bound), and for the
+/// pretrained scenario "gating": the mean gating table over trials (rows: functions, columns: sub-controllers),
+/// the paper's Figs. 5 and 6.
+nlohmann::json fitting_summary(const std::vector<ScenarioResult>& trials);
+
 /// {"experiment": settings, "objective": ..., "phases": [...], "inputs": [...], "targets": {name: [...]},
-///  "trials": [ScenarioResult...]}: a self-describing results file.
+///  "summary": fitting_summary(trials), "trials": [ScenarioResult...]}: a self-describing results file.
 nlohmann::json fitting_results_json(const FittingExperiment& experiment, const std::vector<ScenarioResult>& trials,
                                     bool with_timings = true);
 

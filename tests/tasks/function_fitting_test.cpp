@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
+#include <compctl/core/json.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/function_fitting.hpp>
@@ -101,6 +103,58 @@ TEST(FittingScenarios, ScratchAndPretrainedShareTrialSeedsAndBasisRuns) {
   EXPECT_EQ(targets_only.tasks[0].to_json(false), scratch.tasks[3].to_json(false));
 }
 
+TEST(FittingScenarios, SummaryAveragesEpochsAndGatingOverTrials) {
+  const FittingExperiment e = quick_experiment(15);
+  const std::vector<ScenarioResult> trials = fit_trials(e, "pretrained", {1, 2, 3}, 1);
+  const nlohmann::json s = fitting_summary(trials)["pretrained"];
+  for (std::size_t j = 0; j < 7; ++j) {
+    const std::string name = s["order"][j];
+    double sum = 0.0, error = 0.0;
+    int reached = 0;
+    for (const auto& t : trials) {
+      sum += static_cast<double>(t.tasks[j].epochs);
+      error += t.tasks[j].error;
+      reached += t.tasks[j].reached_threshold;
+    }
+    EXPECT_DOUBLE_EQ(s["functions"][name]["epochs"]["mean"].get<double>(), sum / 3.0) << name;
+    EXPECT_DOUBLE_EQ(s["functions"][name]["error"]["mean"].get<double>(), error / 3.0) << name;
+    EXPECT_EQ(s["functions"][name]["reached"], reached);
+  }
+  const Eigen::MatrixXd gating = matrix_from_json(s["gating"], "gating");
+  const Eigen::MatrixXd expected = (trials[0].controllers[0].gating_table() + trials[1].controllers[0].gating_table() +
+                                    trials[2].controllers[0].gating_table()) /
+                                   3.0;
+  EXPECT_TRUE(gating.isApprox(expected, 1e-14));
+}
+
+TEST(FittingScenarios, ParallelTrialsGiveTheSerialResults) {
+  const FittingExperiment e = quick_experiment(20);
+  const std::vector<std::uint64_t> seeds = {1, 2, 3};
+  const std::vector<ScenarioResult> parallel = fit_trials(e, "pretrained", seeds, 2);
+  ASSERT_EQ(parallel.size(), 3u);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    SerialEvaluator evaluator;
+    EXPECT_EQ(parallel[i].to_json(false), fit_pretrained(e, evaluator, seeds[i]).to_json(false)) << "seed " << seeds[i];
+  }
+  EXPECT_NE(parallel[0].to_json(false), parallel[1].to_json(false));
+  std::atomic<int> calls{0};
+  const auto stopped =
+      fit_trials(e, "scratch", {5}, 2,
+                 [&](std::uint64_t seed, std::size_t, std::size_t, const GenerationRecord& r, const Optimizer&) {
+                   EXPECT_EQ(seed, 5u);
+                   ++calls;
+                   return r.generation < 3;
+                 });
+  ASSERT_EQ(stopped[0].tasks.size(), 1u);
+  EXPECT_EQ(stopped[0].tasks[0].epochs, 3u);
+  EXPECT_EQ(calls.load(), 3);
+  EXPECT_THROW(fit_trials(e, "both", seeds, 2), ConfigError);
+  EXPECT_THROW(fit_trials(e, "scratch", seeds, 0), ConfigError);
+  FittingExperiment unknown = e;
+  unknown.learner.optimizer = "no-such";
+  EXPECT_THROW(fit_trials(unknown, "scratch", seeds, 2), ConfigError);
+}
+
 TEST(FittingScenarios, ResultsFileDescribesEverySetting) {
   FittingExperiment e = quick_experiment(5);
   e.basis = {"B1"};
@@ -119,6 +173,12 @@ TEST(FittingScenarios, ResultsFileDescribesEverySetting) {
   ASSERT_EQ(j["trials"].size(), 2u);
   EXPECT_EQ(j["trials"][1]["scenario"], "pretrained");
   EXPECT_EQ(j["trials"][1]["tasks"][1]["outputs"][0].size(), 100u);
+  const nlohmann::json& summary = j["summary"];
+  EXPECT_EQ(summary["scratch"]["order"], nlohmann::json({"T2-cubed-argument"}));
+  EXPECT_EQ(summary["pretrained"]["order"], nlohmann::json({"B1", "T2-cubed-argument"}));
+  EXPECT_EQ(summary["pretrained"]["functions"]["B1"]["trials"], 1);
+  EXPECT_EQ(summary["pretrained"]["functions"]["B1"]["epochs"]["max"], j["trials"][1]["tasks"][0]["epochs"]);
+  EXPECT_EQ(summary["pretrained"]["gating"].size(), 2u);
   // The experiment settings read back.
   EXPECT_EQ(FittingExperiment::from_json(j["experiment"]).to_json(), e.to_json());
   try {
