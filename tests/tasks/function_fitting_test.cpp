@@ -11,6 +11,7 @@
 #include <compctl/tasks/registry.hpp>
 #include <filesystem>
 #include <numbers>
+#include <tuple>
 
 #include "test_es.hpp"
 
@@ -20,10 +21,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 FittingExperiment quick_experiment(std::uint64_t epochs) {
-  testing::register_test_es();
   FittingExperiment e;
-  e.learner.optimizer = "test-es";  // "cma-es" once merged
-  e.learner.optimizer_parameters = {{"sigma", 0.1}, {"lambda", 4}};
+  std::tie(e.learner.optimizer, e.learner.optimizer_parameters) = testing::learning_optimizer();
   e.learner.max_epochs = epochs;
   return e;
 }

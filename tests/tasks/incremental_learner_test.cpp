@@ -6,21 +6,17 @@
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/function_fitting.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
+#include <tuple>
 
 #include "test_es.hpp"
 
 namespace compctl {
 namespace {
 
-// The learning tests use the test-only (1+lambda)-ES; once cma-es is merged, setting kOptimizer to
-// "cma-es" (and its parameters) runs them on the product optimiser.
-constexpr const char* kOptimizer = "test-es";
-
+// The learning tests train with testing::learning_optimizer() (the test-only ES until cma-es is merged).
 LearnerSettings quick_settings(std::uint64_t epochs, double threshold) {
-  testing::register_test_es();
   LearnerSettings s;
-  s.optimizer = kOptimizer;
-  s.optimizer_parameters = {{"sigma", 0.1}, {"lambda", 4}};
+  std::tie(s.optimizer, s.optimizer_parameters) = testing::learning_optimizer();
   s.max_epochs = epochs;
   s.threshold = threshold;
   return s;
@@ -109,14 +105,14 @@ TEST(IncrementalLearner, LearnsB1ToThePapersThresholdEndToEnd) {
   EXPECT_EQ(r.stop_reason, StopReason::target_reached);
   EXPECT_LE(r.error, 0.9);
   EXPECT_LT(r.epochs, 3000u);
-  EXPECT_EQ(r.evaluations, 1 + 4 * (r.epochs - 1));  // the ES's first generation is its single parent
+  EXPECT_GE(r.evaluations, r.epochs);
   ASSERT_EQ(controller.task_count(), 1u);
   EXPECT_EQ(controller.task_name(0), "B1");
   // The error reported is the controller's loss, exactly, and the outputs are its response.
   EXPECT_EQ(objective.loss(controller, 0, 0), r.error);
   EXPECT_EQ(r.outputs, controller.response(0, objective.inputs(0)));
   EXPECT_EQ(r.gating_weights, Eigen::VectorXd::Ones(1));
-  EXPECT_EQ(r.optimizer["name"], kOptimizer);
+  EXPECT_EQ(r.optimizer["name"], testing::learning_optimizer().first);
 }
 
 TEST(IncrementalLearner, EarlierTasksAreNotForgotten) {

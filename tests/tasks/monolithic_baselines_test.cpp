@@ -4,6 +4,7 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/tasks/function_fitting.hpp>
 #include <compctl/tasks/monolithic_baselines.hpp>
+#include <tuple>
 
 #include "test_es.hpp"
 
@@ -11,10 +12,8 @@ namespace compctl {
 namespace {
 
 MonolithicSettings quick(std::uint64_t epochs, double threshold) {
-  testing::register_test_es();
   MonolithicSettings s;
-  s.learner.optimizer = "test-es";  // "cma-es" once merged
-  s.learner.optimizer_parameters = {{"sigma", 0.1}, {"lambda", 4}};
+  std::tie(s.learner.optimizer, s.learner.optimizer_parameters) = testing::learning_optimizer();
   s.learner.max_epochs = epochs;
   s.learner.threshold = threshold;
   return s;
@@ -48,8 +47,11 @@ TEST(MonolithicBaselines, SelectorInputsAppendAOneHotRow) {
 TEST(MonolithicBaselines, SequentialFineTunesAndMeasuresForgetting) {
   const FunctionFitting f({"B1", "B2", "B3"});
   SerialEvaluator evaluator;
-  // One epoch per task: each task keeps its first sample, which must lie in the fine-tuning box.
+  // One epoch per task of the test ES: each task keeps its first sample, a uniform draw from its start box.
   MonolithicSettings s = quick(1, 0.0);
+  testing::register_test_es();
+  s.learner.optimizer = "test-es";
+  s.learner.optimizer_parameters = {{"sigma", 0.1}, {"lambda", 4}};
   s.finetune_radius = 0.05;
   const SequentialBaselineResult one = train_sequential_baseline(f, s, evaluator, 3);
   ASSERT_EQ(one.tasks.size(), 3u);
@@ -78,8 +80,13 @@ TEST(MonolithicBaselines, SequentialFineTunesAndMeasuresForgetting) {
 TEST(MonolithicBaselines, SelectorStopsOnlyWhenEveryTaskIsBelowTheThreshold) {
   const FunctionFitting f({"B1", "T4"});
   SerialEvaluator evaluator;
-  // Near-zero outputs cost about 50 on B1 and 40 on T4: a threshold of 100 is met at once.
-  const SelectorBaselineResult easy = train_selector_baseline(f, quick(50, 100.0), evaluator, 1);
+  // The test ES starts from one sample of [-0.5, 0.5]: near-zero outputs cost about 50 on B1 and 40 on T4,
+  // so a threshold of 100 is met at once.
+  MonolithicSettings loose = quick(50, 100.0);
+  testing::register_test_es();
+  loose.learner.optimizer = "test-es";
+  loose.learner.optimizer_parameters = {{"sigma", 0.1}, {"lambda", 4}};
+  const SelectorBaselineResult easy = train_selector_baseline(f, loose, evaluator, 1);
   EXPECT_TRUE(easy.reached_threshold);
   EXPECT_EQ(easy.training.stop_reason, StopReason::target_reached);
   EXPECT_EQ(easy.training.epochs, 1u);
@@ -95,7 +102,6 @@ TEST(MonolithicBaselines, SelectorStopsOnlyWhenEveryTaskIsBelowTheThreshold) {
 TEST(MonolithicBaselines, ForgettingTableComparesTheThreeMethods) {
   const FunctionFitting f({"B1", "B2"});
   SerialEvaluator evaluator;
-  testing::register_test_es();
   LearnerSettings ls = quick(30, 0.0).learner;
   IncrementalLearner learner(ls, evaluator);
   CompositionalController controller;
