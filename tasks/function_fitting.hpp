@@ -52,7 +52,9 @@ struct FittingSamples {
   int period = 50;  ///< steps per period of the cosine: x_t = t * 2 pi / period
   /// Throws ConfigError ("samples.steps", "samples.period"): both in [1, 1000000].
   void validate() const;
+  /// The settings plus descriptive fields (phase, input and loss formulas), which from_json() accepts back.
   nlohmann::json to_json() const;
+  /// Throws ConfigError ("samples.<field>") on an unknown, ill-typed or invalid field.
   static FittingSamples from_json(const nlohmann::json& j);
 };
 
@@ -97,7 +99,9 @@ struct FittingExperiment {
 
   /// Throws ConfigError naming the field (the network must have 1 input).
   void validate() const;
+  /// Every setting, and descriptive fields (epoch, task_seed), which from_json() accepts back.
   nlohmann::json to_json() const;
+  /// Throws ConfigError ("fitting.<field>") on an unknown, ill-typed or invalid field.
   static FittingExperiment from_json(const nlohmann::json& j);
   /// The objective of both scenarios: basis then targets.
   FunctionFitting objective() const;

@@ -43,6 +43,7 @@ struct MonolithicSettings {
   /// Throws ConfigError naming the field.
   void validate() const;
   nlohmann::json to_json() const;
+  /// Throws ConfigError ("baselines.<field>") on an unknown, ill-typed or invalid field.
   static MonolithicSettings from_json(const nlohmann::json& j);
 };
 
