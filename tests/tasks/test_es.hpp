@@ -93,12 +93,12 @@ inline void register_test_es() {
   });
 }
 
-/// The optimiser (name, parameters) the learning tests train with: the one place to switch them to the
-/// product's "cma-es" once it is merged. Tests that rely on the ES's own behaviour (a first generation of
-/// one uniform sample of the initial region) name "test-es" directly instead.
+/// The optimiser (name, parameters) the learning tests train with: the product's CMA-ES without
+/// restarts. Tests that rely on the ES's own behaviour (a first generation of one uniform sample of the
+/// initial region) name "test-es" directly instead.
 inline std::pair<std::string, nlohmann::json> learning_optimizer() {
   register_test_es();
-  return {"test-es", {{"sigma", 0.1}, {"lambda", 4}}};
+  return {"cma-es-plain", {{"sigma0", 0.2}}};
 }
 
 }  // namespace compctl::testing
