@@ -7,6 +7,7 @@
 
 #include <compctl/core/error.hpp>
 
+#include "nlopt_optimizer.hpp"
 #include "random_search.hpp"
 
 namespace compctl {
@@ -17,6 +18,7 @@ namespace {
 std::vector<OptimizerInfo> builtin_optimizers() {
   std::vector<OptimizerInfo> all;
   all.push_back(random_search_info());
+  for (auto& info : nlopt_optimizer_infos()) all.push_back(std::move(info));
   return all;
 }
 

@@ -1,0 +1,108 @@
+#pragma once
+/// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", "nlopt:GN_CRS2_LM", ...) as ask/tell
+/// optimisers, the baselines every compctl optimiser is compared with.
+///
+/// NLopt calls its objective from inside nlopt_optimize(); an NloptRun (nlopt_run.hpp) runs that call on a
+/// worker thread and hands over one point at a time, so ask() always returns exactly one candidate.
+/// Bounds: local algorithms (LN_*) get the hard bounds, infinite or not; global ones (GN_*) need a finite
+/// box, which is the hard bounds where both are finite and otherwise the initial region widened by
+/// global_box about its centre (clipped to a finite hard bound on one side). Candidates are clipped into the
+/// hard bounds, which only matters for LN_NEWUOA (it ignores bounds, so it minimises f(clip(x))).
+/// Fitness as NLopt sees it: a non-finite evaluation counts as worse than the worst finite one so far, and
+/// values are clamped to +-1e150, because huge values break NLopt's quadratic-model methods (one even loops
+/// forever inside NLopt); the base class's records keep the true values.
+/// State: NLopt's internals cannot be saved, so the state is the sequence of fitnesses told (and a hash of
+/// each point); loading replays them into a fresh nlopt_optimize() with the same NLopt seed, checking every
+/// point, and then goes on live, bit for bit as if never interrupted.
+#include <compctl/core/optimizer.hpp>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "registry.hpp"
+
+namespace compctl {
+
+class NloptRun;
+
+/// Settings shared by all NLopt algorithms; a setting an algorithm has no use for is ignored by it.
+/// Tolerances are off by default: the run loop's budget decides, and local algorithms still end on their
+/// own at machine precision (reported as converged). GN_CRS2_LM tests its tolerances on a single step of
+/// its best point, so even xtol_rel = 1e-10 stopped it early (Rastrigin 2-D: 2 of 10 seeds at f = 0.019
+/// and 0.39).
+struct NloptParameters {
+  double xtol_rel = 0.0;       ///< NLopt's relative x tolerance (0 = off)
+  double xtol_abs = 0.0;       ///< absolute x tolerance, every coordinate (0 = off)
+  double ftol_rel = 0.0;       ///< relative f tolerance (0 = off)
+  double ftol_abs = 0.0;       ///< absolute f tolerance (0 = off)
+  int maxeval = 0;             ///< NLopt's own evaluation limit (0 = none: the run loop's budget normally decides)
+  double initial_step = 0.25;  ///< first step of local searches, as a fraction of the initial region's width
+  int population = 0;          ///< CRS2, ISRES, ESCH, MLSL population; 0 = NLopt's default
+  std::string local_algorithm = "LN_BOBYQA";  ///< MLSL's local optimiser (an LN_* algorithm)
+  std::string start = "uniform";              ///< x0: "uniform" (a sample of the initial region) or "center"
+  double global_box = 1.0;  ///< global algorithms on unbounded coordinates: the initial region scaled by this
+
+  /// owner names the optimiser in errors ("nlopt:LN_BOBYQA"). Throws ConfigError naming field and value.
+  void validate(const std::string& owner) const;
+  /// Throws ConfigError for an unknown field, a wrong type or a bad value.
+  static NloptParameters from_json(const std::string& owner, const nlohmann::json& overrides);
+  nlohmann::json to_json() const;
+};
+
+class NloptOptimizer final : public Optimizer {
+ public:
+  /// algorithm: one of algorithms(), without the "nlopt:" prefix. Starts NLopt (see NloptRun). Throws
+  /// ConfigError for an unknown algorithm, bad parameters, or a problem NLopt refuses (e.g. GN_AGS beyond
+  /// its dimension limit), naming the setting.
+  NloptOptimizer(std::string algorithm, SearchSpace space, NloptParameters parameters, std::uint64_t seed);
+  /// Stops NLopt's worker thread (it never hangs, whether NLopt waits for a fitness or has finished).
+  ~NloptOptimizer() override;
+
+  std::string name() const override { return "nlopt:" + algorithm_; }
+  nlohmann::json parameters() const override { return parameters_.to_json(); }
+
+  /// The derivative-free algorithms this build of NLopt offers, by NLopt's names ("GN_CRS2_LM", ...):
+  /// gradient-based (LD_, GD_) and constraint-only (AUGLAG) ones are left out, and so is any this library
+  /// build lacks (Debian's C library has no GN_AGS: that lives in libnlopt_cxx).
+  static std::vector<std::string> algorithms();
+  /// True for GN_* algorithms, which search a finite box.
+  static bool is_global(const std::string& algorithm);
+
+  /// How NLopt ended: its result name and message ("XTOL_REACHED", "FAILURE: ..."); empty while it runs.
+  const std::string& outcome() const { return outcome_; }
+  /// The box NLopt searches.
+  const Eigen::VectorXd& nlopt_lower() const { return lower_; }
+  const Eigen::VectorXd& nlopt_upper() const { return upper_; }
+
+ protected:
+  /// One candidate: the point NLopt waits on (asking again before tell() gives it again).
+  Population do_ask() override;
+  /// Throws std::invalid_argument unless candidates is the single point asked.
+  void do_tell(const Population& candidates, const std::vector<double>& fitness) override;
+  nlohmann::json do_save_state() const override;
+  /// Throws StateError when the parameters differ or the replay diverges.
+  void do_load_state(const nlohmann::json& state) override;
+
+ private:
+  std::unique_ptr<NloptRun> start_run() const;
+  void check_run();
+  double to_nlopt(double fitness);
+
+  std::string algorithm_;
+  NloptParameters parameters_;
+  Eigen::VectorXd lower_, upper_, step_;
+  Genotype start_;
+  std::uint64_t nlopt_seed_ = 0;
+  std::unique_ptr<NloptRun> run_;
+  std::vector<double> told_;               // every fitness told, in order, as tell() received it
+  std::vector<std::uint64_t> point_hash_;  // and a hash of the point it was for
+  std::optional<double> worst_;            // the worst finite fitness NLopt was given
+  std::string outcome_;
+};
+
+/// One registry entry per algorithm in NloptOptimizer::algorithms(), named "nlopt:<ALGORITHM>".
+std::vector<OptimizerInfo> nlopt_optimizer_infos();
+
+}  // namespace compctl
