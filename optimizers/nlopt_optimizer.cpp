@@ -203,7 +203,7 @@ NloptOptimizer::NloptOptimizer(std::string algorithm, SearchSpace space, NloptPa
   nlopt_seed_ = rng().split(kNloptSeedPurpose).next();
   start_ = parameters_.start == "center" ? Genotype(0.5 * (s.init_lower + s.init_upper)) : sample_initial_region();
 
-  run_ = start_run();
+  run_ = start_run(nlopt_seed_, start_);
   if (run_->finished()) {
     std::string why = "NLopt refused to start (" + run_->result_name();
     if (!run_->message().empty()) why += ": " + run_->message();
@@ -215,13 +215,13 @@ NloptOptimizer::NloptOptimizer(std::string algorithm, SearchSpace space, NloptPa
 
 NloptOptimizer::~NloptOptimizer() = default;
 
-std::unique_ptr<NloptRun> NloptOptimizer::start_run() const {
+std::unique_ptr<NloptRun> NloptOptimizer::start_run(std::uint64_t nlopt_seed, const Genotype& start) const {
   NloptRunSettings s;
   s.algorithm = algorithm_;
   s.local_algorithm = parameters_.local_algorithm;
   s.lower = lower_;
   s.upper = upper_;
-  s.start = start_;
+  s.start = start;
   s.initial_step = step_;
   s.xtol_rel = parameters_.xtol_rel;
   s.xtol_abs = parameters_.xtol_abs;
@@ -229,7 +229,7 @@ std::unique_ptr<NloptRun> NloptOptimizer::start_run() const {
   s.ftol_abs = parameters_.ftol_abs;
   s.maxeval = parameters_.maxeval;
   s.population = static_cast<unsigned>(parameters_.population);
-  s.seed = nlopt_seed_;
+  s.seed = nlopt_seed;
   return std::make_unique<NloptRun>(s);
 }
 
@@ -250,13 +250,13 @@ Population NloptOptimizer::do_ask() { return {space().clip(run_->point())}; }
 // A non-finite evaluation (kWorstFitness by now) becomes "worse than the worst finite fitness so far"
 // rather than a huge number (see kNloptFitnessLimit); the penalty does not feed the worst, so a run of
 // failures does not escalate it. A pure function of the sequence told, so a replay repeats it.
-double NloptOptimizer::to_nlopt(double fitness) {
+double NloptOptimizer::to_nlopt(double fitness, std::optional<double>& worst) {
   if (fitness == kWorstFitness) {
-    const double penalty = worst_ ? *worst_ + std::abs(*worst_) + 1.0 : 1.0;
+    const double penalty = worst ? *worst + std::abs(*worst) + 1.0 : 1.0;
     return std::min(penalty, kNloptFitnessLimit);
   }
   const double clamped = std::clamp(fitness, -kNloptFitnessLimit, kNloptFitnessLimit);
-  if (!worst_ || clamped > *worst_) worst_ = clamped;
+  if (!worst || clamped > *worst) worst = clamped;
   return clamped;
 }
 
@@ -266,7 +266,7 @@ void NloptOptimizer::do_tell(const Population& candidates, const std::vector<dou
   told_.push_back(fitness[0]);
   point_hash_.push_back(point_hash(run_->point()));
   try {
-    run_->answer(to_nlopt(fitness[0]));
+    run_->answer(to_nlopt(fitness[0], worst_));
   } catch (...) {
     outcome_ = "an exception inside NLopt's objective callback";
     stop(StopReason::optimizer_failed);
@@ -304,17 +304,21 @@ void NloptOptimizer::do_load_state(const nlohmann::json& state) {
                      std::to_string(hashes.size()) + " point hashes and " + std::to_string(evaluations()) +
                      " evaluations; they must agree");
 
-  nlopt_seed_ = std::stoull(state.at("nlopt_seed").get<std::string>());
-  start_ = start;
-  worst_.reset();
-  std::unique_ptr<NloptRun> run = start_run();
+  const std::uint64_t nlopt_seed = std::stoull(state.at("nlopt_seed").get<std::string>());
+
+  // Replayed into locals, so that a diverging replay leaves this optimiser's NLopt side as it was.
+  std::optional<double> worst;
+  std::unique_ptr<NloptRun> run = start_run(nlopt_seed, start);
   for (std::size_t k = 0; k < fitness.size(); ++k) {
     const std::string at = std::to_string(k + 1) + " of " + std::to_string(fitness.size());
     if (run->finished()) throw StateError(name() + ": replay diverged: NLopt ended before recorded evaluation " + at);
     if (point_hash(run->point()) != hashes[k])
       throw StateError(name() + ": replay diverged: NLopt asked for another point at recorded evaluation " + at);
-    run->answer(to_nlopt(fitness[k]));
+    run->answer(to_nlopt(fitness[k], worst));
   }
+  nlopt_seed_ = nlopt_seed;
+  start_ = start;
+  worst_ = worst;
   run_ = std::move(run);
   told_ = std::move(fitness);
   point_hash_ = std::move(hashes);

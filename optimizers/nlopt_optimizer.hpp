@@ -72,8 +72,9 @@ class NloptOptimizer final : public Optimizer {
 
   /// How NLopt ended: its result name and message ("XTOL_REACHED", "FAILURE: ..."); empty while it runs.
   const std::string& outcome() const { return outcome_; }
-  /// The box NLopt searches.
+  /// The box NLopt searches: lower corner.
   const Eigen::VectorXd& nlopt_lower() const { return lower_; }
+  /// The box NLopt searches: upper corner.
   const Eigen::VectorXd& nlopt_upper() const { return upper_; }
 
  protected:
@@ -82,13 +83,13 @@ class NloptOptimizer final : public Optimizer {
   /// Throws std::invalid_argument unless candidates is the single point asked.
   void do_tell(const Population& candidates, const std::vector<double>& fitness) override;
   nlohmann::json do_save_state() const override;
-  /// Throws StateError when the parameters differ or the replay diverges.
+  /// Throws StateError when the parameters differ or the replay diverges (NLopt's side is then unchanged).
   void do_load_state(const nlohmann::json& state) override;
 
  private:
-  std::unique_ptr<NloptRun> start_run() const;
+  std::unique_ptr<NloptRun> start_run(std::uint64_t nlopt_seed, const Genotype& start) const;
   void check_run();
-  double to_nlopt(double fitness);
+  static double to_nlopt(double fitness, std::optional<double>& worst);
 
   std::string algorithm_;
   NloptParameters parameters_;
