@@ -8,6 +8,7 @@
 #include <compctl/core/error.hpp>
 
 #include "cmaes.hpp"
+#include "nlopt_optimizer.hpp"
 #include "random_search.hpp"
 
 namespace compctl {
@@ -19,6 +20,7 @@ std::vector<OptimizerInfo> builtin_optimizers() {
   std::vector<OptimizerInfo> all;
   all.push_back(random_search_info());
   for (auto& info : cmaes_infos()) all.push_back(std::move(info));
+  for (auto& info : nlopt_optimizer_infos()) all.push_back(std::move(info));
   return all;
 }
 
