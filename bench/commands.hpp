@@ -7,6 +7,7 @@ namespace compctl::cli {
 void add_list_command(CLI::App& app);
 void add_optimize_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+void add_fit_command(CLI::App& app);
 
 class Flags;
 /// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.

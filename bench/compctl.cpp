@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   compctl::cli::add_list_command(app);
   compctl::cli::add_optimize_command(app);
   compctl::cli::add_compare_command(app);
+  compctl::cli::add_fit_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
