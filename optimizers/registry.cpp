@@ -8,6 +8,7 @@
 #include <compctl/core/error.hpp>
 
 #include "random_search.hpp"
+#include "rbm_es.hpp"
 
 namespace compctl {
 namespace {
@@ -17,6 +18,8 @@ namespace {
 std::vector<OptimizerInfo> builtin_optimizers() {
   std::vector<OptimizerInfo> all;
   all.push_back(random_search_info());
+  all.push_back(rbm_es_info());
+  all.push_back(rbm_es_scaled_info());
   return all;
 }
 

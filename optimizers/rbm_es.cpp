@@ -1,0 +1,285 @@
+#include "rbm_es.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <numeric>
+
+#include "parameters.hpp"
+
+namespace compctl {
+namespace {
+
+const char* variant_name(RbmEsVariant v) { return v == RbmEsVariant::paper ? "rbm-es" : "rbm-es-scaled"; }
+
+bool one_of(const std::string& value, std::initializer_list<const char*> allowed) {
+  return std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return value == a; });
+}
+
+// Folds x back into [lo, hi] (mirror at each finite bound); a one-sided bound mirrors once.
+double reflect(double x, double lo, double hi) {
+  if (x >= lo && x <= hi) return x;
+  if (std::isfinite(lo) && std::isfinite(hi)) {
+    const double width = hi - lo;
+    double y = std::fmod(x - lo, 2.0 * width);
+    if (y < 0.0) y += 2.0 * width;
+    return std::clamp(y <= width ? lo + y : lo + 2.0 * width - y, lo, hi);
+  }
+  if (x < lo) return std::min(2.0 * lo - x, hi);
+  return std::max(2.0 * hi - x, lo);
+}
+
+}  // namespace
+
+// ---- parameters ----
+
+void RbmEsParameters::validate(const std::string& owner) const {
+  const char* o = owner.c_str();
+  require(parents >= 1, o, "parents", parents, "must be >= 1");
+  require(offspring >= parents, o, "offspring", offspring, "must be >= parents (comma selection)");
+  require(hidden >= 1 && hidden <= 100000, o, "hidden", hidden, "must be in [1, 100000]");
+  require(gibbs_steps >= 1, o, "gibbs_steps", gibbs_steps, "must be >= 1");
+  require(std::isfinite(variance) && variance > 0.0, o, "variance", double_to_json(variance), "must be finite and > 0");
+  require(std::isfinite(learning_rate) && learning_rate > 0.0, o, "learning_rate", double_to_json(learning_rate),
+          "must be finite and > 0");
+  require(momentum >= 0.0 && momentum < 1.0, o, "momentum", double_to_json(momentum), "must be in [0, 1)");
+  require(noise_decay > 0.0 && noise_decay <= 1.0, o, "noise_decay", double_to_json(noise_decay), "must be in (0, 1]");
+  if (initial_noise)
+    require(std::isfinite(*initial_noise) && *initial_noise >= 0.0, o, "initial_noise", double_to_json(*initial_noise),
+            "must be finite and >= 0 (or null: the initial region's variance)");
+  require(std::isfinite(weight_init_sd) && weight_init_sd >= 0.0, o, "weight_init_sd", double_to_json(weight_init_sd),
+          "must be finite and >= 0");
+  require(one_of(chain_start, {"random-parent", "cyclic-parent"}), o, "chain_start", chain_start,
+          "must be random-parent or cyclic-parent");
+  require(cd_updates >= 0, o, "cd_updates", cd_updates, "must be >= 0");
+  require(cd_steps >= 1, o, "cd_steps", cd_steps, "must be >= 1");
+  require(one_of(visible_bias_init, {"centre", "zero"}), o, "visible_bias_init", visible_bias_init,
+          "must be centre or zero");
+  require(one_of(bounds, {"clip", "reflect"}), o, "bounds", bounds, "must be clip or reflect");
+  require(std::isfinite(weight_decay) && weight_decay >= 0.0, o, "weight_decay", double_to_json(weight_decay),
+          "must be finite and >= 0");
+  require(std::isfinite(max_gradient_norm) && max_gradient_norm >= 0.0, o, "max_gradient_norm",
+          double_to_json(max_gradient_norm), "must be finite and >= 0 (0: off)");
+}
+
+RbmEsParameters RbmEsParameters::from_json(const std::string& owner, const nlohmann::json& j) {
+  reject_unknown_fields(owner, j,
+                        {"parents", "offspring", "hidden", "gibbs_steps", "variance", "learning_rate", "momentum",
+                         "noise_decay", "initial_noise", "weight_init_sd", "chain_start", "cd_updates", "cd_steps",
+                         "visible_bias_init", "bounds", "weight_decay", "max_gradient_norm"});
+  RbmEsParameters p;
+  read_field(owner, j, "parents", p.parents);
+  read_field(owner, j, "offspring", p.offspring);
+  read_field(owner, j, "hidden", p.hidden);
+  read_field(owner, j, "gibbs_steps", p.gibbs_steps);
+  read_field(owner, j, "variance", p.variance);
+  read_field(owner, j, "learning_rate", p.learning_rate);
+  read_field(owner, j, "momentum", p.momentum);
+  read_field(owner, j, "noise_decay", p.noise_decay);
+  if (const auto it = j.find("initial_noise"); it != j.end() && !it->is_null()) {
+    double t0 = 0.0;
+    read_field(owner, j, "initial_noise", t0);
+    p.initial_noise = t0;
+  }
+  read_field(owner, j, "weight_init_sd", p.weight_init_sd);
+  read_field(owner, j, "chain_start", p.chain_start);
+  read_field(owner, j, "cd_updates", p.cd_updates);
+  read_field(owner, j, "cd_steps", p.cd_steps);
+  read_field(owner, j, "visible_bias_init", p.visible_bias_init);
+  read_field(owner, j, "bounds", p.bounds);
+  read_field(owner, j, "weight_decay", p.weight_decay);
+  read_field(owner, j, "max_gradient_norm", p.max_gradient_norm);
+  p.validate(owner);
+  return p;
+}
+
+nlohmann::json RbmEsParameters::to_json() const {
+  return {{"parents", parents},
+          {"offspring", offspring},
+          {"hidden", hidden},
+          {"gibbs_steps", gibbs_steps},
+          {"variance", variance},
+          {"learning_rate", learning_rate},
+          {"momentum", momentum},
+          {"noise_decay", noise_decay},
+          {"initial_noise", initial_noise ? nlohmann::json(*initial_noise) : nlohmann::json()},
+          {"weight_init_sd", weight_init_sd},
+          {"chain_start", chain_start},
+          {"cd_updates", cd_updates},
+          {"cd_steps", cd_steps},
+          {"visible_bias_init", visible_bias_init},
+          {"bounds", bounds},
+          {"weight_decay", weight_decay},
+          {"max_gradient_norm", max_gradient_norm}};
+}
+
+// ---- the optimiser ----
+
+namespace {
+GaussianBernoulliRbmConfig rbm_config(Eigen::Index dimension, const RbmEsParameters& p) {
+  GaussianBernoulliRbmConfig c;
+  c.visible = static_cast<int>(dimension);
+  c.hidden = p.hidden;
+  c.variance = p.variance;
+  c.hidden_bias = HiddenBiasConvention::over_variance;  // the paper's p(h | v) = sigmoid((b + v.W) / sigma2)
+  return c;
+}
+
+// validate() before the members that depend on the parameters are built.
+const RbmEsParameters& validated(const RbmEsParameters& p, RbmEsVariant v) {
+  p.validate(variant_name(v));
+  return p;
+}
+}  // namespace
+
+RbmEs::RbmEs(SearchSpace space, RbmEsParameters parameters, std::uint64_t seed, RbmEsVariant variant)
+    : Optimizer(std::move(space), seed),
+      parameters_(validated(parameters, variant)),
+      variant_(variant),
+      rbm_(rbm_config(this->space().dimension(), parameters_)) {
+  const SearchSpace& s = this->space();
+  centre_ = 0.5 * (s.init_lower + s.init_upper);
+  half_width_ = 0.5 * (s.init_upper - s.init_lower);
+  rbm_.initialize(rng(), parameters_.weight_init_sd);
+  if (parameters_.visible_bias_init == "centre") rbm_.set_visible_bias(to_model(centre_));
+  if (parameters_.initial_noise) {
+    noise_ = Eigen::VectorXd::Constant(s.dimension(), *parameters_.initial_noise);
+  } else {
+    // The variance of the uniform initial region, in model coordinates: width^2 / 12.
+    const Eigen::VectorXd width = variant_ == RbmEsVariant::paper ? Eigen::VectorXd(s.init_upper - s.init_lower)
+                                                                  : Eigen::VectorXd::Constant(s.dimension(), 2.0);
+    noise_ = width.array().square() / 12.0;
+  }
+}
+
+std::string RbmEs::name() const { return variant_name(variant_); }
+
+Eigen::VectorXd RbmEs::to_model(const Genotype& x) const {
+  if (variant_ == RbmEsVariant::paper) return x;
+  return (x - centre_).cwiseQuotient(half_width_);
+}
+
+Genotype RbmEs::from_model(const Eigen::VectorXd& y) const {
+  if (variant_ == RbmEsVariant::paper) return y;
+  return centre_ + half_width_.cwiseProduct(y);
+}
+
+Genotype RbmEs::into_bounds(Genotype x) const {
+  const SearchSpace& s = space();
+  if (parameters_.bounds == "clip") return s.clip(x);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = reflect(x[i], s.lower[i], s.upper[i]);
+  return x;
+}
+
+Population RbmEs::do_ask() {
+  Population out;
+  out.reserve(static_cast<std::size_t>(parameters_.offspring));
+  if (parents_.rows() == 0) {
+    for (int k = 0; k < parameters_.offspring; ++k) out.push_back(sample_initial_region());
+    return out;
+  }
+  const Eigen::Index n = parameters_.offspring;
+  Eigen::MatrixXd chains(n, parents_.cols());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index parent =
+        parameters_.chain_start == "random-parent"
+            ? static_cast<Eigen::Index>(rng().below(static_cast<std::uint64_t>(parents_.rows())))
+            : k % parents_.rows();
+    chains.row(k) = parents_.row(parent);
+  }
+  Eigen::MatrixXd hidden;
+  for (int step = 0; step < parameters_.gibbs_steps; ++step) rbm_.gibbs_step(chains, hidden, rng(), noise_);
+  for (Eigen::Index k = 0; k < n; ++k) out.push_back(into_bounds(from_model(chains.row(k).transpose())));
+  return out;
+}
+
+void RbmEs::do_tell(const Population& candidates, const std::vector<double>& fitness) {
+  if (candidates.empty()) return;
+  const bool from_model_samples = parents_.rows() > 0;  // the uniform first population used no noise
+
+  std::vector<std::size_t> order(candidates.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fitness[a] < fitness[b]; });
+  const std::size_t selected = std::min(order.size(), static_cast<std::size_t>(parameters_.parents));
+  const Eigen::Index d = space().dimension();
+  parents_.resize(static_cast<Eigen::Index>(selected), d);
+  for (std::size_t k = 0; k < selected; ++k)
+    parents_.row(static_cast<Eigen::Index>(k)) = to_model(candidates[order[k]]).transpose();
+  population_.resize(static_cast<Eigen::Index>(candidates.size()), d);
+  fitness_.resize(static_cast<Eigen::Index>(candidates.size()));
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    population_.row(static_cast<Eigen::Index>(k)) = candidates[k].transpose();
+    fitness_[static_cast<Eigen::Index>(k)] = fitness[k];
+  }
+
+  // The paper's update is lr * (<v h>_data - <v h>_model) (likewise for the biases). In the RBM's energy
+  // (over-variance convention, shared sigma2) the log-likelihood gradient is that difference / sigma2, so
+  // gradient_scale = sigma2 gives the paper's rule exactly; decay and clipping apply in the same units.
+  CdSettings cd;
+  cd.steps = parameters_.cd_steps;
+  cd.learning_rate = parameters_.learning_rate;
+  cd.momentum = parameters_.momentum;
+  cd.weight_decay = parameters_.weight_decay;
+  cd.max_gradient_norm = parameters_.max_gradient_norm;
+  cd.gradient_scale = parameters_.variance;
+  try {
+    for (int u = 0; u < parameters_.cd_updates; ++u) rbm_.cd_update(parents_, cd, rng());
+  } catch (const RbmNumericalError& e) {
+    throw RbmNumericalError(name() + " generation " + std::to_string(generation_ + 1) + ": " + e.what(), e.update(),
+                            e.parameter());
+  }
+  if (from_model_samples) noise_ *= parameters_.noise_decay;
+  ++generation_;
+}
+
+nlohmann::json RbmEs::do_save_state() const {
+  return {{"variant", variant_name(variant_)},
+          {"generation", generation_},
+          {"rbm", rbm_.to_json()},
+          {"noise", vector_to_json(noise_)},
+          {"parents", matrix_to_json(parents_)},
+          {"population", matrix_to_json(population_)},
+          {"fitness", vector_to_json(fitness_)}};
+}
+
+void RbmEs::do_load_state(const nlohmann::json& state) {
+  const Eigen::Index d = space().dimension();
+  GaussianBernoulliRbm rbm = GaussianBernoulliRbm::from_json(state.at("rbm"));
+  if (rbm.visible() != d || rbm.hidden() != parameters_.hidden)
+    throw StateError(name() + ": the saved RBM is " + std::to_string(rbm.visible()) + "x" +
+                     std::to_string(rbm.hidden()) + ", the parameters want " + std::to_string(d) + "x" +
+                     std::to_string(parameters_.hidden));
+  Eigen::VectorXd noise = vector_from_json(state.at("noise"), "noise");
+  Eigen::MatrixXd parents = matrix_from_json(state.at("parents"), "parents");
+  Eigen::MatrixXd population = matrix_from_json(state.at("population"), "population");
+  Eigen::VectorXd fitness = vector_from_json(state.at("fitness"), "fitness");
+  if (noise.size() != d) throw StateError(name() + ": saved noise has the wrong size");
+  if (parents.rows() > 0 && parents.cols() != d) throw StateError(name() + ": saved parents have the wrong width");
+  if (population.rows() > 0 && population.cols() != d)
+    throw StateError(name() + ": saved population has the wrong width");
+  if (fitness.size() != population.rows()) throw StateError(name() + ": saved fitness and population differ in size");
+  generation_ = state.at("generation").get<std::uint64_t>();
+  rbm_ = std::move(rbm);
+  noise_ = std::move(noise);
+  parents_ = std::move(parents);
+  population_ = std::move(population);
+  fitness_ = std::move(fitness);
+}
+
+OptimizerInfo rbm_es_info() {
+  return {"rbm-es", "RBM-ES (Makukhin 2014): comma ES sampling offspring from an incrementally trained Gaussian RBM",
+          [](const SearchSpace& space, const nlohmann::json& p, std::uint64_t seed) -> std::unique_ptr<Optimizer> {
+            return std::make_unique<RbmEs>(space, RbmEsParameters::from_json("rbm-es", p), seed, RbmEsVariant::paper);
+          }};
+}
+
+OptimizerInfo rbm_es_scaled_info() {
+  return {"rbm-es-scaled", "RBM-ES on the initial region mapped to [-1, 1]",
+          [](const SearchSpace& space, const nlohmann::json& p, std::uint64_t seed) -> std::unique_ptr<Optimizer> {
+            return std::make_unique<RbmEs>(space, RbmEsParameters::from_json("rbm-es-scaled", p), seed,
+                                           RbmEsVariant::scaled);
+          }};
+}
+
+}  // namespace compctl

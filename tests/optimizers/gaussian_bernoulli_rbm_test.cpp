@@ -1,0 +1,442 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <compctl/core/error.hpp>
+#include <compctl/optimizers/gaussian_bernoulli_rbm.hpp>
+#include <vector>
+
+namespace compctl {
+namespace {
+
+double sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+double softplus(double x) { return std::log1p(std::exp(x)); }
+
+// D = 2, H = 2, every number small enough to check by hand below.
+GaussianBernoulliRbm hand_rbm(bool per_unit, HiddenBiasConvention convention) {
+  GaussianBernoulliRbmConfig config;
+  config.visible = 2;
+  config.hidden = 2;
+  config.per_unit_variance = per_unit;
+  config.hidden_bias = convention;
+  GaussianBernoulliRbm rbm(config);
+  Eigen::MatrixXd w(2, 2);
+  w << 0.5, -1.0,  // w_11, w_12
+      0.25, 2.0;   // w_21, w_22
+  rbm.set_weights(w);
+  rbm.set_hidden_bias(Eigen::Vector2d(0.1, -0.2));
+  rbm.set_visible_bias(Eigen::Vector2d(1.0, -1.0));
+  if (per_unit)
+    rbm.set_variance(Eigen::Vector2d(0.5, 2.0));
+  else
+    rbm.set_variance(Eigen::VectorXd::Constant(1, 0.5));
+  return rbm;
+}
+
+TEST(GaussianBernoulliRbm, ConditionalsMatchHandComputedValues) {
+  const Eigen::MatrixXd v = Eigen::RowVector2d(2.0, 3.0);
+  Eigen::MatrixXd p;
+
+  // Plain, shared s^2 = 0.5: a_1 = 0.1 + (0.5*2 + 0.25*3)/0.5 = 3.6, a_2 = -0.2 + (-1*2 + 2*3)/0.5 = 7.8.
+  hand_rbm(false, HiddenBiasConvention::plain).hidden_probabilities(v, p);
+  EXPECT_NEAR(p(0, 0), sigmoid(3.6), 1e-15);
+  EXPECT_NEAR(p(0, 1), sigmoid(7.8), 1e-15);
+
+  // RBM-ES form: a_j = (b_j + sum_i v_i w_ij) / s^2: a_1 = (0.1 + 1.75)/0.5 = 3.7, a_2 = (-0.2 + 4)/0.5 = 7.6.
+  hand_rbm(false, HiddenBiasConvention::over_variance).hidden_probabilities(v, p);
+  EXPECT_NEAR(p(0, 0), sigmoid(3.7), 1e-15);
+  EXPECT_NEAR(p(0, 1), sigmoid(7.6), 1e-15);
+
+  // Per-unit s^2 = (0.5, 2): a_1 = 0.1 + 0.5*2/0.5 + 0.25*3/2 = 2.475, a_2 = -0.2 - 1*2/0.5 + 2*3/2 = -1.2.
+  const GaussianBernoulliRbm per_unit = hand_rbm(true, HiddenBiasConvention::plain);
+  per_unit.hidden_probabilities(v, p);
+  EXPECT_NEAR(p(0, 0), sigmoid(2.475), 1e-15);
+  EXPECT_NEAR(p(0, 1), sigmoid(-1.2), 1e-15);
+
+  // E[v | h] = c + W h: h = (1, 0) -> (1.5, -0.75); h = (1, 1) -> (0.5, 1.25).
+  Eigen::MatrixXd h(2, 2);
+  h << 1, 0, 1, 1;
+  Eigen::MatrixXd mean;
+  per_unit.visible_mean(h, mean);
+  EXPECT_DOUBLE_EQ(mean(0, 0), 1.5);
+  EXPECT_DOUBLE_EQ(mean(0, 1), -0.75);
+  EXPECT_DOUBLE_EQ(mean(1, 0), 0.5);
+  EXPECT_DOUBLE_EQ(mean(1, 1), 1.25);
+
+  // F(v) = (2-1)^2/(2*0.5) + (3+1)^2/(2*2) - softplus(2.475) - softplus(-1.2) = 1 + 4 - ...
+  EXPECT_NEAR(per_unit.free_energy(v)[0], 5.0 - softplus(2.475) - softplus(-1.2), 1e-13);
+}
+
+TEST(GaussianBernoulliRbm, SamplersFollowTheConditionals) {
+  // Each sampled unit is checked against its conditional: Bernoulli frequencies within 5 binomial standard
+  // errors, Gaussian means and variances within 5 standard errors (n = 200000 rows).
+  const GaussianBernoulliRbm rbm = hand_rbm(true, HiddenBiasConvention::plain);
+  constexpr int n = 200000;
+  Rng rng(7);
+  Eigen::MatrixXd v = Eigen::RowVector2d(0.3, -0.4).replicate(n, 1);
+  Eigen::MatrixXd p, h;
+  rbm.hidden_probabilities(v.topRows(1), p);
+  rbm.sample_hidden(v, rng, h);
+  for (int j = 0; j < 2; ++j) {
+    const double freq = h.col(j).mean();
+    EXPECT_NEAR(freq, p(0, j), 5.0 * std::sqrt(p(0, j) * (1 - p(0, j)) / n)) << "hidden unit " << j;
+  }
+  Eigen::MatrixXd hidden = Eigen::RowVector2d(1.0, 1.0).replicate(n, 1);
+  const Eigen::Vector2d extra(0.7, 0.0);
+  rbm.sample_visible(hidden, rng, v, extra);
+  const Eigen::Vector2d expected_mean(0.5, 1.25), expected_var(0.5 + 0.7, 2.0);
+  for (int i = 0; i < 2; ++i) {
+    const double mean = v.col(i).mean();
+    const double var = (v.col(i).array() - mean).square().sum() / (n - 1);
+    EXPECT_NEAR(mean, expected_mean[i], 5.0 * std::sqrt(expected_var[i] / n)) << "visible unit " << i;
+    EXPECT_NEAR(var, expected_var[i], 5.0 * expected_var[i] * std::sqrt(2.0 / n)) << "visible unit " << i;
+  }
+}
+
+TEST(GaussianBernoulliRbm, ZigguratNormalsHaveNormalMomentsAndTail) {
+  // n = 4e6: the mean within 5/sqrt(n), the variance within 5 sqrt(2/n), the fraction beyond the ziggurat's
+  // tail start R = 3.4426 (2 (1 - Phi(R)) = 5.7607e-4, drawn by the separate tail sampler) within 5 binomial
+  // standard errors, and the fraction beyond 1 (0.317311) likewise.
+  constexpr int n = 4000000;
+  Eigen::MatrixXd z(2000, 2000);
+  Rng rng(3);
+  fill_standard_normal(rng, z);
+  const double mean = z.mean();
+  const double var = (z.array() - mean).square().sum() / (n - 1);
+  EXPECT_NEAR(mean, 0.0, 5.0 / std::sqrt(n));
+  EXPECT_NEAR(var, 1.0, 5.0 * std::sqrt(2.0 / n));
+  const double tail = (z.array().abs() > 3.442619855899).cast<double>().sum() / n;
+  const double p_tail = std::erfc(3.442619855899 / std::sqrt(2.0));
+  EXPECT_NEAR(tail, p_tail, 5.0 * std::sqrt(p_tail * (1 - p_tail) / n));
+  const double one = (z.array().abs() > 1.0).cast<double>().sum() / n;
+  const double p_one = std::erfc(1.0 / std::sqrt(2.0));
+  EXPECT_NEAR(one, p_one, 5.0 * std::sqrt(p_one * (1 - p_one) / n));
+}
+
+// A D = 3, H = 4 model with clearly non-Gaussian (multimodal) marginal, per-unit or shared variances.
+GaussianBernoulliRbm moment_rbm(bool per_unit, HiddenBiasConvention convention) {
+  GaussianBernoulliRbmConfig config;
+  config.visible = 3;
+  config.hidden = 4;
+  config.per_unit_variance = per_unit;
+  config.hidden_bias = convention;
+  GaussianBernoulliRbm rbm(config);
+  Eigen::MatrixXd w(3, 4);
+  w << 1.2, -0.8, 0.3, 0.0,  //
+      0.4, 1.0, -0.9, 0.5,   //
+      -0.6, 0.2, 0.7, -1.1;
+  rbm.set_weights(w);
+  rbm.set_hidden_bias(Eigen::Vector4d(-0.5, 0.3, 0.0, 0.2));
+  rbm.set_visible_bias(Eigen::Vector3d(0.5, -0.3, 0.1));
+  if (per_unit)
+    rbm.set_variance(Eigen::Vector3d(0.6, 1.0, 0.4));
+  else
+    rbm.set_variance(Eigen::VectorXd::Constant(1, 0.7));
+  return rbm;
+}
+
+void expect_gibbs_moments_match(const GaussianBernoulliRbm& rbm, std::uint64_t seed) {
+  // 256 independent chains x 4000 sweeps after 200 of burn-in. Each chain's time average is one draw; the
+  // 256 of them are independent, so their spread gives the standard error of the overall average whatever
+  // the autocorrelation. Tolerance: 5 of those standard errors (a false alarm about once in 1.7 million per
+  // entry), and the standard errors themselves must be small (< 0.02) so that the check has teeth.
+  constexpr int chains = 256, burn_in = 200, sweeps = 4000;
+  const int d = rbm.visible();
+  Rng rng(seed);
+  Eigen::MatrixXd v = Eigen::MatrixXd::Zero(chains, d), h;
+  for (int s = 0; s < burn_in; ++s) rbm.gibbs_step(v, h, rng);
+  const int stats = d + d * (d + 1) / 2;
+  Eigen::MatrixXd sums = Eigen::MatrixXd::Zero(chains, stats);
+  for (int s = 0; s < sweeps; ++s) {
+    rbm.gibbs_step(v, h, rng);
+    int k = 0;
+    for (int i = 0; i < d; ++i) sums.col(k++) += v.col(i);
+    for (int i = 0; i < d; ++i)
+      for (int j = i; j < d; ++j) sums.col(k++) += v.col(i).cwiseProduct(v.col(j));
+  }
+  const Eigen::MatrixXd per_chain = sums / sweeps;
+  const RbmExactMoments exact = rbm.exact_moments();
+  int k = 0;
+  auto check = [&](double expected, const std::string& what) {
+    const double mean = per_chain.col(k).mean();
+    const double se = std::sqrt((per_chain.col(k).array() - mean).square().sum() / (chains - 1) / chains);
+    EXPECT_LT(se, 0.02) << what;
+    EXPECT_NEAR(mean, expected, 5.0 * se) << what << " (standard error " << se << ")";
+    ++k;
+  };
+  for (int i = 0; i < d; ++i) check(exact.visible_mean[i], "E[v_" + std::to_string(i) + "]");
+  for (int i = 0; i < d; ++i)
+    for (int j = i; j < d; ++j) {
+      std::string what = "E[v_";
+      what += std::to_string(i);
+      what += " v_";
+      what += std::to_string(j);
+      what += "]";
+      check(exact.visible_second_moment(i, j), what);
+    }
+}
+
+TEST(GaussianBernoulliRbm, LongGibbsChainsMatchExactMoments) {
+  expect_gibbs_moments_match(moment_rbm(true, HiddenBiasConvention::plain), 11);
+  expect_gibbs_moments_match(moment_rbm(false, HiddenBiasConvention::over_variance), 12);
+}
+
+// log sum_h exp(-E(v, h)) straight from the energy, as written in the header.
+double log_unnormalised(const GaussianBernoulliRbm& rbm, const Eigen::VectorXd& v) {
+  const int d = rbm.visible(), nh = rbm.hidden();
+  const bool over = rbm.config().hidden_bias == HiddenBiasConvention::over_variance;
+  std::vector<double> terms;
+  for (int state = 0; state < (1 << nh); ++state) {
+    double e = 0.0;
+    for (int i = 0; i < d; ++i) {
+      const double s2 = rbm.variance()[i];
+      e += (v[i] - rbm.visible_bias()[i]) * (v[i] - rbm.visible_bias()[i]) / (2 * s2);
+      for (int j = 0; j < nh; ++j)
+        if (state >> j & 1) e -= v[i] * rbm.weights()(i, j) / s2;
+    }
+    for (int j = 0; j < nh; ++j)
+      if (state >> j & 1) e -= rbm.hidden_bias()[j] / (over ? rbm.variance()[0] : 1.0);
+    terms.push_back(-e);
+  }
+  double m = terms[0];
+  for (double t : terms) m = std::max(m, t);
+  double s = 0.0;
+  for (double t : terms) s += std::exp(t - m);
+  return m + std::log(s);
+}
+
+TEST(GaussianBernoulliRbm, FreeEnergyAndExactLikelihoodAgreeWithTheEnergy) {
+  // D = 2: Z = integral of sum_h exp(-E) over the plane, by the trapezoidal rule on [-14, 14]^2 with 561^2
+  // points (the integrand is a smooth Gaussian mixture, so the rule's error is far below the 1e-8 asked).
+  for (const auto convention : {HiddenBiasConvention::plain, HiddenBiasConvention::over_variance}) {
+    const bool per_unit = convention == HiddenBiasConvention::plain;
+    const GaussianBernoulliRbm rbm = hand_rbm(per_unit, convention);
+    constexpr int n = 561;
+    constexpr double lo = -14.0, hi = 14.0, step = (hi - lo) / (n - 1);
+    double z = 0.0;
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const double weight = (a == 0 || a == n - 1 ? 0.5 : 1.0) * (b == 0 || b == n - 1 ? 0.5 : 1.0);
+        z += weight * std::exp(log_unnormalised(rbm, Eigen::Vector2d(lo + a * step, lo + b * step)));
+      }
+    const double log_z_numeric = std::log(z * step * step);
+    EXPECT_NEAR(rbm.log_partition(), log_z_numeric, 1e-8);
+
+    Eigen::MatrixXd points(3, 2);
+    points << 2.0, 3.0, -1.0, 0.5, 0.0, 0.0;
+    const Eigen::VectorXd f = rbm.free_energy(points);
+    const Eigen::VectorXd ll = rbm.log_likelihood(points);
+    for (int r = 0; r < 3; ++r) {
+      const Eigen::VectorXd x = points.row(r).transpose();
+      EXPECT_NEAR(-f[r], log_unnormalised(rbm, x), 1e-12) << "F(v) = -log sum_h exp(-E(v, h))";
+      EXPECT_NEAR(ll[r], log_unnormalised(rbm, x) - log_z_numeric, 1e-8) << "log p(v) = -F(v) - log Z";
+    }
+  }
+}
+
+// 600 points in 2-D: a mixture of three Gaussians (sd 0.4) or, unimodal, N((1, -1), diag(0.3, 2)).
+Eigen::MatrixXd make_data(Rng& rng, bool mixture) {
+  const Eigen::Vector2d centres[3] = {{-2.0, 0.0}, {2.0, 1.0}, {0.0, -2.0}};
+  Eigen::MatrixXd data(600, 2);
+  for (int r = 0; r < 600; ++r) {
+    if (mixture) {
+      data(r, 0) = centres[r % 3][0] + 0.4 * rng.normal();
+      data(r, 1) = centres[r % 3][1] + 0.4 * rng.normal();
+    } else {
+      data(r, 0) = 1.0 + std::sqrt(0.3) * rng.normal();
+      data(r, 1) = -1.0 + std::sqrt(2.0) * rng.normal();
+    }
+  }
+  return data;
+}
+
+// Mean log-likelihood of the maximum-likelihood Gaussian with diagonal covariance: -0.5 sum_i log(2 pi e var_i).
+double diagonal_gaussian_log_likelihood(const Eigen::MatrixXd& data, Eigen::RowVector2d& var) {
+  const Eigen::RowVector2d mean = data.colwise().mean();
+  var = (data.rowwise() - mean).array().square().colwise().mean();
+  return -0.5 * (std::log(2 * M_PI * M_E * var[0]) + std::log(2 * M_PI * M_E * var[1]));
+}
+
+double train(GaussianBernoulliRbm& rbm, const Eigen::MatrixXd& data, const CdSettings& cd, int epochs, Rng& rng) {
+  for (int e = 0; e < epochs; ++e)
+    for (int start = 0; start < data.rows(); start += 50) rbm.cd_update(data.middleRows(start, 50), cd, rng);
+  return rbm.log_likelihood(data).mean();
+}
+
+TEST(GaussianBernoulliRbm, CdTrainingRaisesTheExactLogLikelihood) {
+  // Mixture data, fixed shared variance 0.25, H = 6, CD-1 (lr 0.05, momentum 0.5, 200 epochs of 12 batches):
+  // measured -9.40 -> -2.53 nats per point; the best diagonal Gaussian gets -3.62 and the true mixture about
+  // -2.2. Asserted: a gain of more than 1 nat, and beating the Gaussian by more than 0.5 nat.
+  Rng rng(5);
+  const Eigen::MatrixXd data = make_data(rng, true);
+  Eigen::RowVector2d var;
+  const double gaussian_ll = diagonal_gaussian_log_likelihood(data, var);
+  CdSettings cd;
+  cd.learning_rate = 0.05;
+  cd.momentum = 0.5;
+  GaussianBernoulliRbmConfig config;
+  config.visible = 2;
+  config.hidden = 6;
+  config.variance = 0.25;
+  GaussianBernoulliRbm rbm(config);
+  rbm.initialize(rng, 0.1);
+  const double before = rbm.log_likelihood(data).mean();
+  const double after = train(rbm, data, cd, 200, rng);
+  EXPECT_GT(after, before + 1.0);
+  EXPECT_GT(after, gaussian_ll + 0.5);
+}
+
+TEST(GaussianBernoulliRbm, CdLearnsPerUnitVariances) {
+  // Unimodal data, per-unit variances learned from 1 (lr 0.02, momentum 0.5, 200 epochs): measured variances
+  // (0.35, 1.93) against sample variances of about (0.3, 2.0), log-likelihood at the Gaussian optimum.
+  // Asserted: each variance within 20% of the sample variance, the log-likelihood risen and within 0.02 nat of
+  // the maximum-likelihood Gaussian's. (On the mixture data, CD-1 with learned variances sharpens spurious
+  // modes that its chains never visit: the variances fit, the likelihood does not; not asserted.)
+  Rng rng(5);
+  const Eigen::MatrixXd data = make_data(rng, false);
+  Eigen::RowVector2d var;
+  const double gaussian_ll = diagonal_gaussian_log_likelihood(data, var);
+  CdSettings cd;
+  cd.learning_rate = 0.02;
+  cd.momentum = 0.5;
+  GaussianBernoulliRbmConfig config;
+  config.visible = 2;
+  config.hidden = 6;
+  config.variance = 1.0;
+  config.learn_variance = true;
+  config.per_unit_variance = true;
+  GaussianBernoulliRbm rbm(config);
+  rbm.initialize(rng, 0.1);
+  const double before = rbm.log_likelihood(data).mean();
+  const double after = train(rbm, data, cd, 200, rng);
+  EXPECT_GT(after, before);
+  EXPECT_GT(after, gaussian_ll - 0.02);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(rbm.variance()[i] / var[i], 1.0, 0.2) << "unit " << i;
+}
+
+TEST(GaussianBernoulliRbm, NonFiniteValuesAreErrorsThatNameTheUpdate) {
+  Rng rng(1);
+  GaussianBernoulliRbmConfig config;
+  config.visible = 2;
+  config.hidden = 3;
+  GaussianBernoulliRbm rbm(config);
+  rbm.initialize(rng, 0.1);
+  CdSettings cd;
+  const Eigen::MatrixXd good = Eigen::MatrixXd::Constant(4, 2, 0.5);
+  rbm.cd_update(good, cd, rng);
+  rbm.cd_update(good, cd, rng);
+  const GaussianBernoulliRbm before = rbm;
+
+  // A NaN in the data: rejected with the row, nothing changed.
+  Eigen::MatrixXd bad = good;
+  bad(2, 1) = std::nan("");
+  try {
+    rbm.cd_update(bad, cd, rng);
+    FAIL() << "a NaN in the data was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("update 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("data row 2"), std::string::npos) << e.what();
+  }
+
+  // An update that overflows W: reported as update 3, parameter W; the RBM keeps its earlier values.
+  CdSettings huge = cd;
+  huge.learning_rate = 1e300;
+  try {
+    rbm.cd_update(Eigen::MatrixXd::Constant(4, 2, 1e20), huge, rng);
+    FAIL() << "an overflowing update was accepted";
+  } catch (const RbmNumericalError& e) {
+    EXPECT_EQ(e.update(), 3u);
+    EXPECT_EQ(e.parameter(), "W");
+    EXPECT_NE(std::string(e.what()).find("CD-1 update 3 would make W non-finite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rbm.weights(), before.weights());
+  EXPECT_EQ(rbm.updates(), 2u);
+
+  // A gradient that overflows (data near the double limit): named as the gradient.
+  try {
+    rbm.cd_update(Eigen::MatrixXd::Constant(4, 2, 1e308), cd, rng);
+    FAIL() << "an infinite gradient was accepted";
+  } catch (const RbmNumericalError& e) {
+    EXPECT_EQ(e.parameter(), "gradient of W") << e.what();
+  }
+
+  // Setters refuse non-finite values, naming the field.
+  Eigen::MatrixXd w = rbm.weights();
+  w(1, 2) = INFINITY;
+  try {
+    rbm.set_weights(w);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "gaussian-bernoulli-rbm.weights");
+  }
+}
+
+TEST(GaussianBernoulliRbm, ExactQuantitiesRefuseLargeHiddenLayers) {
+  GaussianBernoulliRbmConfig config;
+  config.visible = 2;
+  config.hidden = GaussianBernoulliRbm::kMaxExactHidden + 1;
+  const GaussianBernoulliRbm rbm(config);
+  EXPECT_THROW(rbm.log_partition(), std::domain_error);
+  EXPECT_THROW(rbm.log_likelihood(Eigen::MatrixXd::Zero(1, 2)), std::domain_error);
+  EXPECT_THROW(rbm.exact_moments(), std::domain_error);
+  try {
+    rbm.log_partition();
+  } catch (const std::domain_error& e) {
+    EXPECT_NE(std::string(e.what()).find("H = 21 > 20"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GaussianBernoulliRbm, InvalidConfigAndSettingsNameTheField) {
+  auto field_of = [](auto&& make) {
+    try {
+      make();
+    } catch (const ConfigError& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(field_of([] { GaussianBernoulliRbmConfig::from_json({{"hidden", 0}}); }), "gaussian-bernoulli-rbm.hidden");
+  EXPECT_EQ(field_of([] {
+              GaussianBernoulliRbmConfig::from_json({{"variance", -1.0}});
+            }),
+            "gaussian-bernoulli-rbm.variance");
+  EXPECT_EQ(field_of([] {
+              GaussianBernoulliRbmConfig::from_json({{"hidden_bias", "sideways"}});
+            }),
+            "gaussian-bernoulli-rbm.hidden_bias");
+  EXPECT_EQ(field_of([] {
+              GaussianBernoulliRbmConfig::from_json({{"per_unit_variance", true}, {"hidden_bias", "over-variance"}});
+            }),
+            "gaussian-bernoulli-rbm.hidden_bias");
+  EXPECT_EQ(field_of([] { GaussianBernoulliRbmConfig::from_json({{"hiden", 3}}); }), "gaussian-bernoulli-rbm.hiden");
+  EXPECT_EQ(field_of([] { CdSettings{.momentum = 1.0}.validate(); }), "cd.momentum");
+  EXPECT_EQ(field_of([] { CdSettings{.steps = 0}.validate(); }), "cd.steps");
+}
+
+TEST(GaussianBernoulliRbm, JsonRoundTripContinuesExactly) {
+  Rng rng(9);
+  GaussianBernoulliRbmConfig config;
+  config.visible = 3;
+  config.hidden = 5;
+  config.per_unit_variance = true;
+  config.learn_variance = true;
+  GaussianBernoulliRbm a(config);
+  a.initialize(rng, 0.3);
+  CdSettings cd;
+  cd.momentum = 0.9;
+  const Eigen::MatrixXd data = Eigen::MatrixXd::Constant(6, 3, 0.2) + 0.1 * Eigen::MatrixXd::Identity(6, 3);
+  a.cd_update(data, cd, rng);
+  GaussianBernoulliRbm b = GaussianBernoulliRbm::from_json(nlohmann::json::parse(a.to_json().dump()));
+  Rng ra = rng, rb = rng;
+  a.cd_update(data, cd, ra);
+  b.cd_update(data, cd, rb);
+  EXPECT_EQ(a.weights(), b.weights());
+  EXPECT_EQ(a.variance(), b.variance());
+  Eigen::MatrixXd va = data, vb = data, h;
+  a.gibbs_step(va, h, ra);
+  b.gibbs_step(vb, h, rb);
+  EXPECT_EQ(va, vb);
+  EXPECT_EQ(ra, rb);
+}
+
+}  // namespace
+}  // namespace compctl
