@@ -52,6 +52,22 @@ std::uint64_t Rng::next() {
   return result;
 }
 
+void Rng::fill(std::uint64_t* out, std::size_t n) {
+  // The state in locals so that it stays in registers across the loop.
+  std::uint64_t s0 = s_[0], s1 = s_[1], s2 = s_[2], s3 = s_[3];
+  for (std::size_t k = 0; k < n; ++k) {
+    out[k] = std::rotl(s1 * 5, 7) * 9;
+    const std::uint64_t t = s1 << 17;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = std::rotl(s3, 45);
+  }
+  s_ = {s0, s1, s2, s3};
+}
+
 double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
 double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
@@ -98,7 +114,8 @@ Rng Rng::from_json(const nlohmann::json& state) {
     if (!words.is_array() || words.size() != 4) throw StateError("rng: 'xoshiro256ss' must hold 4 words");
     for (std::size_t i = 0; i < 4; ++i) rng.s_[i] = std::stoull(words[i].get<std::string>());
     rng.has_spare_ = state.at("has_spare").get<bool>();
-    rng.spare_ = std::bit_cast<double>(static_cast<std::uint64_t>(std::stoull(state.at("spare_bits").get<std::string>())));
+    rng.spare_ =
+        std::bit_cast<double>(static_cast<std::uint64_t>(std::stoull(state.at("spare_bits").get<std::string>())));
     return rng;
   } catch (const StateError&) {
     throw;

@@ -2,8 +2,8 @@
 /// The one random number generator of compctl: xoshiro256** with our own uniform and normal samplers, so
 /// that a seed gives the same numbers with every standard library, thread count and process count.
 #include <array>
+#include <cstddef>
 #include <cstdint>
-
 #include <nlohmann/json_fwd.hpp>
 
 namespace compctl {
@@ -22,6 +22,9 @@ class Rng {
   Rng split(std::uint64_t purpose);
 
   std::uint64_t next();
+  /// The next n words into out: the same words as n calls of next(), without a call per word (the bulk
+  /// path of samplers that draw millions of numbers, such as the RBM's).
+  void fill(std::uint64_t* out, std::size_t n);
   /// Uniform in [0, 1), 53 random bits.
   double uniform();
   /// Uniform in [lo, hi).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
@@ -43,31 +44,57 @@ const ZigguratTables& ziggurat_tables() {
   return tables;
 }
 
-// Uniform in (0, 1): never 0, so its log is finite.
-inline double open_uniform(Rng& rng) { return (static_cast<double>(rng.next() >> 11) + 0.5) * 0x1.0p-53; }
+// Rng words in chunks through Rng::fill (one call per chunk, not per word). expected is how many words the
+// caller will need at least (one per normal, one per two Bernoulli draws); rejections in the ziggurat take
+// the few extra words in small refills. Words fetched but not used are dropped: the stream stays a
+// deterministic function of the seed and the calls made.
+class WordBuffer {
+ public:
+  WordBuffer(Rng& rng, std::size_t expected) : rng_(rng), expected_(expected) {}
+  std::uint64_t next() {
+    if (pos_ == size_) refill();
+    return words_[pos_++];
+  }
+  // Uniform in (0, 1): never 0, so its log is finite.
+  double open_uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
-double normal_tail(Rng& rng, bool negative) {
+ private:
+  static constexpr std::size_t kChunk = 256;
+  void refill() {
+    size_ = expected_ > 0 ? std::min(expected_, kChunk) : 16;
+    expected_ -= std::min(expected_, size_);
+    rng_.fill(words_.data(), size_);
+    pos_ = 0;
+  }
+  Rng& rng_;
+  std::size_t expected_;
+  std::size_t pos_ = 0, size_ = 0;
+  std::array<std::uint64_t, kChunk> words_;
+};
+
+double normal_tail(WordBuffer& words, bool negative) {
   double x, y;
   do {
-    x = std::log(open_uniform(rng)) / ZigguratTables::kR;
-    y = std::log(open_uniform(rng));
+    x = std::log(words.open_uniform()) / ZigguratTables::kR;
+    y = std::log(words.open_uniform());
   } while (-2.0 * y < x * x);
   return negative ? x - ZigguratTables::kR : ZigguratTables::kR - x;
 }
 
 // One standard normal. The layer comes from the low 7 bits of a word and the signed uniform from its top 53
 // bits, so the two never share bits.
-inline double ziggurat_normal(Rng& rng, const ZigguratTables& t) {
+inline double ziggurat_normal(WordBuffer& words, const ZigguratTables& t) {
   while (true) {
-    const std::uint64_t word = rng.next();
+    const std::uint64_t word = words.next();
     const int i = static_cast<int>(word & 0x7F);
     const double u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
     if (std::fabs(u) < t.ratio[i]) return u * t.x[i];
-    if (i == 0) return normal_tail(rng, u < 0.0);
+    if (i == 0) return normal_tail(words, u < 0.0);
     const double x = u * t.x[i];
     const double f0 = std::exp(-0.5 * (t.x[i] * t.x[i] - x * x));
     const double f1 = std::exp(-0.5 * (t.x[i + 1] * t.x[i + 1] - x * x));
-    if (f1 + rng.uniform() * (f0 - f1) < 1.0) return x;
+    if (f1 + words.uniform() * (f0 - f1) < 1.0) return x;
   }
 }
 
@@ -75,22 +102,62 @@ inline double ziggurat_normal(Rng& rng, const ZigguratTables& t) {
 // below anything a Gibbs chain resolves, and halves the generator's share of a sampling step.
 constexpr double k2m32 = 0x1.0p-32;
 
-// e holds exp(-a) for pre-activations a; replaced in place by h ~ Bernoulli(sigmoid(a)). u < 1 / (1 + e)
-// is tested as u * (1 + e) < 1 to avoid a division per unit.
-void bernoulli_from_exp_neg(Eigen::MatrixXd& e, Rng& rng) {
-  double* p = e.data();
-  const Eigen::Index n = e.size();
-  Eigen::Index k = 0;
-  for (; k + 1 < n; k += 2) {
-    const std::uint64_t word = rng.next();
-    const double u0 = static_cast<double>(word >> 32) * k2m32;
-    const double u1 = static_cast<double>(word & 0xFFFFFFFFULL) * k2m32;
-    p[k] = u0 * (1.0 + p[k]) < 1.0 ? 1.0 : 0.0;
-    p[k + 1] = u1 * (1.0 + p[k + 1]) < 1.0 ? 1.0 : 0.0;
-  }
-  if (k < n) {
-    const double u0 = static_cast<double>(rng.next() >> 32) * k2m32;
-    p[k] = u0 * (1.0 + p[k]) < 1.0 ? 1.0 : 0.0;
+// 1.0 when below, else 0.0, through a bit mask: a branch here would be mispredicted half the time (the
+// outcomes are random), which measured as the largest cost of a sampling step.
+inline double indicator(bool below) {
+  return std::bit_cast<double>(-static_cast<std::uint64_t>(below) & 0x3FF0000000000000ULL);
+}
+
+// exp(x) in single precision for x in [-87, 88] (relative error about 2e-7): Cody-Waite reduction by
+// ln 2 and Cephes' expf polynomial, written with plain arithmetic and bit casts so that the compiler
+// vectorises the loop around it on any x86-64 (SSE2 has every operation needed). Eigen's double exp on
+// SSE2 measured 5 ns per value, libm's expf 1.7 ns.
+inline float exp_approx(float x) {
+  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer held in the low bits
+  const float t = x * 1.44269504088896341f + kShift;
+  const float k = t - kShift;
+  const float r = (x - k * 0.693359375f) - k * -2.12194440e-4f;  // ln 2 = 0.693359375 - 2.12194440e-4
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  p = p * (r * r) + r + 1.0f;
+  // 2^k from the bits of t: bits(t) = bits(kShift) + k.
+  const std::int32_t bits = (std::bit_cast<std::int32_t>(t) - std::bit_cast<std::int32_t>(kShift) + 127) << 23;
+  return p * std::bit_cast<float>(bits);
+}
+
+// a holds pre-activations; replaced in place by h ~ Bernoulli(sigmoid(a)), tested as u * (1 + exp(-a)) < 1
+// (no division). exp runs in single precision, chunk by chunk: a relative error of 2e-7 on a probability is
+// invisible to sampling. Clamping is harmless: exp(-a) = e^88 gives h = 0 but for u < 6e-39 (u = 0: once
+// in 2^32), e^-87 gives h = 1.
+void bernoulli_from_preactivation(Eigen::MatrixXd& a, Rng& rng) {
+  constexpr Eigen::Index kChunk = 256;
+  double* p = a.data();
+  const Eigen::Index n = a.size();
+  WordBuffer words(rng, static_cast<std::size_t>((n + 1) / 2));
+  alignas(64) float e[kChunk];
+  for (Eigen::Index start = 0; start < n; start += kChunk) {
+    const Eigen::Index m = std::min(kChunk, n - start);
+    double* out = p + start;
+    // Clamped by Eigen (vectorised min/max); a clamp inside exp_approx would stop the loop vectorising.
+    Eigen::Map<Eigen::ArrayXd> x(out, m);
+    x = (-x).max(-87.0).min(88.0);
+    for (Eigen::Index k = 0; k < m; ++k) e[k] = exp_approx(static_cast<float>(out[k]));
+    Eigen::Index k = 0;
+    for (; k + 1 < m; k += 2) {
+      const std::uint64_t word = words.next();
+      const double u0 = static_cast<double>(word >> 32) * k2m32;
+      const double u1 = static_cast<double>(word & 0xFFFFFFFFULL) * k2m32;
+      out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
+      out[k + 1] = indicator(u1 * (1.0 + static_cast<double>(e[k + 1])) < 1.0);
+    }
+    if (k < m) {
+      const double u0 = static_cast<double>(words.next() >> 32) * k2m32;
+      out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
+    }
   }
 }
 
@@ -100,13 +167,14 @@ void bernoulli_from_probabilities(const Eigen::MatrixXd& prob, Rng& rng, Eigen::
   const double* q = prob.data();
   double* p = h.data();
   const Eigen::Index n = prob.size();
+  WordBuffer words(rng, static_cast<std::size_t>((n + 1) / 2));
   Eigen::Index k = 0;
   for (; k + 1 < n; k += 2) {
-    const std::uint64_t word = rng.next();
-    p[k] = static_cast<double>(word >> 32) * k2m32 < q[k] ? 1.0 : 0.0;
-    p[k + 1] = static_cast<double>(word & 0xFFFFFFFFULL) * k2m32 < q[k + 1] ? 1.0 : 0.0;
+    const std::uint64_t word = words.next();
+    p[k] = indicator(static_cast<double>(word >> 32) * k2m32 < q[k]);
+    p[k + 1] = indicator(static_cast<double>(word & 0xFFFFFFFFULL) * k2m32 < q[k + 1]);
   }
-  if (k < n) p[k] = static_cast<double>(rng.next() >> 32) * k2m32 < q[k] ? 1.0 : 0.0;
+  if (k < n) p[k] = indicator(static_cast<double>(words.next() >> 32) * k2m32 < q[k]);
 }
 
 // log(1 + exp(x)) without overflow.
@@ -139,8 +207,9 @@ const char* convention_name(HiddenBiasConvention c) {
 
 void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) {
   const ZigguratTables& t = ziggurat_tables();
+  WordBuffer words(rng, static_cast<std::size_t>(m.size()));
   for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r) m(r, c) = ziggurat_normal(rng, t);
+    for (Eigen::Index r = 0; r < m.rows(); ++r) m(r, c) = ziggurat_normal(words, t);
 }
 
 // ---- config ----
@@ -307,8 +376,7 @@ void GaussianBernoulliRbm::sample_hidden(const Eigen::Ref<const Eigen::MatrixXd>
   h.resize(v.rows(), config_.hidden);
   h.noalias() = v * w_over_var_;
   h.rowwise() += hidden_bias_eff_;
-  h.array() = (-h.array()).exp();
-  bernoulli_from_exp_neg(h, rng);
+  bernoulli_from_preactivation(h, rng);
 }
 
 void GaussianBernoulliRbm::sample_visible(const Eigen::Ref<const Eigen::MatrixXd>& h, Rng& rng, Eigen::MatrixXd& v,
@@ -321,11 +389,12 @@ void GaussianBernoulliRbm::sample_visible(const Eigen::Ref<const Eigen::MatrixXd
   v.noalias() = h * w_.transpose();
   const ZigguratTables& t = ziggurat_tables();
   const Eigen::Index rows = v.rows();
+  WordBuffer words(rng, static_cast<std::size_t>(v.size()));
   for (Eigen::Index i = 0; i < d; ++i) {
     const double sd = extra_variance.size() == 0 ? sd_[i] : std::sqrt(var_[i] + extra_variance[i]);
     const double ci = c_[i];
     double* col = v.col(i).data();
-    for (Eigen::Index r = 0; r < rows; ++r) col[r] = col[r] + ci + sd * ziggurat_normal(rng, t);
+    for (Eigen::Index r = 0; r < rows; ++r) col[r] = col[r] + ci + sd * ziggurat_normal(words, t);
   }
 }
 

@@ -92,6 +92,30 @@ TEST(GaussianBernoulliRbm, SamplersFollowTheConditionals) {
   }
 }
 
+TEST(GaussianBernoulliRbm, HiddenSamplesFollowTheSigmoidOverItsRange) {
+  // D = H = 1, w = 1, b = 0, s^2 = 1: the pre-activation is v itself. 20000 draws at each of v = -9 .. 9,
+  // the frequency within 5 binomial standard errors of sigmoid(v) (and exactly 0 or 1 at v = -+100, where the
+  // sampler's single-precision exp is clamped).
+  GaussianBernoulliRbmConfig config;
+  GaussianBernoulliRbm rbm(config);
+  rbm.set_weights(Eigen::MatrixXd::Ones(1, 1));
+  constexpr int n = 20000;
+  std::vector<double> points;
+  for (int a = -9; a <= 9; ++a) points.push_back(a);
+  points.push_back(-100.0);
+  points.push_back(100.0);
+  Eigen::MatrixXd v(n * static_cast<int>(points.size()), 1), h;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    v.middleRows(static_cast<Eigen::Index>(k) * n, n).setConstant(points[k]);
+  Rng rng(13);
+  rbm.sample_hidden(v, rng, h);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double freq = h.middleRows(static_cast<Eigen::Index>(k) * n, n).mean();
+    const double p = sigmoid(points[k]);
+    EXPECT_NEAR(freq, p, std::max(5.0 * std::sqrt(p * (1 - p) / n), 1e-12)) << "pre-activation " << points[k];
+  }
+}
+
 TEST(GaussianBernoulliRbm, ZigguratNormalsHaveNormalMomentsAndTail) {
   // n = 4e6: the mean within 5/sqrt(n), the variance within 5 sqrt(2/n), the fraction beyond the ziggurat's
   // tail start R = 3.4426 (2 (1 - Phi(R)) = 5.7607e-4, drawn by the separate tail sampler) within 5 binomial

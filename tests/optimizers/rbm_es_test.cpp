@@ -32,21 +32,21 @@ struct Case {
   std::uint64_t budget;
 };
 
-// Budgets: twice the largest number of evaluations to the target measured over seeds 1..11 (the seeds run
+// Budgets: twice the largest number of evaluations to the target measured over seeds 1..31 (the seeds run
 // here are 1..5). The targets are what the published algorithm reaches: its fixed visible variance (0.4, a
 // standard deviation of 0.63 on every offspring) is in effect a fixed step size, so it does not converge to
-// 1e-8; see the report. Measured maxima: sphere-2 1e-4: 19746; sphere-5 0.05: 7434; rosenbrock-2 0.01:
-// 13275; rosenbrock-5 5: 17082; rastrigin-2 in [-5.12, 5.12] 0.05: 7884. Scaled: sphere-2 in [-1, 1] 1e-4:
-// 39375; rosenbrock-2 in [-2, 2] 0.01: 25371; rastrigin-2 box 0.5: 14013.
+// 1e-8; see the report. Measured maxima over 31 seeds: sphere-2 1e-4: 21213; sphere-5 0.05: 20106;
+// rosenbrock-2 0.01: 16947; rosenbrock-5 5: 29484; rastrigin-2 in the box [-5.12, 5.12] 0.05: 17055.
+// Scaled: sphere-2 in [-1, 1] 1e-4: 30231; rosenbrock-2 in [-2, 2] 0.01: 20835; rastrigin-2 box 0.5: 62397.
 const Case kCases[] = {
-    {"rbm-es", TestFunctionKind::sphere, 2, -4, 4, false, 1e-4, 40000},
-    {"rbm-es", TestFunctionKind::sphere, 5, -4, 4, false, 0.05, 15000},
-    {"rbm-es", TestFunctionKind::rosenbrock, 2, -4, 4, false, 0.01, 27000},
-    {"rbm-es", TestFunctionKind::rosenbrock, 5, -4, 4, false, 5.0, 35000},
-    {"rbm-es", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.05, 16000},
-    {"rbm-es-scaled", TestFunctionKind::sphere, 2, -1, 1, false, 1e-4, 80000},
-    {"rbm-es-scaled", TestFunctionKind::rosenbrock, 2, -2, 2, false, 0.01, 51000},
-    {"rbm-es-scaled", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.5, 28000},
+    {"rbm-es", TestFunctionKind::sphere, 2, -4, 4, false, 1e-4, 43000},
+    {"rbm-es", TestFunctionKind::sphere, 5, -4, 4, false, 0.05, 41000},
+    {"rbm-es", TestFunctionKind::rosenbrock, 2, -4, 4, false, 0.01, 34000},
+    {"rbm-es", TestFunctionKind::rosenbrock, 5, -4, 4, false, 5.0, 59000},
+    {"rbm-es", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.05, 35000},
+    {"rbm-es-scaled", TestFunctionKind::sphere, 2, -1, 1, false, 1e-4, 61000},
+    {"rbm-es-scaled", TestFunctionKind::rosenbrock, 2, -2, 2, false, 0.01, 42000},
+    {"rbm-es-scaled", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.5, 125000},
 };
 
 TEST(RbmEs, ReachesStatedTargetsWithinStatedBudgets) {
