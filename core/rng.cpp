@@ -114,8 +114,7 @@ Rng Rng::from_json(const nlohmann::json& state) {
     if (!words.is_array() || words.size() != 4) throw StateError("rng: 'xoshiro256ss' must hold 4 words");
     for (std::size_t i = 0; i < 4; ++i) rng.s_[i] = std::stoull(words[i].get<std::string>());
     rng.has_spare_ = state.at("has_spare").get<bool>();
-    rng.spare_ =
-        std::bit_cast<double>(static_cast<std::uint64_t>(std::stoull(state.at("spare_bits").get<std::string>())));
+    rng.spare_ = std::bit_cast<double>(static_cast<std::uint64_t>(std::stoull(state.at("spare_bits").get<std::string>())));
     return rng;
   } catch (const StateError&) {
     throw;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+
 #include <nlohmann/json_fwd.hpp>
 
 namespace compctl {

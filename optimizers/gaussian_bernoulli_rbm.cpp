@@ -142,10 +142,13 @@ void bernoulli_from_preactivation(Eigen::MatrixXd& a, Rng& rng) {
   for (Eigen::Index start = 0; start < n; start += kChunk) {
     const Eigen::Index m = std::min(kChunk, n - start);
     double* out = p + start;
-    // Clamped by Eigen (vectorised min/max); a clamp inside exp_approx would stop the loop vectorising.
-    Eigen::Map<Eigen::ArrayXd> x(out, m);
-    x = (-x).max(-87.0).min(88.0);
-    for (Eigen::Index k = 0; k < m; ++k) e[k] = exp_approx(static_cast<float>(out[k]));
+    // Clamped in a scalar loop of its own (its branches are predictable: pre-activations rarely leave the
+    // range); inside exp_approx a clamp would stop its loop vectorising.
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double x = -out[k];
+      e[k] = static_cast<float>(x < -87.0 ? -87.0 : (x > 88.0 ? 88.0 : x));
+    }
+    for (Eigen::Index k = 0; k < m; ++k) e[k] = exp_approx(e[k]);
     Eigen::Index k = 0;
     for (; k + 1 < m; k += 2) {
       const std::uint64_t word = words.next();

@@ -47,15 +47,27 @@ double reference_gflops(Eigen::Index b, Eigen::Index d, Eigen::Index h) {
   if (const auto it = cache.find(key); it != cache.end()) return it->second;
   const Eigen::MatrixXd x = filled(b, d, 1.0, 1), w = filled(d, h, 0.01, 2);
   Eigen::MatrixXd out(b, h);
+  // Repetitions per clock reading: the thread CPU clock is a system call here (no vDSO), so a batch must
+  // take >= 10 ms for the reading to be negligible.
+  std::int64_t batch = 1;
+  while (true) {
+    const double t0 = cpu_seconds();
+    for (std::int64_t k = 0; k < batch; ++k) {
+      out.noalias() = x * w;
+      benchmark::DoNotOptimize(out.data());
+    }
+    if (cpu_seconds() - t0 >= 0.01) break;
+    batch *= 2;
+  }
   std::int64_t reps = 0;
   const double start = cpu_seconds();
   double seconds = 0.0;
   do {
-    for (int k = 0; k < 16; ++k) {
+    for (std::int64_t k = 0; k < batch; ++k) {
       out.noalias() = x * w;
       benchmark::DoNotOptimize(out.data());
     }
-    reps += 16;
+    reps += batch;
     seconds = cpu_seconds() - start;
   } while (seconds < 0.3);
   const double gflops = 2.0 * static_cast<double>(b * d * h) * static_cast<double>(reps) / seconds * 1e-9;

@@ -1,7 +1,8 @@
+#include <compctl/core/rng.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <compctl/core/rng.hpp>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -62,10 +63,10 @@ TEST(Rng, NormalMoments) {
     s3 += z * z * z;
     s4 += z * z * z * z;
   }
-  EXPECT_NEAR(s1 / n, 0.0, 0.012);  // se 1/sqrt(n) = 2.2e-3
-  EXPECT_NEAR(s2 / n, 1.0, 0.016);  // se sqrt(2/n) = 3.2e-3
-  EXPECT_NEAR(s3 / n, 0.0, 0.03);   // se sqrt(15/n) = 8.7e-3
-  EXPECT_NEAR(s4 / n, 3.0, 0.12);   // se sqrt(96/n) = 2.2e-2
+  EXPECT_NEAR(s1 / n, 0.0, 0.012);      // se 1/sqrt(n) = 2.2e-3
+  EXPECT_NEAR(s2 / n, 1.0, 0.016);      // se sqrt(2/n) = 3.2e-3
+  EXPECT_NEAR(s3 / n, 0.0, 0.03);       // se sqrt(15/n) = 8.7e-3
+  EXPECT_NEAR(s4 / n, 3.0, 0.12);       // se sqrt(96/n) = 2.2e-2
 }
 
 TEST(Rng, BelowIsUniformAndInRange) {
