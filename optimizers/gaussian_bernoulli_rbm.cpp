@@ -44,57 +44,51 @@ const ZigguratTables& ziggurat_tables() {
   return tables;
 }
 
-// Rng words in chunks through Rng::fill (one call per chunk, not per word). expected is how many words the
-// caller will need at least (one per normal, one per two Bernoulli draws); rejections in the ziggurat take
-// the few extra words in small refills. Words fetched but not used are dropped: the stream stays a
-// deterministic function of the seed and the calls made.
-class WordBuffer {
- public:
-  WordBuffer(Rng& rng, std::size_t expected) : rng_(rng), expected_(expected) {}
-  std::uint64_t next() {
-    if (pos_ == size_) refill();
-    return words_[pos_++];
-  }
-  // Uniform in (0, 1): never 0, so its log is finite.
-  double open_uniform() { return (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53; }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+// Words are drawn in chunks through Rng::fill (one call per chunk, not one per word).
+constexpr std::size_t kWordChunk = 256;
 
- private:
-  static constexpr std::size_t kChunk = 256;
-  void refill() {
-    size_ = expected_ > 0 ? std::min(expected_, kChunk) : 16;
-    expected_ -= std::min(expected_, size_);
-    rng_.fill(words_.data(), size_);
-    pos_ = 0;
-  }
-  Rng& rng_;
-  std::size_t expected_;
-  std::size_t pos_ = 0, size_ = 0;
-  std::array<std::uint64_t, kChunk> words_;
-};
+// Uniform in (0, 1): never 0, so its log is finite.
+inline double open_uniform(Rng& rng) { return (static_cast<double>(rng.next() >> 11) + 0.5) * 0x1.0p-53; }
 
-double normal_tail(WordBuffer& words, bool negative) {
+double normal_tail(Rng& rng, bool negative) {
   double x, y;
   do {
-    x = std::log(words.open_uniform()) / ZigguratTables::kR;
-    y = std::log(words.open_uniform());
+    x = std::log(open_uniform(rng)) / ZigguratTables::kR;
+    y = std::log(open_uniform(rng));
   } while (-2.0 * y < x * x);
   return negative ? x - ZigguratTables::kR : ZigguratTables::kR - x;
 }
 
-// One standard normal. The layer comes from the low 7 bits of a word and the signed uniform from its top 53
-// bits, so the two never share bits.
-inline double ziggurat_normal(WordBuffer& words, const ZigguratTables& t) {
+// The ziggurat's slow path (about 1.2% of draws) for the word that gave layer i and signed uniform u: the
+// base layer's tail, the wedge test, and on rejection fresh tries, all with words straight from rng.
+double ziggurat_slow(Rng& rng, const ZigguratTables& t, int i, double u) {
   while (true) {
-    const std::uint64_t word = words.next();
-    const int i = static_cast<int>(word & 0x7F);
-    const double u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
-    if (std::fabs(u) < t.ratio[i]) return u * t.x[i];
-    if (i == 0) return normal_tail(words, u < 0.0);
+    if (i == 0) return normal_tail(rng, u < 0.0);
     const double x = u * t.x[i];
     const double f0 = std::exp(-0.5 * (t.x[i] * t.x[i] - x * x));
     const double f1 = std::exp(-0.5 * (t.x[i + 1] * t.x[i + 1] - x * x));
-    if (f1 + words.uniform() * (f0 - f1) < 1.0) return x;
+    if (f1 + rng.uniform() * (f0 - f1) < 1.0) return x;
+    const std::uint64_t word = rng.next();
+    i = static_cast<int>(word & 0x7F);
+    u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;
+    if (std::fabs(u) < t.ratio[i]) return u * t.x[i];
+  }
+}
+
+// n standard normals into out. The fast path takes one word per normal from a chunk: its layer from the low 7
+// bits, its signed uniform from the top 53, so the two never share bits.
+void standard_normals(Rng& rng, double* out, std::size_t n) {
+  const ZigguratTables& t = ziggurat_tables();
+  std::array<std::uint64_t, kWordChunk> words;
+  for (std::size_t start = 0; start < n; start += kWordChunk) {
+    const std::size_t m = std::min(kWordChunk, n - start);
+    rng.fill(words.data(), m);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::uint64_t word = words[j];
+      const int i = static_cast<int>(word & 0x7F);
+      const double u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
+      out[start + j] = std::fabs(u) < t.ratio[i] ? u * t.x[i] : ziggurat_slow(rng, t, i, u);
+    }
   }
 }
 
@@ -137,7 +131,7 @@ void bernoulli_from_preactivation(Eigen::MatrixXd& a, Rng& rng) {
   constexpr Eigen::Index kChunk = 256;
   double* p = a.data();
   const Eigen::Index n = a.size();
-  WordBuffer words(rng, static_cast<std::size_t>((n + 1) / 2));
+  std::array<std::uint64_t, kChunk / 2> words;
   alignas(64) float e[kChunk];
   for (Eigen::Index start = 0; start < n; start += kChunk) {
     const Eigen::Index m = std::min(kChunk, n - start);
@@ -149,16 +143,17 @@ void bernoulli_from_preactivation(Eigen::MatrixXd& a, Rng& rng) {
       e[k] = static_cast<float>(x < -87.0 ? -87.0 : (x > 88.0 ? 88.0 : x));
     }
     for (Eigen::Index k = 0; k < m; ++k) e[k] = exp_approx(e[k]);
+    rng.fill(words.data(), static_cast<std::size_t>((m + 1) / 2));
     Eigen::Index k = 0;
     for (; k + 1 < m; k += 2) {
-      const std::uint64_t word = words.next();
+      const std::uint64_t word = words[static_cast<std::size_t>(k / 2)];
       const double u0 = static_cast<double>(word >> 32) * k2m32;
       const double u1 = static_cast<double>(word & 0xFFFFFFFFULL) * k2m32;
       out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
       out[k + 1] = indicator(u1 * (1.0 + static_cast<double>(e[k + 1])) < 1.0);
     }
     if (k < m) {
-      const double u0 = static_cast<double>(words.next() >> 32) * k2m32;
+      const double u0 = static_cast<double>(words[static_cast<std::size_t>(k / 2)] >> 32) * k2m32;
       out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
     }
   }
@@ -169,15 +164,17 @@ void bernoulli_from_probabilities(const Eigen::MatrixXd& prob, Rng& rng, Eigen::
   h.resize(prob.rows(), prob.cols());
   const double* q = prob.data();
   double* p = h.data();
-  const Eigen::Index n = prob.size();
-  WordBuffer words(rng, static_cast<std::size_t>((n + 1) / 2));
-  Eigen::Index k = 0;
-  for (; k + 1 < n; k += 2) {
-    const std::uint64_t word = words.next();
-    p[k] = indicator(static_cast<double>(word >> 32) * k2m32 < q[k]);
-    p[k + 1] = indicator(static_cast<double>(word & 0xFFFFFFFFULL) * k2m32 < q[k + 1]);
+  const std::size_t n = static_cast<std::size_t>(prob.size());
+  std::array<std::uint64_t, kWordChunk> words;
+  for (std::size_t start = 0; start < n; start += 2 * kWordChunk) {
+    const std::size_t m = std::min(2 * kWordChunk, n - start);
+    rng.fill(words.data(), (m + 1) / 2);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint64_t word = words[k / 2];
+      const double u = static_cast<double>(k % 2 == 0 ? word >> 32 : word & 0xFFFFFFFFULL) * k2m32;
+      p[start + k] = indicator(u < q[start + k]);
+    }
   }
-  if (k < n) p[k] = indicator(static_cast<double>(words.next() >> 32) * k2m32 < q[k]);
 }
 
 // log(1 + exp(x)) without overflow.
@@ -209,10 +206,12 @@ const char* convention_name(HiddenBiasConvention c) {
 }  // namespace
 
 void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) {
-  const ZigguratTables& t = ziggurat_tables();
-  WordBuffer words(rng, static_cast<std::size_t>(m.size()));
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r) m(r, c) = ziggurat_normal(words, t);
+  if (m.outerStride() == m.rows()) {
+    standard_normals(rng, m.data(), static_cast<std::size_t>(m.size()));
+  } else {
+    for (Eigen::Index c = 0; c < m.cols(); ++c)
+      standard_normals(rng, m.col(c).data(), static_cast<std::size_t>(m.rows()));
+  }
 }
 
 // ---- config ----
@@ -390,14 +389,14 @@ void GaussianBernoulliRbm::sample_visible(const Eigen::Ref<const Eigen::MatrixXd
                                 std::to_string(extra_variance.size()) + ", expected 0 or " + std::to_string(d));
   v.resize(h.rows(), d);
   v.noalias() = h * w_.transpose();
-  const ZigguratTables& t = ziggurat_tables();
-  const Eigen::Index rows = v.rows();
-  WordBuffer words(rng, static_cast<std::size_t>(v.size()));
+  // The normals go to a per-thread workspace first, so that drawing them is one tight loop and adding them
+  // one vectorised expression per column.
+  thread_local Eigen::MatrixXd noise;
+  noise.resize(v.rows(), d);
+  standard_normals(rng, noise.data(), static_cast<std::size_t>(noise.size()));
   for (Eigen::Index i = 0; i < d; ++i) {
     const double sd = extra_variance.size() == 0 ? sd_[i] : std::sqrt(var_[i] + extra_variance[i]);
-    const double ci = c_[i];
-    double* col = v.col(i).data();
-    for (Eigen::Index r = 0; r < rows; ++r) col[r] = col[r] + ci + sd * ziggurat_normal(words, t);
+    v.col(i).array() = (v.col(i).array() + c_[i]) + sd * noise.col(i).array();
   }
 }
 

@@ -35,18 +35,19 @@ struct Case {
 // Budgets: twice the largest number of evaluations to the target measured over seeds 1..31 (the seeds run
 // here are 1..5). The targets are what the published algorithm reaches: its fixed visible variance (0.4, a
 // standard deviation of 0.63 on every offspring) is in effect a fixed step size, so it does not converge to
-// 1e-8; see the report. Measured maxima over 31 seeds: sphere-2 1e-4: 21213; sphere-5 0.05: 20106;
-// rosenbrock-2 0.01: 16947; rosenbrock-5 5: 29484; rastrigin-2 in the box [-5.12, 5.12] 0.05: 17055.
-// Scaled: sphere-2 in [-1, 1] 1e-4: 30231; rosenbrock-2 in [-2, 2] 0.01: 20835; rastrigin-2 box 0.5: 62397.
+// 1e-8; see the report. Measured maxima over 31 seeds: sphere-2 1e-4: 40032; sphere-5 0.05: 14184;
+// rosenbrock-2 0.01: 20304; rosenbrock-5 5: 27090; rastrigin-2 in the box [-5.12, 5.12] 0.05: 15588.
+// Scaled: sphere-2 in [-1, 1] 1e-4: 51948; rosenbrock-2 in [-2, 2] 0.01: 17550; rastrigin-2 box 0.5: 23544.
+// The distributions have long tails (the medians are 3 to 10 times smaller).
 const Case kCases[] = {
-    {"rbm-es", TestFunctionKind::sphere, 2, -4, 4, false, 1e-4, 43000},
-    {"rbm-es", TestFunctionKind::sphere, 5, -4, 4, false, 0.05, 41000},
-    {"rbm-es", TestFunctionKind::rosenbrock, 2, -4, 4, false, 0.01, 34000},
-    {"rbm-es", TestFunctionKind::rosenbrock, 5, -4, 4, false, 5.0, 59000},
-    {"rbm-es", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.05, 35000},
-    {"rbm-es-scaled", TestFunctionKind::sphere, 2, -1, 1, false, 1e-4, 61000},
-    {"rbm-es-scaled", TestFunctionKind::rosenbrock, 2, -2, 2, false, 0.01, 42000},
-    {"rbm-es-scaled", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.5, 125000},
+    {"rbm-es", TestFunctionKind::sphere, 2, -4, 4, false, 1e-4, 81000},
+    {"rbm-es", TestFunctionKind::sphere, 5, -4, 4, false, 0.05, 29000},
+    {"rbm-es", TestFunctionKind::rosenbrock, 2, -4, 4, false, 0.01, 41000},
+    {"rbm-es", TestFunctionKind::rosenbrock, 5, -4, 4, false, 5.0, 55000},
+    {"rbm-es", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.05, 32000},
+    {"rbm-es-scaled", TestFunctionKind::sphere, 2, -1, 1, false, 1e-4, 104000},
+    {"rbm-es-scaled", TestFunctionKind::rosenbrock, 2, -2, 2, false, 0.01, 36000},
+    {"rbm-es-scaled", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.5, 48000},
 };
 
 TEST(RbmEs, ReachesStatedTargetsWithinStatedBudgets) {
