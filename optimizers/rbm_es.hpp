@@ -25,7 +25,8 @@ enum class RbmEsVariant {
 };
 
 /// Settings of RBM-ES (JSON field names as the members). Defaults: the paper's published values where it
-/// gives one, else the choices of /work/shared/design/rbm-es.md.
+/// gives one, else the choices of the design notes (rbm-es.md): chain start at a random parent, one CD-1
+/// update per generation, T0 = width^2 / 12, W ~ N(0, 0.01^2), c at the centre, clipped samples, H = 10.
 struct RbmEsParameters {
   int parents = 3;                ///< selected per generation (the paper's lambda)
   int offspring = 9;              ///< generated per generation (the paper's mu), >= parents
@@ -35,13 +36,14 @@ struct RbmEsParameters {
   double learning_rate = 0.0005;  ///< paper; applied to <v h>_data - <v h>_model
   double momentum = 0.8;          ///< paper: 0.7 .. 0.9
   double noise_decay = 0.99;      ///< T <- noise_decay * T per generation (paper: eps)
-  std::optional<double> initial_noise =
-      std::nullopt;              ///< T0 for every coordinate; unset: width^2 / 12 of the initial region
+  /// T0 for every coordinate (model coordinates); unset: width^2 / 12 of the initial region per coordinate.
+  std::optional<double> initial_noise = std::nullopt;
   double weight_init_sd = 0.01;  ///< W ~ N(0, weight_init_sd^2)
-  std::string chain_start =
-      "random-parent";  ///< "random-parent" | "cyclic-parent" (offspring k at parent k mod parents)
-  int cd_updates = 1;   ///< CD updates per generation on the selected parents (0: no learning)
-  int cd_steps = 1;     ///< k of CD-k
+  /// Where offspring k's chain starts: "random-parent" (uniform among the selected) | "cyclic-parent"
+  /// (parent k mod parents).
+  std::string chain_start = "random-parent";
+  int cd_updates = 1;                        ///< CD updates per generation on the selected parents (0: no learning)
+  int cd_steps = 1;                          ///< k of CD-k
   std::string visible_bias_init = "centre";  ///< "centre" of the initial region | "zero"
   std::string bounds = "clip";               ///< offspring outside finite hard bounds: "clip" | "reflect"
   double weight_decay = 0.0;                 ///< L2 on W, in the units of the paper's gradient
