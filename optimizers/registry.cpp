@@ -10,6 +10,7 @@
 #include "cmaes.hpp"
 #include "nlopt_optimizer.hpp"
 #include "random_search.hpp"
+#include "rbm_es.hpp"
 
 namespace compctl {
 namespace {
@@ -21,6 +22,8 @@ std::vector<OptimizerInfo> builtin_optimizers() {
   all.push_back(random_search_info());
   for (auto& info : cmaes_infos()) all.push_back(std::move(info));
   for (auto& info : nlopt_optimizer_infos()) all.push_back(std::move(info));
+  all.push_back(rbm_es_info());
+  all.push_back(rbm_es_scaled_info());
   return all;
 }
 

@@ -18,6 +18,14 @@ TEST(Rng, SameSeedSameSequence) {
   }
 }
 
+TEST(Rng, FillGivesTheWordsOfNext) {
+  Rng a(42), b(42);
+  std::uint64_t words[37];
+  a.fill(words, 37);
+  for (std::uint64_t w : words) EXPECT_EQ(w, b.next());
+  EXPECT_EQ(a, b);
+}
+
 TEST(Rng, StreamsDependOnAllThreeCoordinates) {
   std::set<std::uint64_t> firsts;
   for (std::uint64_t g = 0; g < 10; ++g)
