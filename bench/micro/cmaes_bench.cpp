@@ -7,6 +7,7 @@
 // between calls; its per-call set-up (weights, n x n buffers) is amortised over the kGenerations.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <compctl/optimizers/cmaes.hpp>
 #include <memory>
@@ -19,6 +20,9 @@
 #endif
 
 namespace {
+
+// The fastest of --benchmark_repetitions: on a machine shared with other work, the least disturbed run.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 constexpr int kGenerations = 10;
 
@@ -96,6 +100,7 @@ void dimensions(benchmark::internal::Benchmark* b, bool with_separable) {
   for (int n : {10, 40, 200, 500})
     for (int sep : {0, 1})
       if (sep == 0 || with_separable) b->Args({n, sep});
+  b->ComputeStatistics("min", fastest);
 }
 
 }  // namespace

@@ -5,12 +5,16 @@
 // runs on several threads.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/test_functions.hpp>
 #include <memory>
 
 namespace {
+
+// The fastest of --benchmark_repetitions: on a machine shared with other work, the least disturbed run.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
 // 11800 passes over a 10-vector: 118000 dependent multiply-adds (no FMA: the build uses -ffp-contract=off),
 // about 200 us of CPU time per evaluation on this project's machines (measured once, 130 us for 7680
@@ -69,6 +73,7 @@ void shapes(benchmark::internal::Benchmark* b) {
   for (int pop : {16, 64})
     for (int threads : {1, 2}) b->Args({pop, threads});
   b->UseRealTime();
+  b->ComputeStatistics("min", fastest);
 }
 
 }  // namespace
