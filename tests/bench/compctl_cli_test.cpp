@@ -158,3 +158,44 @@ TEST(CompctlCli, CompareWritesTablesForEveryOptimizer) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CompctlCli, FitWithTinyBudgetWritesBothScenariosAndFigureData) {
+  const fs::path dir = fresh_dir("fit");
+  const Outcome o = compctl("fit --optimizer rbm-es --trials 2 --max-epochs 25 --threads 2 --quiet --out " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("T4"), std::string::npos);
+  const auto j = read_json(dir / "fit.json");
+  EXPECT_EQ(j["experiment"]["learner"]["optimizer"], "rbm-es");
+  EXPECT_EQ(j["experiment"]["learner"]["max_epochs"], 25);
+  ASSERT_EQ(j["trials"].size(), 4u);  // 2 trials x 2 scenarios
+  std::size_t tasks = 0;
+  for (const auto& trial : j["trials"]) {
+    for (const auto& task : trial["tasks"]) {
+      EXPECT_LE(task["epochs"].get<int>(), 25);
+      EXPECT_GT(task["epochs"].get<int>(), 0);
+      ++tasks;
+    }
+  }
+  EXPECT_EQ(tasks, 2u * 4u + 2u * 7u);  // scratch: T1-T4; pretrained: B1-B3, T1-T4
+  EXPECT_TRUE(j["summary"]["pretrained"].contains("gating"));
+  std::ifstream csv(dir / "fit.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + tasks);
+  EXPECT_TRUE(fs::exists(dir / "fig5_epochs.dat"));
+  EXPECT_TRUE(fs::exists(dir / "fig6_gating.gp"));
+  fs::remove_all(dir);
+}
+
+TEST(CompctlCli, FitRejectsBadSettings) {
+  const fs::path dir = fresh_dir("fitbad");
+  EXPECT_EQ(compctl("fit --scenarios scratch,warm --out " + dir.string()).exit_code, 2);
+  const Outcome o = compctl("fit --fitting '{\"tau\": \"hot\"}' --out " + dir.string());
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.output.find("tau"), std::string::npos) << o.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
