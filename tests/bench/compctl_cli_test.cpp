@@ -94,6 +94,10 @@ TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreadsCmaEs) {
   expect_same_run_for_1_and_2_threads("--task rosenbrock --dim 8 --optimizer cma-es --seed 3 --max-evals 3000");
 }
 
+TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreadsNloptStochastic) {
+  expect_same_run_for_1_and_2_threads("--task rastrigin --dim 3 --optimizer nlopt:GN_CRS2_LM --seed 5 --max-evals 600");
+}
+
 TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
   const fs::path dir = fresh_dir("config");
   fs::create_directories(dir);
