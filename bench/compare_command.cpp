@@ -102,19 +102,33 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
   std::string xtics;
   for (std::size_t i = 0; i < names.size(); ++i)
     xtics += (i ? ", " : "") + std::string("\"") + names[i] + "\" " + std::to_string(i);
-  const std::string common = "set style fill solid 0.3\nset style data boxplot\nset xtics (" + xtics +
+  const std::string common = "set termoption noenhanced\nset style fill solid 0.3\nset style data boxplot\nset xtics (" + xtics +
                              ") rotate by -30\nset xrange [-0.6:" + std::to_string(names.size() - 0.4) +
                              "]\nunset key\nset grid ytics\n";
-  const std::string last = std::to_string(names.size() - 1);
-  auto panel = [&](const std::string& column) {
-    return "plot for [i=0:" + last + "] 'compare_trials.dat' using (i):($1==i ? $" + column +
-           " : NaN):(0.5) lc i+1, '' using 1:" + column + " with points pt 7 ps 0.5 lc rgb 'black'\n";
+  // gnuplot's boxplot fails on a box without data, so each panel draws only the optimisers that have some:
+  // every optimiser has a best fitness, only those that reached the target have evaluations to it.
+  std::string reached;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const bool any = std::any_of(records.begin(), records.end(), [&](const TrialRecord& r) {
+      return r.optimizer == names[i] && r.result.evaluations_to_target.has_value();
+    });
+    if (any) reached += (reached.empty() ? "" : " ") + std::to_string(i);
+  }
+  auto panel = [&](const std::string& column, const std::string& indices) {
+    return "plot for [i in \"" + indices + "\"] 'compare_trials.dat' using (int(i)):($1==int(i) ? $" + column +
+           " : NaN):(0.5) lc int(i)+1, '' using 1:" + column + " with points pt 7 ps 0.5 lc rgb 'black'\n";
   };
+  std::string all;
+  for (std::size_t i = 0; i < names.size(); ++i) all += (i ? " " : "") + std::to_string(i);
+  const std::string evaluations_panel =
+      reached.empty() ? "set label 1 'no trial reached the target' at graph 0.5, graph 0.5 center\nset yrange [0:1]\n"
+                        "plot NaN notitle\n"
+                      : panel("3", reached);
   const std::string script = "set multiplot layout 1,2 title 'compare on " + task + "'\n" + common +
                              "set logscale y\nset format y '10^{%L}'\nset title 'best fitness per trial'\n" +
-                             panel("2") +
+                             panel("2", all) +
                              "unset logscale y\nset format y '%g'\nset title 'evaluations to target (successful trials)'\n" +
-                             panel("3") + "unset multiplot\n";
+                             evaluations_panel + "unset multiplot\n";
   render_figure(out, "compare", script, 1100, 500);
 }
 
