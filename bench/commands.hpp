@@ -8,6 +8,7 @@ void add_list_command(CLI::App& app);
 void add_optimize_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_fit_command(CLI::App& app);
+void add_snake_command(CLI::App& app);
 
 class Flags;
 /// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   compctl::cli::add_optimize_command(app);
   compctl::cli::add_compare_command(app);
   compctl::cli::add_fit_command(app);
+  compctl::cli::add_snake_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -61,8 +61,9 @@ void LearnerSettings::validate(const std::string& owner) const {
     throw ConfigError(owner + ".optimizer_parameters", optimizer_parameters.dump(), "must be a JSON object");
   if (threshold && !std::isfinite(*threshold))
     throw ConfigError(owner + ".threshold", std::to_string(*threshold), "must be finite (or null for none)");
-  if (max_epochs == 0 && !threshold)
-    throw ConfigError(owner + ".max_epochs", "0", "with no threshold either, a task would never stop");
+  if (max_epochs == 0 && max_evaluations == 0 && !threshold)
+    throw ConfigError(owner + ".max_epochs", "0",
+                      "with no max_evaluations and no threshold either, a task would never stop");
   check_region(owner, "init_lower", init_lower, init_upper, lower, upper);
   check_region(owner, "gating_init_lower", gating_init_lower, gating_init_upper, gating_lower, gating_upper);
 }
@@ -72,6 +73,7 @@ nlohmann::json LearnerSettings::to_json() const {
           {"optimizer_parameters", optimizer_parameters},
           {"threshold", threshold ? double_to_json(*threshold) : nlohmann::json()},
           {"max_epochs", max_epochs},
+          {"max_evaluations", max_evaluations},
           {"init_lower", double_to_json(init_lower)},
           {"init_upper", double_to_json(init_upper)},
           {"gating_init_lower", double_to_json(gating_init_lower)},
@@ -88,8 +90,8 @@ LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, cons
   if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
   reject_unknown_fields(
       owner, overrides,
-      {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "init_lower", "init_upper", "gating_init_lower",
-       "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper", "record_history"});
+      {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "max_evaluations", "init_lower", "init_upper",
+       "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper", "record_history"});
   LearnerSettings s;
   read_field(owner, overrides, "optimizer", s.optimizer);
   if (overrides.contains("optimizer_parameters")) s.optimizer_parameters = overrides["optimizer_parameters"];
@@ -107,6 +109,12 @@ LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, cons
     if (!m.is_number_integer() || m.get<std::int64_t>() < 0)
       throw ConfigError(owner + ".max_epochs", m.dump(), "must be a non-negative integer");
     s.max_epochs = m.get<std::uint64_t>();
+  }
+  if (overrides.contains("max_evaluations")) {
+    const nlohmann::json& m = overrides["max_evaluations"];
+    if (!m.is_number_integer() || m.get<std::int64_t>() < 0)
+      throw ConfigError(owner + ".max_evaluations", m.dump(), "must be a non-negative integer");
+    s.max_evaluations = m.get<std::uint64_t>();
   }
   for (auto [field, target] : {std::pair{"init_lower", &s.init_lower},
                                {"init_upper", &s.init_upper},
@@ -285,6 +293,7 @@ TaskResult IncrementalLearner::learn_task(CompositionalController& controller, c
 
   RunOptions options;
   options.budget.max_generations = settings_.max_epochs;
+  options.budget.max_evaluations = settings_.max_evaluations;
   options.budget.target = settings_.threshold;
   options.seed = seed;
   options.record_history = settings_.record_history;

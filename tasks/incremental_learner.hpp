@@ -4,7 +4,8 @@
 /// the genotype [new sub-controller's parameters, g_0..g_k], while the earlier sub-controllers and gating
 /// rows stay frozen. Any optimiser of the registry does the training, through the framework's run loop and
 /// an Evaluator (serial or parallel: the results are the same bits), until the loss reaches the threshold
-/// (Budget::target) or the epoch limit (Budget::max_generations; one epoch is one generation).
+/// (Budget::target), the epoch limit (Budget::max_generations; one epoch is one generation) or the evaluation
+/// limit (Budget::max_evaluations; the snake's budget is counted in episodes, one evaluation each).
 ///
 /// Genotype layout of IncrementalTask for a new row k (k frozen rows before it), P = prototype's
 /// parameter_count():  [0, P) the new sub-controller's parameters (in its kind's layout, e.g. the RNN's
@@ -34,7 +35,11 @@ struct LearnerSettings {
   std::string optimizer = "cma-es";                                ///< registry name
   nlohmann::json optimizer_parameters = nlohmann::json::object();  ///< its parameter overrides
   std::optional<double> threshold = 0.9;  ///< stop a task once its loss <= threshold (JSON null: never)
-  std::uint64_t max_epochs = 20000;       ///< generations per task (0: no limit; then a threshold is needed)
+  std::uint64_t max_epochs = 20000;       ///< generations per task (0: no limit)
+  /// Evaluations per task (0: no limit). Checked before each generation, as Budget::max_evaluations is: the
+  /// last generation may overshoot by less than one population. A task needs some limit: max_epochs,
+  /// max_evaluations or a threshold.
+  std::uint64_t max_evaluations = 0;
   double init_lower = -0.5;               ///< initial region of the sub-controller's genes
   double init_upper = 0.5;
   double gating_init_lower = -0.5;  ///< initial region of the gating coefficients

@@ -1,0 +1,138 @@
+#include "snake_figures.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "gnuplot.hpp"
+#include "output.hpp"
+
+namespace compctl::cli {
+namespace {
+
+std::string number(double x) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.10g", x);
+  return buffer;
+}
+
+// One gnuplot data block: x_head y_head x_com y_com per control step, the start first.
+void trajectory_block(std::ostringstream& data, const SnakeEpisodeResult& e) {
+  for (std::size_t i = 0; i < e.head_trajectory.size(); ++i) {
+    data << number(e.head_trajectory[i].x) << ' ' << number(e.head_trajectory[i].y);
+    if (i < e.centre_of_mass_trajectory.size())
+      data << ' ' << number(e.centre_of_mass_trajectory[i].x) << ' ' << number(e.centre_of_mass_trajectory[i].y);
+    data << '\n';
+  }
+}
+
+const char* colour(std::size_t i) {
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
+  return colours[i % 6];
+}
+
+std::string axes_preamble() {
+  // Equal scale on both axes: a snake's path must not look straighter or more curved than it is.
+  return "set size ratio -1\nset grid\nset xlabel 'x (m), along the initial heading'\n"
+         "set ylabel 'y (m), to the left'\nset key outside right top\n";
+}
+
+// Fig. 8: every style's head path; the centre of mass dotted; the common start and each end marked.
+void trajectories(const std::string& out, const SnakeTrainingResult& result) {
+  std::ostringstream data;
+  data << "# one block per style (gnuplot index i): x_head y_head x_com y_com (m, the snake's initial frame)\n";
+  for (std::size_t i = 0; i < result.styles.size(); ++i) {
+    data << "# " << to_string(result.styles[i].style) << '\n';
+    trajectory_block(data, result.styles[i].episode);
+    data << "\n\n";
+  }
+  write_output(out, "fig8_trajectories.dat", data.str());
+  std::ostringstream script;
+  script << "set title 'head trajectories of the learnt styles (seed " << result.seed << "); dotted: centre of mass'\n"
+         << axes_preamble() << "plot ";
+  for (std::size_t i = 0; i < result.styles.size(); ++i) {
+    const SnakeStyleResult& s = result.styles[i];
+    script << (i ? ", " : "") << "'fig8_trajectories.dat' index " << i << " using 1:2 with lines lw 2 lc rgb '"
+           << colour(i) << "' title '" << to_string(s.style) << " (reward " << short_number(s.episode.reward)
+           << ")', '' index " << i << " using 3:4 with lines dt 3 lw 1 lc rgb '" << colour(i) << "' notitle, '' index "
+           << i << " every ::" << s.episode.head_trajectory.size() - 1 << " using 1:2 with points pt 6 ps 1.5 lc rgb '"
+           << colour(i) << "' notitle";
+  }
+  script << ", 'fig8_trajectories.dat' index 0 every ::0::0 using 1:2 with points pt 7 ps 1.8 lc rgb 'black' "
+            "title 'start (head)'\n";
+  render_figure(out, "fig8_trajectories", script.str(), 900, 700);
+}
+
+// Fig. 9: one group of bars per task (gating row), one bar per sub-controller; zero after the row's own.
+void gating(const std::string& out, const SnakeTrainingResult& result) {
+  const Eigen::MatrixXd table = result.controller.gating_table();
+  std::ostringstream data;
+  data << "# task (gating row), then the gating weight w_ks of each sub-controller s (0 for s > k, eq. 3)\n";
+  for (Eigen::Index r = 0; r < table.rows(); ++r) {
+    data << result.controller.task_name(static_cast<std::size_t>(r));
+    for (Eigen::Index c = 0; c < table.cols(); ++c) data << ' ' << number(table(r, c));
+    data << '\n';
+  }
+  write_output(out, "fig9_gating.dat", data.str());
+  std::ostringstream script;
+  script << "set title 'gating weights: the decomposition of each task (seed " << result.seed << ")'\n"
+         << "set style data histogram\nset style histogram cluster gap 1\nset style fill solid 0.8 border -1\n"
+            "set yrange [0:1.05]\nset ylabel 'weight w_{ks}'\nset xlabel 'task (gating row)'\nset grid ytics\n"
+            "set key outside right title 'sub-controller'\nplot ";
+  for (Eigen::Index c = 0; c < table.cols(); ++c)
+    script << (c ? ", " : "") << "'fig9_gating.dat' using " << c + 2 << (c ? "" : ":xtic(1)") << " title '" << c + 1
+           << " (" << result.controller.task_name(static_cast<std::size_t>(c)) << ")' lc rgb '"
+           << colour(static_cast<std::size_t>(c)) << "'";
+  script << '\n';
+  render_figure(out, "fig9_gating", script.str(), 800, 500);
+}
+
+// Best reward so far against episodes, per style.
+void learning_curves(const std::string& out, const SnakeTrainingResult& result) {
+  std::ostringstream data;
+  data << "# one block per style: episodes best_reward_so_far generation_best_reward\n";
+  bool any = false;
+  for (const auto& s : result.styles) {
+    data << "# " << to_string(s.style) << '\n';
+    for (const auto& r : s.training.history) {
+      data << r.evaluations << ' ' << number(-r.best_fitness) << ' ' << number(-r.generation_best) << '\n';
+      any = true;
+    }
+    data << "\n\n";
+  }
+  if (!any) return;
+  write_output(out, "learning_curves.dat", data.str());
+  std::ostringstream script;
+  script << "set title 'learning: best reward so far (seed " << result.seed << ")'\nset grid\n"
+         << "set xlabel 'episodes'\nset ylabel 'reward'\nset key bottom right\nplot ";
+  for (std::size_t i = 0; i < result.styles.size(); ++i)
+    script << (i ? ", " : "") << "'learning_curves.dat' index " << i << " using 1:2 with steps lw 2 lc rgb '"
+           << colour(i) << "' title '" << to_string(result.styles[i].style) << "', '' index " << i
+           << " using 1:3 with points pt 1 ps 0.5 lc rgb '" << colour(i) << "' notitle";
+  script << '\n';
+  render_figure(out, "learning_curves", script.str());
+}
+
+}  // namespace
+
+void write_snake_figures(const std::string& out, const SnakeTrainingResult& result) {
+  if (result.styles.empty()) return;
+  trajectories(out, result);
+  gating(out, result);
+  learning_curves(out, result);
+}
+
+void write_play_figure(const std::string& out, const std::string& title, const SnakeEpisodeResult& episode) {
+  std::ostringstream data;
+  data << "# x_head y_head x_com y_com (m, the snake's initial frame), one line per control step\n";
+  trajectory_block(data, episode);
+  write_output(out, "play.dat", data.str());
+  std::ostringstream script;
+  script << "set title '" << title << "'\n"
+         << axes_preamble()
+         << "plot 'play.dat' using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'head', '' using 3:4 with lines dt 3 "
+            "lc rgb '#1f77b4' title 'centre of mass', '' every ::0::0 using 1:2 with points pt 7 ps 1.8 lc rgb "
+            "'black' title 'start (head)'\n";
+  render_figure(out, "play", script.str(), 800, 650);
+}
+
+}  // namespace compctl::cli

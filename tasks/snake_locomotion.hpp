@@ -1,0 +1,160 @@
+#pragma once
+/// Snake locomotion, the paper's second experiment (section V): a compositional controller of CPG-table
+/// sub-controllers learns the locomotion styles straight, left and right, one sub-controller and one gating
+/// row per style, trained in sequence by the incremental learner.
+///
+/// The objective (SnakeLocomotion). Task j is the style styles[j]. A sub-controller is a TableSubController
+/// with no inputs whose 2 n genes (n joints, 16 for 9 segments) decode to the table
+///   R_i = R_max logistic(gene_i),  X_i = X_max tanh(gene_{n + i})      (the decode of decode_cpg_table)
+/// and gating row k mixes the decoded tables, as eq. (1) and (3) mix any outputs:
+///   table_k = sum_{s <= k} w_ks table_s,  w_k = softmax(tau g_k).
+/// Because the weights are a convex combination and every R_s >= 0, the mixed amplitudes stay >= 0. The
+/// mixed table drives one episode (run_snake_episode) of the task's style; loss = -reward (the reward is
+/// reported with its own sign everywhere else). As an OpenLoopObjective each task has one step and no
+/// inputs (a 0 x 1 input matrix), so the learner caches the frozen tables and mixes them per candidate.
+///
+/// Bits. The episode is driven by the table the TableSubController decode gives, R_max * (1 / (1 + e^-x)).
+/// decode_cpg_table computes R_max / (1 + e^-x), which can differ in the last bit: a one-sub-controller
+/// controller is exactly run_snake_episode on the sub-controller's own table(), and the same as
+/// SnakeTableTask on the same genes up to that rounding.
+///
+/// The training (SnakeExperiment, train_snake). Defaults: rbm-es, 600 episodes per style (one episode is
+/// one evaluation; LearnerSettings::max_evaluations, no epoch limit, no threshold), table genes starting
+/// uniform in [-2, 2] (snake.md's prototype), gating coefficients in the learner's default [-0.5, 0.5],
+/// tau = 4, the style j seeded with IncrementalLearner::task_seed(seed, j).
+#include <compctl/core/evaluator.hpp>
+#include <compctl/sims/snake_definition.hpp>
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "compositional_controller.hpp"
+#include "controller_objective.hpp"
+#include "cpg.hpp"
+#include "cpg_table.hpp"
+#include "incremental_learner.hpp"
+#include "snake_episode.hpp"
+#include "table_sub_controller.hpp"
+
+namespace compctl {
+
+/// Everything the objective runs with (JSON: {"snake", "cpg", "episode", "table", "styles"}, all optional).
+struct SnakeLocomotionSettings {
+  SnakeDefinition snake;
+  CpgSettings cpg;
+  SnakeEpisodeSettings episode;  ///< E, R_dist, R_side, turn limit, reward mode
+  CpgTableRange table;           ///< R_max, X_max
+  std::vector<SnakeStyle> styles = {SnakeStyle::straight, SnakeStyle::left, SnakeStyle::right};
+
+  /// Throws ConfigError naming the field: "snake.<field>", "cpg.<field>", "episode.<field>", "table.<field>",
+  /// "styles" (empty, or a style twice: rows are named after their styles).
+  void validate() const;
+  /// Every field; styles by name.
+  nlohmann::json to_json() const;
+  /// Reads an object over the defaults and validates. Throws ConfigError naming an unknown, ill-typed or
+  /// invalid field ("styles[1]" for an unknown style name).
+  static SnakeLocomotionSettings from_json(const nlohmann::json& j);
+  /// The sub-controller every style trains: {n x logistic, scale R_max} then {n x tanh, scale X_max}.
+  TableSubController prototype() const;
+};
+
+/// "straight,left" or a JSON array of names into styles. Throws ConfigError (field) naming a bad name.
+std::vector<SnakeStyle> parse_snake_styles(const std::vector<std::string>& names, const std::string& field);
+
+/// The objective; see the file comment.
+class SnakeLocomotion final : public OpenLoopObjective {
+ public:
+  /// Throws ConfigError for invalid settings.
+  explicit SnakeLocomotion(SnakeLocomotionSettings settings = {});
+
+  std::size_t task_count() const override { return settings_.styles.size(); }
+  /// The style's name. Throws ConfigError ("task") when out of range.
+  std::string task_name(std::size_t task) const override;
+  std::unique_ptr<ControllerObjective> clone() const override { return std::make_unique<SnakeLocomotion>(*this); }
+  /// {"name": "snake-locomotion", the settings, "sub_controller": prototype settings, "loss": ...}.
+  nlohmann::json describe() const override;
+  /// 0 x 1 for every task: one step, no inputs.
+  const Eigen::MatrixXd& inputs(std::size_t) const override { return inputs_; }
+  /// -reward of the episode the mixed table (outputs: 2 n x 1, amplitudes first) drives in the task's style.
+  /// NaN (the optimiser's worst fitness) when the table has a non-finite value or a negative amplitude, which
+  /// only non-finite genes can cause. Throws ConfigError when outputs is not 2 n x 1 or task is out of range.
+  double output_loss(std::size_t task, const Eigen::Ref<const Eigen::MatrixXd>& outputs) const override;
+
+  /// The style of task j. Throws ConfigError ("task") when out of range.
+  SnakeStyle style(std::size_t task) const;
+  /// Row `row`'s mixed table. Throws ConfigError ("row") when the row is out of range, StateError when the
+  /// controller does not fit (check_controller()).
+  CpgTable mixed_table(const CompositionalController& controller, std::size_t row) const;
+  /// The whole episode (trajectories included) of row `row` driven in `style`, for reports and replays.
+  /// Throws as mixed_table(), and std::invalid_argument when the mixed table has a non-finite value or a
+  /// negative amplitude.
+  SnakeEpisodeResult episode(const CompositionalController& controller, std::size_t row, SnakeStyle style) const;
+  /// Throws StateError ("'tasks[k].sub_controller': ...") unless every sub-controller takes no inputs and
+  /// gives 2 n outputs (a snake controller for this snake).
+  void check_controller(const CompositionalController& controller) const;
+
+  const SnakeLocomotionSettings& settings() const { return settings_; }
+
+ private:
+  SnakeLocomotionSettings settings_;
+  Eigen::MatrixXd inputs_;
+};
+
+/// Every setting of the training (JSON: the SnakeLocomotionSettings fields, plus "tau" and "learner"; errors
+/// name "tau", "learner.<field>" and the locomotion fields as SnakeLocomotionSettings does).
+struct SnakeExperiment {
+  SnakeLocomotionSettings locomotion;
+  LearnerSettings learner = default_learner();
+  double tau = 4.0;  ///< the gating's inverse temperature
+
+  /// rbm-es, max_evaluations 600 (episodes per style), max_epochs 0, no threshold, table genes in [-2, 2],
+  /// gating coefficients in the learner's default region, history recorded.
+  static LearnerSettings default_learner();
+  /// Throws ConfigError naming the field.
+  void validate() const;
+  /// Every setting, and descriptive fields ("episode_budget", "task_seed", "initial_regions") that from_json()
+  /// accepts back.
+  nlohmann::json to_json() const;
+  /// Reads an object over the defaults (learner fields over default_learner()). Throws ConfigError naming an
+  /// unknown, ill-typed or invalid field.
+  static SnakeExperiment from_json(const nlohmann::json& j);
+};
+
+/// What training one style gave.
+struct SnakeStyleResult {
+  SnakeStyle style = SnakeStyle::straight;
+  TaskResult training;         ///< row, episodes (evaluations), epochs, loss = -reward, gating row, history
+  SnakeEpisodeResult episode;  ///< the kept controller's episode, trajectories included; reward == -loss
+  /// The style's reward re-evaluated on the controller after every style was trained: the same bits as
+  /// episode.reward, since later rows never touch earlier ones (no forgetting).
+  double reward_after_all = 0.0;
+  /// {"style", "row", "reward", "distance", "side", "forward", "heading_degrees", "steps", "turn_reached",
+  ///  "episodes", "epochs", "gating_weights", "gating_coefficients", "mixed_table", "head_trajectory",
+  ///  "centre_of_mass_trajectory", "reward_after_all", "training"}.
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// One training run: the styles in sequence on one controller.
+struct SnakeTrainingResult {
+  std::uint64_t seed = 0;
+  CompositionalController controller;
+  std::vector<SnakeStyleResult> styles;  ///< in training order (the controller's rows)
+  /// {"seed", "styles": [...], "gating_table": rows of weights, "task_names"}.
+  nlohmann::json to_json(bool with_timings = true) const;
+};
+
+/// Trains experiment.locomotion.styles in order on a fresh controller (tau), style j seeded with
+/// IncrementalLearner::task_seed(seed, j), candidates evaluated by evaluator (same bits for any thread count).
+/// callback is called after every generation (return false to stop; the styles trained so far are kept).
+/// Throws what IncrementalLearner throws.
+SnakeTrainingResult train_snake(const SnakeExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
+                                const LearnerCallback& callback = {});
+
+/// The file compctl snake writes: controller.to_json() plus "snake_locomotion": the settings, so that a
+/// replay runs the same snake. CompositionalController::from_json() reads it (it ignores the extra member).
+nlohmann::json snake_controller_json(const CompositionalController& controller,
+                                     const SnakeLocomotionSettings& settings);
+
+}  // namespace compctl
