@@ -9,6 +9,7 @@
 #include <compctl/core/statistics.hpp>
 #include <compctl/optimizers/registry.hpp>
 
+#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
 #include "gnuplot.hpp"
@@ -120,12 +121,15 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
 
 struct CompareCommand {
   Flags flags;
+  CheckpointFlags checkpoint;
   bool quiet = false;
 
   void run() const {
-    Settings settings = flags.settings();
-    settings.reject_unknown({"task", "dim", "task_settings", "optimizers", "optimizer_params", "trials", "seed",
-                             "threads", "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    Settings given = flags.settings();
+    given.reject_unknown({"task", "dim", "task_settings", "optimizers", "optimizer_params", "trials", "seed",
+                          "threads", "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    CheckpointSession session(checkpoint, "compare", given, {"out", "threads", "evaluator"});
+    const Settings& settings = session.settings();
     const std::unique_ptr<Task> task = resolve_task(settings);
     const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
     Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
@@ -140,12 +144,43 @@ struct CompareCommand {
     for (const auto& name : names)
       parameters[name] = make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, true), first_seed)->parameters();
     const std::string out = settings.text("out", "");
+    session.begin({{"task", task->describe()},
+                   {"optimizers", names},
+                   {"optimizer_parameters", parameters},
+                   {"trials", trials},
+                   {"first_seed", first_seed},
+                   {"budget", budget.to_json()}});
+
+    // The checkpoint's state: the finished runs, in order, and the run under way.
+    std::vector<TrialRecord> records;
+    nlohmann::json done = nlohmann::json::array();
+    nlohmann::json current;
+    if (session.resuming())
+      session.checkpoint().restore([&](const nlohmann::json& state) {
+        for (const auto& j : state.at("done")) {
+          const std::size_t i = records.size();
+          const std::string expected = names.at(i / static_cast<std::size_t>(trials));
+          TrialRecord r{j.at("optimizer").get<std::string>(), j.at("trial").get<int>(),
+                        j.at("seed").get<std::uint64_t>(), RunResult::from_json(j.at("result"))};
+          if (r.optimizer != expected || r.trial != static_cast<int>(i % static_cast<std::size_t>(trials)))
+            throw StateError("finished run " + std::to_string(i) + " is " + r.optimizer + " trial " +
+                             std::to_string(r.trial) + ", expected " + expected + " trial " +
+                             std::to_string(i % static_cast<std::size_t>(trials)));
+          records.push_back(std::move(r));
+          done.push_back(j);
+        }
+        current = state.at("current");
+      });
     if (!out.empty()) prepare_output_folder(out);
 
     Progress progress(quiet);
-    std::vector<TrialRecord> records;
+    if (session.resuming())
+      progress.line("compare: resuming " + session.describe() + " after " + std::to_string(records.size()) + " runs");
     for (const auto& name : names) {
       for (int trial = 0; trial < trials; ++trial) {
+        const std::size_t index = static_cast<std::size_t>(&name - names.data()) * static_cast<std::size_t>(trials) +
+                                  static_cast<std::size_t>(trial);
+        if (index < records.size()) continue;
         const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(trial);
         const std::unique_ptr<Optimizer> optimizer =
             make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, true), seed);
@@ -153,6 +188,21 @@ struct CompareCommand {
         options.budget = budget;
         options.seed = seed;
         options.record_history = false;
+        if (!current.is_null())
+          session.checkpoint().restore([&](const nlohmann::json&) {
+            if (current.at("optimizer") != name || current.at("trial") != trial)
+              throw StateError("the run under way is " + current.at("optimizer").dump() + " trial " +
+                               current.at("trial").dump() + ", expected " + name + " trial " + std::to_string(trial));
+            options.resume = restore_run_state(current.at("state"), *optimizer);
+          });
+        current = nullptr;
+        const nlohmann::json run_key = {{"optimizer", name}, {"trial", trial}, {"seed", seed}};
+        options.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
+          if (!session.due(so_far.generations)) return;
+          nlohmann::json under_way = run_key;
+          under_way["state"] = run_state_json(so_far, o);
+          session.write({{"done", done}, {"current", under_way}});
+        });
         const std::string label = name + " trial " + std::to_string(trial + 1) + "/" + std::to_string(trials);
         options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
           progress.update(label + ": " + std::to_string(r.evaluations) + " evaluations, best " + short_number(r.best_fitness));
@@ -160,6 +210,12 @@ struct CompareCommand {
         });
         records.push_back({name, trial, seed, compctl::run(*optimizer, *task, *evaluator, options)});
         const RunResult& r = records.back().result;
+        if (session.active()) {
+          nlohmann::json finished = run_key;
+          finished["result"] = r.to_json();
+          done.push_back(finished);
+          session.write({{"done", done}, {"current", nullptr}});
+        }
         progress.update(label + ": best " + short_number(r.best.fitness) + " after " + std::to_string(r.evaluations) +
                         " evaluations (" + std::string(stop_name(r.stop_reason)) + ")");
       }
@@ -242,6 +298,7 @@ void add_compare_command(CLI::App& app) {
   state->flags.add(*command, "optimizer-params", "parameters per optimiser as a JSON object keyed by name, e.g. '{\"cma-es\":{\"popsize\":20}}'");
   state->flags.add(*command, "trials", "trials per optimiser (seeds seed .. seed + trials - 1), default 11");
   add_config_flag(*command, state->flags);
+  add_checkpoint_flags(*command, state->checkpoint, 50, "generations of the run under way");
   command->add_flag("--quiet", state->quiet, "no progress line");
   command->callback([state] { state->run(); });
 }

@@ -2,8 +2,10 @@
 // scenarios over N trials, with its results file, CSV, summary table and figures.
 #include <atomic>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <compctl/core/error.hpp>
@@ -13,6 +15,7 @@
 #include <compctl/tasks/function_fitting.hpp>
 #include <compctl/tasks/monolithic_baselines.hpp>
 
+#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "fit_figures.hpp"
 #include "flags.hpp"
@@ -22,14 +25,62 @@
 namespace compctl::cli {
 namespace {
 
+// The fit command's checkpoint state: every trial's TrialState (null before it starts), per scenario, in the
+// order of seeds. Worker threads report their trial's state; each report rewrites the whole file.
+class FitCheckpointState {
+ public:
+  FitCheckpointState(CheckpointSession& session, const std::vector<std::string>& scenarios, std::size_t trials)
+      : session_(session) {
+    for (const auto& s : scenarios) trials_[s] = std::vector<nlohmann::json>(trials);
+  }
+
+  /// Reads the checkpoint's state; returns the trial states per scenario for fit_trials().
+  std::map<std::string, std::vector<std::optional<TrialState>>> restore() {
+    std::map<std::string, std::vector<std::optional<TrialState>>> resume;
+    session_.checkpoint().restore([&](const nlohmann::json& state) {
+      const nlohmann::json& saved = state.at("scenarios");
+      for (auto& [scenario, rows] : trials_) {
+        const nlohmann::json& list = saved.at(scenario);
+        if (!list.is_array() || list.size() != rows.size())
+          throw StateError("'scenarios." + scenario + "' must list " + std::to_string(rows.size()) + " trials");
+        auto& states = resume[scenario];
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+          rows[k] = list[k];
+          states.push_back(list[k].is_null() ? std::nullopt : std::optional<TrialState>(TrialState::from_json(list[k])));
+        }
+      }
+    });
+    return resume;
+  }
+
+  /// Records trial k of scenario and writes the whole state. Thread-safe.
+  void save(const std::string& scenario, std::size_t k, const TrialState& trial) {
+    nlohmann::json j = trial.to_json();
+    std::lock_guard lock(mutex_);
+    trials_.at(scenario).at(k) = std::move(j);
+    nlohmann::json scenarios = nlohmann::json::object();
+    for (const auto& [name, rows] : trials_) scenarios[name] = rows;
+    session_.write({{"scenarios", std::move(scenarios)}});
+  }
+
+ private:
+  CheckpointSession& session_;
+  std::mutex mutex_;
+  std::map<std::string, std::vector<nlohmann::json>> trials_;
+};
+
 struct FitCommand {
   Flags flags;
+  CheckpointFlags checkpoint;
   bool quiet = false;
 
   void run() const {
-    Settings settings = flags.settings();
-    settings.reject_unknown({"trials", "seed", "optimizer", "optimizer_params", "threshold", "max_epochs", "threads",
-                             "scenarios", "baselines", "fitting", "out"});
+    Settings given = flags.settings();
+    given.reject_unknown({"trials", "seed", "optimizer", "optimizer_params", "threshold", "max_epochs", "threads",
+                          "scenarios", "baselines", "fitting", "out"});
+    // Trials give the same bits on any thread count, so the threads may change on resume.
+    CheckpointSession session(checkpoint, "fit", given, {"out", "threads"});
+    const Settings& settings = session.settings();
     // The experiment: the paper's settings, then the "fitting" object, then the flags.
     nlohmann::json experiment_json = settings.object("fitting");
     nlohmann::json learner = experiment_json.value("learner", nlohmann::json::object());
@@ -49,11 +100,20 @@ struct FitCommand {
     for (const auto& s : scenarios)
       if (s != "scratch" && s != "pretrained") throw ConfigError(settings.source("scenarios"), "'" + s + "'", "must be scratch or pretrained");
     const std::string out = settings.text("out", "results/fit");
+    session.begin({{"experiment", experiment.to_json()},
+                   {"trials", trials},
+                   {"first_seed", first_seed},
+                   {"scenarios", scenarios},
+                   {"baselines", baselines}});
+    FitCheckpointState checkpoint_state(session, scenarios, static_cast<std::size_t>(trials));
+    std::map<std::string, std::vector<std::optional<TrialState>>> resume;
+    if (session.resuming()) resume = checkpoint_state.restore();
     prepare_output_folder(out);
 
     std::vector<std::uint64_t> seeds;
     for (int i = 0; i < trials; ++i) seeds.push_back(first_seed + static_cast<std::uint64_t>(i));
     Progress progress(quiet);
+    if (session.resuming()) progress.line("fit: resuming " + session.describe());
     std::vector<ScenarioResult> results;
     for (const auto& scenario : scenarios) {
       std::mutex mutex;
@@ -69,8 +129,14 @@ struct FitCommand {
         }
         return true;
       };
+      TrialsCheckpointing checkpointing;
+      if (session.active()) {
+        checkpointing.resume = std::move(resume[scenario]);
+        checkpointing.save_every = session.checkpoint().every();
+        checkpointing.save = [&](std::size_t k, const TrialState& trial) { checkpoint_state.save(scenario, k, trial); };
+      }
       const auto start = std::chrono::steady_clock::now();
-      std::vector<ScenarioResult> batch = fit_trials(experiment, scenario, seeds, threads, callback);
+      std::vector<ScenarioResult> batch = fit_trials(experiment, scenario, seeds, threads, callback, checkpointing);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       progress.line("fit " + scenario + ": " + std::to_string(trials) + " trials in " + short_number(seconds) + " s");
       for (auto& r : batch) results.push_back(std::move(r));
@@ -194,6 +260,7 @@ void add_fit_command(CLI::App& app) {
   f.add(*command, "fitting", "every experiment setting as a JSON object (network, samples, tau, learner, basis, targets)");
   f.add(*command, "out", "results folder (default results/fit)");
   add_config_flag(*command, f);
+  add_checkpoint_flags(*command, state->checkpoint, 1000, "epochs of each trial's task under way");
   command->add_flag("--quiet", state->quiet, "no progress line");
   command->callback([state] { state->run(); });
 }

@@ -1,10 +1,12 @@
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <compctl/core/json.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
 
+#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
 #include "output.hpp"
@@ -30,12 +32,16 @@ constexpr const char* kProblemFlags[][2] = {
 
 struct OptimizeCommand {
   Flags flags;
+  CheckpointFlags checkpoint;
   bool quiet = false;
 
   void run() const {
-    Settings settings = flags.settings();
-    settings.reject_unknown({"task", "dim", "task_settings", "optimizer", "optimizer_params", "seed", "threads",
-                             "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    Settings given = flags.settings();
+    given.reject_unknown({"task", "dim", "task_settings", "optimizer", "optimizer_params", "seed", "threads",
+                          "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
+    // The output folder and the evaluator may change on resume: they do not change the results.
+    CheckpointSession session(checkpoint, "optimize", given, {"out", "threads", "evaluator"});
+    const Settings& settings = session.settings();
     // Resolve and validate everything before anything is written.
     const std::unique_ptr<Task> task = resolve_task(settings);
     const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
@@ -46,29 +52,54 @@ struct OptimizeCommand {
     const std::unique_ptr<Optimizer> optimizer =
         make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, false), seed);
     const std::string out = settings.text("out", "");
-    if (!out.empty()) prepare_output_folder(out);
+    nlohmann::json resolved = {{"task", task->describe()},
+                               {"optimizer", name},
+                               {"optimizer_parameters", optimizer->parameters()},
+                               {"seed", seed},
+                               {"evaluator", evaluator->describe()},
+                               {"budget", budget.to_json()}};
+    nlohmann::json identity = resolved;
+    identity.erase("evaluator");
+    session.begin(identity);
 
-    Progress progress(quiet);
     RunOptions options;
     options.budget = budget;
     options.seed = seed;
+    std::optional<RunResult> finished;
+    if (session.resuming())
+      session.checkpoint().restore([&](const nlohmann::json& state) {
+        RunResult so_far = restore_run_state(state, *optimizer);
+        if (state.at("finished").get<bool>())
+          finished = std::move(so_far);
+        else
+          options.resume = std::move(so_far);
+      });
+    if (!out.empty()) prepare_output_folder(out);
+
+    Progress progress(quiet);
+    if (options.resume)
+      progress.line("optimize: resuming " + session.describe() + " at generation " +
+                    std::to_string(options.resume->generations));
+    options.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
+      if (!session.due(so_far.generations)) return;
+      nlohmann::json state = run_state_json(so_far, o);
+      state["finished"] = false;
+      session.write(state);
+    });
     options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
       progress.update(name + " on " + task->name() + ": generation " + std::to_string(r.generation) + ", " +
                       std::to_string(r.evaluations) + " evaluations, best " + short_number(r.best_fitness));
       return true;
     });
-    const RunResult result = compctl::run(*optimizer, *task, *evaluator, options);
+    const RunResult result = finished ? *finished : compctl::run(*optimizer, *task, *evaluator, options);
+    if (session.active()) {
+      nlohmann::json state = run_state_json(result, *optimizer);
+      state["finished"] = true;
+      session.write(state);
+    }
     progress.line(name + " on " + task->name() + ": " + std::string(stop_message(result.stop_reason)));
 
-    nlohmann::json report = {{"command", "optimize"},
-                             {"build", build_info()},
-                             {"settings",
-                              {{"task", task->describe()},
-                               {"optimizer", name},
-                               {"optimizer_parameters", optimizer->parameters()},
-                               {"seed", seed},
-                               {"evaluator", evaluator->describe()},
-                               {"budget", budget.to_json()}}}};
+    nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", resolved}};
     report.update(result.to_json());
     if (!out.empty()) write_output(out, "run.json", report.dump(1) + "\n");
 
@@ -79,6 +110,7 @@ struct OptimizeCommand {
                 std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
                 result.seconds);
     if (!out.empty()) std::printf("written      %s/run.json\n", out.c_str());
+    if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
   }
 };
 
@@ -95,6 +127,7 @@ void add_optimize_command(CLI::App& app) {
   state->flags.add(*command, "optimizer", "optimiser name (`compctl list`), default cma-es");
   state->flags.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object, e.g. '{\"popsize\":20}'");
   add_config_flag(*command, state->flags);
+  add_checkpoint_flags(*command, state->checkpoint, 50, "generations");
   command->add_flag("--quiet", state->quiet, "no progress line");
   command->callback([state] { state->run(); });
 }

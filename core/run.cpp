@@ -136,6 +136,7 @@ RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, cons
     record.seconds = elapsed();
     result.seconds = record.seconds;
     if (options.record_history) result.history.push_back(record);
+    for (const auto& callback : options.state_callbacks) callback(result, optimizer);
 
     bool go_on = true;
     for (const auto& callback : options.callbacks) go_on = callback(record, optimizer) && go_on;

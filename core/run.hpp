@@ -59,10 +59,15 @@ struct RunResult {
   static RunResult from_json(const nlohmann::json& j);
 };
 
+/// Called after every generation with the run's record so far (stop_reason none) and the optimiser, before
+/// the GenerationCallbacks: what a checkpoint needs to continue the run (RunOptions::resume).
+using RunStateCallback = std::function<void(const RunResult& so_far, const Optimizer& optimizer)>;
+
 struct RunOptions {
   Budget budget;
   std::uint64_t seed = 1;  ///< the run seed: what evaluations draw their noise from
   std::vector<GenerationCallback> callbacks;
+  std::vector<RunStateCallback> state_callbacks;
   bool record_history = true;
   std::optional<RunResult> resume;  ///< continue from this record (its optimiser state loaded already)
 };

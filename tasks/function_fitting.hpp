@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,30 @@ struct ScenarioResult {
   std::vector<CompositionalController> controllers;  ///< scratch: one per target; pretrained: one, all rows
   /// {"scenario", "seed", "tasks": [...], "controllers": [...]}.
   nlohmann::json to_json(bool with_timings = true) const;
+  /// Inverse of to_json(). Throws StateError or a JSON error on malformed content.
+  static ScenarioResult from_json(const nlohmann::json& j);
+};
+
+/// A trial of a scenario part-way, for checkpoints: the tasks finished so far and the one under way. fit_trial()
+/// given it goes on exactly where the trial was.
+struct TrialState {
+  /// The scenario, the seed and the finished tasks; controllers: scratch, one per finished task; pretrained, the
+  /// one controller with the finished rows (none before the first task ends).
+  ScenarioResult done;
+  std::optional<TaskProgress> current;  ///< the task under way, when it has begun
+  bool finished = false;                ///< every task done: done is the trial's result
+
+  nlohmann::json to_json() const;
+  /// Throws StateError or a JSON error on malformed content.
+  static TrialState from_json(const nlohmann::json& j);
+};
+
+/// How one trial is watched, saved and resumed (all optional).
+struct TrialOptions {
+  LearnerCallback callback;            ///< after every generation, as for fit_scratch()
+  const TrialState* resume = nullptr;  ///< go on from this state (of the same scenario, seed and experiment)
+  std::uint64_t save_every = 0;        ///< also save every this many generations of a task (0: only after tasks)
+  std::function<void(const TrialState&)> save;  ///< called after every finished task (and every save_every generations)
 };
 
 /// The scratch scenario of one trial (each target on a fresh controller, objective task j seeded with
@@ -124,6 +149,11 @@ ScenarioResult fit_scratch(const FittingExperiment& experiment, Evaluator& evalu
 /// The pretrained scenario of one trial: basis then targets, all on one controller.
 ScenarioResult fit_pretrained(const FittingExperiment& experiment, Evaluator& evaluator, std::uint64_t seed,
                               const LearnerCallback& callback = {});
+/// One trial of a scenario ("scratch" or "pretrained"): fit_scratch()'s or fit_pretrained()'s result, bit for bit,
+/// also when resumed from any state that save reported. Throws ConfigError ("scenario"), StateError when the
+/// resume state does not belong to this trial, and what IncrementalLearner throws.
+ScenarioResult fit_trial(const FittingExperiment& experiment, const std::string& scenario, Evaluator& evaluator,
+                         std::uint64_t seed, const TrialOptions& options = {});
 /// Called from fit_trials() after every generation of every task of every trial; return false to stop that
 /// trial (as LearnerCallback does). Called from worker threads: it must be thread-safe.
 using TrialCallback = std::function<bool(std::uint64_t seed, std::size_t row, std::size_t task,
@@ -137,6 +167,19 @@ using TrialCallback = std::function<bool(std::uint64_t seed, std::size_t row, st
 std::vector<ScenarioResult> fit_trials(const FittingExperiment& experiment, const std::string& scenario,
                                        const std::vector<std::uint64_t>& seeds, int threads,
                                        const TrialCallback& callback = {});
+
+/// Checkpoint support of fit_trials().
+struct TrialsCheckpointing {
+  std::vector<std::optional<TrialState>> resume;  ///< per seed, in the order of seeds (empty: none at all)
+  std::uint64_t save_every = 0;                   ///< TrialOptions::save_every
+  /// TrialOptions::save of trial `index` (into seeds). Called from worker threads: it must be thread-safe.
+  std::function<void(std::size_t index, const TrialState&)> save;
+};
+/// fit_trials() with checkpoints: the same results, bit for bit, whether resumed or not. Throws ConfigError when
+/// resume is neither empty nor of seeds' size.
+std::vector<ScenarioResult> fit_trials(const FittingExperiment& experiment, const std::string& scenario,
+                                       const std::vector<std::uint64_t>& seeds, int threads,
+                                       const TrialCallback& callback, const TrialsCheckpointing& checkpointing);
 
 /// Per scenario and function, over the trials: {"trials", "reached" (how many reached the threshold),
 /// "epochs": {"mean", "median", "min", "max", "all"}, "error": {"mean", "max"}} (a trial that missed the

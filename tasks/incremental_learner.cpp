@@ -264,6 +264,42 @@ nlohmann::json TaskResult::to_json(bool with_timings) const {
   return j;
 }
 
+TaskResult TaskResult::from_json(const nlohmann::json& j) {
+  TaskResult r;
+  r.row = j.at("row").get<std::size_t>();
+  r.task = j.at("task").get<std::size_t>();
+  r.name = j.at("name").get<std::string>();
+  r.seed = std::stoull(j.at("seed").get<std::string>());
+  r.epochs = j.at("epochs").get<std::uint64_t>();
+  r.evaluations = j.at("evaluations").get<std::uint64_t>();
+  r.error = double_from_json(j.at("error"), "error");
+  r.reached_threshold = j.at("reached_threshold").get<bool>();
+  r.stop_reason = stop_from_name(j.at("stop_reason").get<std::string>());
+  r.gating_coefficients = vector_from_json(j.at("gating_coefficients"), "gating_coefficients");
+  r.gating_weights = vector_from_json(j.at("gating_weights"), "gating_weights");
+  r.outputs = matrix_from_json(j.at("outputs"), "outputs");
+  r.optimizer = j.at("optimizer");
+  r.seconds = j.value("seconds", 0.0);
+  for (const auto& row : j.at("history")) r.history.push_back(GenerationRecord::from_json(row));
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// TaskProgress
+
+nlohmann::json TaskProgress::to_json() const {
+  return {{"task", task}, {"optimizer_state", optimizer_state}, {"run", run.to_json()}};
+}
+
+TaskProgress TaskProgress::from_json(const nlohmann::json& j) {
+  TaskProgress p;
+  p.task = j.at("task").get<std::size_t>();
+  p.optimizer_state = j.at("optimizer_state");
+  if (!p.optimizer_state.is_object()) throw StateError("'optimizer_state' must be an object");
+  p.run = RunResult::from_json(j.at("run"));
+  return p;
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // IncrementalLearner
 
@@ -278,12 +314,31 @@ std::uint64_t IncrementalLearner::task_seed(std::uint64_t trial_seed, std::size_
 
 TaskResult IncrementalLearner::learn_task(CompositionalController& controller, const ControllerObjective& objective,
                                           std::size_t task, const SubController& prototype, std::uint64_t seed) {
+  return learn(controller, objective, task, prototype, seed, nullptr);
+}
+
+TaskResult IncrementalLearner::learn_task(CompositionalController& controller, const ControllerObjective& objective,
+                                          std::size_t task, const SubController& prototype, std::uint64_t seed,
+                                          const TaskProgress& progress) {
+  return learn(controller, objective, task, prototype, seed, &progress);
+}
+
+TaskResult IncrementalLearner::learn(CompositionalController& controller, const ControllerObjective& objective,
+                                     std::size_t task, const SubController& prototype, std::uint64_t seed,
+                                     const TaskProgress* progress) {
   const auto start = std::chrono::steady_clock::now();
   const IncrementalTask problem(controller, objective, task, prototype, settings_);
   const std::unique_ptr<Optimizer> optimizer =
       make_optimizer(settings_.optimizer, problem.search_space(), settings_.optimizer_parameters, seed);
 
   RunOptions options;
+  if (progress) {
+    if (progress->task != task)
+      throw StateError("the saved progress is of task " + std::to_string(progress->task) + ", not " +
+                       std::to_string(task) + " (" + objective.task_name(task) + ")");
+    optimizer->load_state(progress->optimizer_state);
+    options.resume = progress->run;
+  }
   options.budget.max_generations = settings_.max_epochs;
   options.budget.target = settings_.threshold;
   options.seed = seed;
@@ -293,6 +348,9 @@ TaskResult IncrementalLearner::learn_task(CompositionalController& controller, c
     options.callbacks.push_back([&callback, row, task](const GenerationRecord& record, const Optimizer& o) {
       return callback(row, task, record, o);
     });
+  for (const auto& callback : state_callbacks_)
+    options.state_callbacks.push_back(
+        [&callback, row, task](const RunResult& so_far, const Optimizer& o) { callback(row, task, so_far, o); });
   RunResult run_result = run(*optimizer, problem, *evaluator_, options);
   if (run_result.best.x.size() == 0)
     throw std::runtime_error("learning task '" + objective.task_name(task) + "': no evaluation gave a finite loss");
@@ -318,7 +376,8 @@ TaskResult IncrementalLearner::learn_task(CompositionalController& controller, c
   if (const OpenLoopObjective* open = objective.open_loop()) r.outputs = controller.response(row, open->inputs(task));
   r.optimizer = {{"name", optimizer->name()}, {"parameters", optimizer->parameters()}};
   r.history = std::move(run_result.history);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r.seconds = (progress ? progress->run.seconds : 0.0) +
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }
 

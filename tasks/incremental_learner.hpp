@@ -116,12 +116,30 @@ struct TaskResult {
 
   /// with_timings = false leaves out wall times, for bit-for-bit comparisons.
   nlohmann::json to_json(bool with_timings = true) const;
+  /// Inverse of to_json() (seconds 0 when absent). Throws StateError or a JSON error on malformed content.
+  static TaskResult from_json(const nlohmann::json& j);
+};
+
+/// A task's training part-way, for checkpoints: the optimiser's whole state and the run loop's record so far.
+/// learn_task() given it goes on where the interrupted call was and ends with the same result, bit for bit.
+struct TaskProgress {
+  std::size_t task = 0;            ///< the objective task under way
+  nlohmann::json optimizer_state;  ///< Optimizer::save_state()
+  RunResult run;                   ///< the run so far (RunOptions::resume)
+
+  nlohmann::json to_json() const;
+  /// Throws StateError or a JSON error on malformed content.
+  static TaskProgress from_json(const nlohmann::json& j);
 };
 
 /// Called after every generation of every task; return false to stop (the current task keeps its best so
 /// far, with StopReason::callback, and learn_tasks() trains no further task).
 using LearnerCallback =
     std::function<bool(std::size_t row, std::size_t task, const GenerationRecord& record, const Optimizer& optimizer)>;
+/// Called after every generation of every task with the run so far: with optimizer.save_state() it makes the
+/// TaskProgress a checkpoint needs.
+using LearnerStateCallback =
+    std::function<void(std::size_t row, std::size_t task, const RunResult& so_far, const Optimizer& optimizer)>;
 
 class IncrementalLearner {
  public:
@@ -131,6 +149,8 @@ class IncrementalLearner {
   const LearnerSettings& settings() const { return settings_; }
   /// Adds a per-generation callback.
   void on_generation(LearnerCallback callback) { callbacks_.push_back(std::move(callback)); }
+  /// Adds a per-generation state callback (for checkpoints).
+  void on_state(LearnerStateCallback callback) { state_callbacks_.push_back(std::move(callback)); }
 
   /// Trains objective task `task` as a new row of controller (appended, named after the task) with a new
   /// sub-controller shaped like prototype; optimiser and run seeded with seed. Throws ConfigError (unknown
@@ -138,6 +158,11 @@ class IncrementalLearner {
   /// gave a finite loss.
   TaskResult learn_task(CompositionalController& controller, const ControllerObjective& objective, std::size_t task,
                         const SubController& prototype, std::uint64_t seed);
+  /// learn_task() going on from progress, which an interrupted call with the same controller, objective, task,
+  /// prototype, seed and settings reported: the same result and controller, bit for bit, as the uninterrupted
+  /// call. Throws StateError when progress is of another task or its optimiser state does not fit.
+  TaskResult learn_task(CompositionalController& controller, const ControllerObjective& objective, std::size_t task,
+                        const SubController& prototype, std::uint64_t seed, const TaskProgress& progress);
   /// learn_task() for each of tasks in order, task j with seed task_seed(trial_seed, j); stops early when a
   /// callback stops a task.
   std::vector<TaskResult> learn_tasks(CompositionalController& controller, const ControllerObjective& objective,
@@ -152,9 +177,13 @@ class IncrementalLearner {
   static std::uint64_t task_seed(std::uint64_t trial_seed, std::size_t task);
 
  private:
+  TaskResult learn(CompositionalController& controller, const ControllerObjective& objective, std::size_t task,
+                   const SubController& prototype, std::uint64_t seed, const TaskProgress* progress);
+
   LearnerSettings settings_;
   Evaluator* evaluator_;
   std::vector<LearnerCallback> callbacks_;
+  std::vector<LearnerStateCallback> state_callbacks_;
 };
 
 }  // namespace compctl

@@ -1,0 +1,94 @@
+#include "checkpointing.hpp"
+
+#include <filesystem>
+
+#include <compctl/core/error.hpp>
+
+namespace compctl::cli {
+
+void add_checkpoint_flags(CLI::App& command, CheckpointFlags& flags, std::uint64_t default_every,
+                          const std::string& unit) {
+  flags.default_every = default_every;
+  command.add_option("--checkpoint", flags.checkpoint,
+                     "write the whole state to DIR/checkpoint.json every N " + unit +
+                         " and after each completed unit; refuses a DIR that holds a checkpoint already");
+  command.add_option("--resume", flags.resume,
+                     "go on from DIR/checkpoint.json with its settings (and write further checkpoints there); "
+                     "the results equal an uninterrupted run's");
+  flags.every_option = command.add_option("--checkpoint-every", flags.every,
+                                          "checkpoint interval in " + unit + " (default " +
+                                              std::to_string(default_every) + ")");
+}
+
+CheckpointSession::CheckpointSession(const CheckpointFlags& flags, std::string command, const Settings& given,
+                                     std::set<std::string> free)
+    : command_(std::move(command)), given_(given), settings_(given), free_(std::move(free)) {
+  const bool every_given = flags.every_option && flags.every_option->count() > 0;
+  if (every_given && flags.every == 0) throw ConfigError("--checkpoint-every", "0", "must be at least 1");
+  if (flags.checkpoint.empty() && flags.resume.empty()) {
+    if (every_given)
+      throw ConfigError("--checkpoint-every", std::to_string(flags.every), "needs --checkpoint DIR or --resume DIR");
+    return;
+  }
+  if (!flags.checkpoint.empty() && !flags.resume.empty()) {
+    std::error_code ea, eb;
+    if (std::filesystem::weakly_canonical(flags.checkpoint, ea) != std::filesystem::weakly_canonical(flags.resume, eb))
+      throw ConfigError("--checkpoint", "'" + flags.checkpoint + "'",
+                        "differs from --resume '" + flags.resume + "': a resumed run checkpoints where it was");
+  }
+  every_ = every_given ? flags.every : flags.default_every;
+  if (flags.resume.empty()) {
+    dir_ = flags.checkpoint;
+    if (Checkpoint::exists(dir_)) Checkpoint::start(dir_, command_, {}, {}, every_);  // throws: never overwrite
+    return;
+  }
+  dir_ = flags.resume;
+  resuming_ = true;
+  checkpoint_ = Checkpoint::open(dir_, command_);
+  if (every_given) checkpoint_->set_every(every_);
+  Settings merged("");
+  for (const auto& [key, value] : checkpoint_->settings().items()) merged.set_flag(key, value);
+  for (const auto& [key, value] : given.values().items()) {
+    const nlohmann::json& saved = checkpoint_->settings();
+    if (!free_.count(key) && (!saved.contains(key) || saved[key] != value)) changed_.push_back(key);
+    merged.set_flag(key, value);
+  }
+  settings_ = merged;
+}
+
+void CheckpointSession::begin(const nlohmann::json& identity) {
+  if (dir_.empty()) return;
+  if (!resuming_) {
+    checkpoint_ = Checkpoint::start(dir_, command_, settings_.values(), identity, every_);
+    return;
+  }
+  const std::optional<JsonDifference> d = first_difference(checkpoint_->identity(), identity);
+  if (d && !changed_.empty()) {
+    // Name the setting the user gave, which is what made the resolved settings differ.
+    const std::string& key = changed_.front();
+    const nlohmann::json& saved = checkpoint_->settings();
+    throw ConfigError(given_.source(key), given_.values().at(key).dump(),
+                      "differs from the checkpoint's (" + (saved.contains(key) ? saved[key].dump() : "not set") +
+                          "; resolved '" + d->path + "' " + d->a.dump() + " vs " + d->b.dump() + ") in " +
+                          checkpoint_->file() + ": resume with the same settings, or start again in another folder");
+  }
+  checkpoint_->check_identity(identity);
+  checkpoint_->set_settings(settings_.values());
+}
+
+void CheckpointSession::write(const nlohmann::json& state) {
+  if (checkpoint_) checkpoint_->write(state);
+}
+
+std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
+
+nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimizer) {
+  return {{"optimizer", optimizer.save_state()}, {"run", so_far.to_json()}};
+}
+
+RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
+  optimizer.load_state(state.at("optimizer"));
+  return RunResult::from_json(state.at("run"));
+}
+
+}  // namespace compctl::cli

@@ -1,0 +1,89 @@
+#pragma once
+/// The command-line side of checkpoints (core/checkpoint.hpp): the flags --checkpoint DIR, --resume DIR and
+/// --checkpoint-every N of a long command, and the session that follows from them.
+///
+/// How a command uses it (compctl optimize is the shortest example):
+///   CheckpointSession session(checkpoint_flags, "optimize", flags.settings(), {"out", "threads", "evaluator"});
+///   const Settings& settings = session.settings();   // with --resume: the checkpoint's, the given laid over
+///   ... resolve and validate everything from settings ...
+///   session.begin(identity);       // the resolved settings that decide the results; refuses a mismatch
+///   if (session.resuming()) session.checkpoint().restore([&](const nlohmann::json& state) { ... });
+///   ... work; session.write(state) when session.due(n), and after each completed unit ...
+/// Keys in `free` (the third argument) may differ on resume and must not decide the results; every other
+/// given setting must equal the checkpoint's or be absent.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+
+#include <compctl/core/checkpoint.hpp>
+#include <compctl/core/optimizer.hpp>
+#include <compctl/core/run.hpp>
+
+#include "settings.hpp"
+
+namespace compctl::cli {
+
+/// The values of the checkpoint flags.
+struct CheckpointFlags {
+  std::string checkpoint;  ///< --checkpoint DIR
+  std::string resume;      ///< --resume DIR
+  std::uint64_t every = 0;
+  std::uint64_t default_every = 50;
+  CLI::Option* every_option = nullptr;
+};
+
+/// Adds --checkpoint, --resume and --checkpoint-every (default default_every, counted in `unit`).
+void add_checkpoint_flags(CLI::App& command, CheckpointFlags& flags, std::uint64_t default_every,
+                          const std::string& unit);
+
+class CheckpointSession {
+ public:
+  /// Without --checkpoint and --resume the session is inactive and settings() is `given`. With --checkpoint,
+  /// throws ConfigError at once when the folder already holds a checkpoint. With --resume, opens the
+  /// checkpoint (ConfigError naming the file when it is missing, corrupt or another command's) and runs
+  /// with its settings, `given` laid over them. Throws ConfigError when --checkpoint and --resume name
+  /// different folders, or --checkpoint-every comes without either.
+  CheckpointSession(const CheckpointFlags& flags, std::string command, const Settings& given,
+                    std::set<std::string> free);
+
+  bool active() const { return checkpoint_.has_value() || !dir_.empty(); }
+  bool resuming() const { return resuming_; }
+  /// The settings to run with.
+  const Settings& settings() const { return settings_; }
+
+  /// Call once everything is resolved and validated, before any work or output. A fresh run begins its
+  /// checkpoint (nothing is written yet); a resume checks that identity equals the checkpoint's, and throws
+  /// ConfigError naming the first setting that differs (the given flag when one was given).
+  void begin(const nlohmann::json& identity);
+
+  /// The checkpoint (after begin(); active sessions only).
+  Checkpoint& checkpoint() { return *checkpoint_; }
+  /// true when a write is due after n units (false when inactive).
+  bool due(std::uint64_t n) const { return checkpoint_ && checkpoint_->due(n); }
+  /// Writes the whole state; nothing when inactive. Thread-safe.
+  void write(const nlohmann::json& state);
+  /// "; checkpoint DIR/checkpoint.json" or "" when inactive, for the closing lines.
+  std::string describe() const;
+
+ private:
+  std::string command_;
+  std::string dir_;
+  bool resuming_ = false;
+  std::uint64_t every_ = 0;
+  Settings given_;
+  Settings settings_;
+  std::set<std::string> free_;
+  std::vector<std::string> changed_;  // given keys (not free) whose value differs from the checkpoint's
+  std::optional<Checkpoint> checkpoint_;
+};
+
+/// The state of a run under way: {"optimizer": its save_state(), "run": so_far.to_json()}.
+nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimizer);
+/// Loads run_state_json() into optimizer (built with the same settings) and returns the run record to pass
+/// as RunOptions::resume. Throws StateError or a JSON error on malformed content.
+RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer);
+
+}  // namespace compctl::cli

@@ -1,0 +1,166 @@
+#include "checkpoint.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "error.hpp"
+#include "json.hpp"
+
+namespace compctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+// The envelope fields every version-1 file must have, with a check of their type.
+void require(const nlohmann::json& j, const char* field, bool ok, const std::string& file) {
+  if (!j.contains(field) || !ok)
+    throw ConfigError("checkpoint", quoted(file),
+                      std::string("is not a usable checkpoint: field '") + field + "' is missing or of the wrong type");
+}
+
+void first_difference_at(const nlohmann::json& a, const nlohmann::json& b, const std::string& path,
+                         std::optional<JsonDifference>& out) {
+  if (out || a == b) return;
+  if (a.is_object() && b.is_object()) {
+    // nlohmann's objects iterate in sorted key order; walk the union of both key sets in that order.
+    auto ia = a.begin(), ib = b.begin();
+    while (!out && (ia != a.end() || ib != b.end())) {
+      const bool take_a = ib == b.end() || (ia != a.end() && ia.key() < ib.key());
+      const bool take_b = ia == a.end() || (ib != b.end() && ib.key() < ia.key());
+      const std::string key = take_a ? ia.key() : ib.key();
+      const std::string sub = path.empty() ? key : path + "." + key;
+      if (take_a) {
+        out = JsonDifference{sub, *ia, nullptr};
+      } else if (take_b) {
+        out = JsonDifference{sub, nullptr, *ib};
+      } else {
+        first_difference_at(*ia, *ib, sub, out);
+        ++ia;
+        ++ib;
+      }
+    }
+    return;
+  }
+  if (a.is_array() && b.is_array()) {
+    const std::size_t n = std::min(a.size(), b.size());
+    for (std::size_t i = 0; i < n && !out; ++i) first_difference_at(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
+    if (!out) out = JsonDifference{path + "[" + std::to_string(n) + "]", n < a.size() ? a[n] : nlohmann::json(),
+                                   n < b.size() ? b[n] : nlohmann::json()};
+    return;
+  }
+  out = JsonDifference{path, a, b};
+}
+
+}  // namespace
+
+std::string Checkpoint::file() const { return (fs::path(dir_) / kFileName).string(); }
+
+bool Checkpoint::exists(const std::string& dir) {
+  std::error_code ec;
+  return fs::exists(fs::path(dir) / kFileName, ec);
+}
+
+Checkpoint Checkpoint::start(const std::string& dir, std::string command, nlohmann::json settings,
+                             nlohmann::json identity, std::uint64_t every) {
+  if (every == 0) throw ConfigError("checkpoint_every", "0", "must be at least 1");
+  if (exists(dir))
+    throw ConfigError("checkpoint", quoted(dir),
+                      "already holds a checkpoint (" + (fs::path(dir) / kFileName).string() +
+                          "), which a new run would overwrite: go on from it with --resume " + dir +
+                          ", or choose another folder");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw ConfigError("checkpoint", quoted(dir),
+                      "cannot be created as a folder" + (ec ? ": " + ec.message() : std::string()));
+  Checkpoint c;
+  c.dir_ = dir;
+  c.command_ = std::move(command);
+  c.settings_ = std::move(settings);
+  c.identity_ = std::move(identity);
+  c.every_ = every;
+  return c;
+}
+
+Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) {
+  const std::string file = (fs::path(dir) / kFileName).string();
+  if (!exists(dir)) throw ConfigError("resume", quoted(dir), "holds no checkpoint (" + file + " does not exist)");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError("checkpoint", quoted(file), "cannot be opened");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  nlohmann::json j = nlohmann::json::parse(buffer.str(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded())
+    throw ConfigError("checkpoint", quoted(file),
+                      "is corrupt (not valid JSON, e.g. truncated); it was left as it is: repair or remove it, or "
+                      "start again in another folder");
+  if (!j.is_object() || j.value("format", std::string()) != kFormat)
+    throw ConfigError("checkpoint", quoted(file), std::string("is not a compctl checkpoint (no \"format\": \"") +
+                                                      kFormat + "\")");
+  require(j, "version", j.contains("version") && j["version"].is_number_integer(), file);
+  if (j["version"].get<std::int64_t>() != kVersion)
+    throw ConfigError("checkpoint", quoted(file),
+                      "has format version " + j["version"].dump() + "; this build reads version " +
+                          std::to_string(kVersion));
+  require(j, "command", j.contains("command") && j["command"].is_string(), file);
+  if (j["command"].get<std::string>() != command)
+    throw ConfigError("checkpoint", quoted(file),
+                      "was written by 'compctl " + j["command"].get<std::string>() + "', not 'compctl " + command +
+                          "'");
+  require(j, "settings", j.contains("settings") && j["settings"].is_object(), file);
+  require(j, "identity", j.contains("identity"), file);
+  require(j, "every", j.contains("every") && j["every"].is_number_unsigned() && j["every"].get<std::uint64_t>() > 0,
+          file);
+  require(j, "writes", j.contains("writes") && j["writes"].is_number_unsigned(), file);
+  require(j, "state", j.contains("state"), file);
+  Checkpoint c;
+  c.dir_ = dir;
+  c.command_ = command;
+  c.settings_ = std::move(j["settings"]);
+  c.identity_ = std::move(j["identity"]);
+  c.every_ = j["every"].get<std::uint64_t>();
+  c.writes_ = j["writes"].get<std::uint64_t>();
+  c.state_ = std::move(j["state"]);
+  return c;
+}
+
+void Checkpoint::set_every(std::uint64_t every) {
+  if (every == 0) throw ConfigError("checkpoint_every", "0", "must be at least 1");
+  every_ = every;
+}
+
+void Checkpoint::check_identity(const nlohmann::json& identity) const {
+  const std::optional<JsonDifference> d = first_difference(identity_, identity);
+  if (!d) return;
+  throw ConfigError(d->path.empty() ? "settings" : d->path, d->b.dump(),
+                    "differs from the setting the checkpoint " + file() + " was made with (" + d->a.dump() +
+                        "): resume with the same settings, or start again in another folder");
+}
+
+void Checkpoint::restore(const std::function<void(const nlohmann::json& state)>& read) const {
+  try {
+    read(state_);
+  } catch (const std::exception& e) {
+    throw ConfigError("checkpoint", quoted(file()), std::string("is not a usable checkpoint: ") + e.what());
+  }
+}
+
+void Checkpoint::write(const nlohmann::json& state) {
+  std::lock_guard lock(*mutex_);
+  const nlohmann::json j = {{"format", kFormat},   {"version", kVersion}, {"command", command_},
+                            {"settings", settings_}, {"identity", identity_}, {"every", every_},
+                            {"writes", writes_ + 1}, {"state", state}};
+  write_file_atomically(file(), j.dump() + "\n");
+  ++writes_;
+}
+
+std::optional<JsonDifference> first_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  std::optional<JsonDifference> out;
+  first_difference_at(a, b, "", out);
+  return out;
+}
+
+}  // namespace compctl

@@ -1,0 +1,108 @@
+#pragma once
+/// Checkpoint: a folder holding the whole state of one long command in DIR/checkpoint.json, rewritten
+/// atomically (temporary file, then rename), so that a command killed at any moment, even by SIGKILL, can go
+/// on from its last write and end with the same results, bit for bit, as a run that was never interrupted.
+///
+/// The file (format version 1):
+///   {"format": "compctl.checkpoint", "version": 1, "command": "optimize",
+///    "settings": {...},   the command's settings as given (flags over --config): what a resume starts from
+///    "identity": {...},   the resolved settings that decide the results: what a resume must match
+///    "every": N,          the interval between writes, in the command's units (generations)
+///    "writes": n,         how many times the file was written (1 for the first write)
+///    "state": {...}}      the command's own state (optimiser states, results so far), or null before the first
+///
+/// How a command uses it (see bench/checkpointing.hpp for the command-line side):
+///   1. Fresh run: Checkpoint::start(dir, command, settings, identity, every) once everything is resolved and
+///      validated; it refuses a folder that already holds a checkpoint file, so none is ever overwritten by a
+///      fresh start. Resume: Checkpoint::open(dir, command), run with its settings(), then
+///      check_identity(resolved identity) before any work.
+///   2. Restore the state inside restore(), which turns any malformed content into a ConfigError naming the
+///      file.
+///   3. write(state) every `every` units and at the end of every completed unit (run, trial, task). write() is
+///      thread-safe: writes are serialised, and each one replaces the whole file.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace compctl {
+
+class Checkpoint {
+ public:
+  static constexpr int kVersion = 1;
+  static constexpr const char* kFormat = "compctl.checkpoint";
+  static constexpr const char* kFileName = "checkpoint.json";
+
+  /// Begins a new checkpoint in dir (created if needed); nothing is written until write(). Throws ConfigError
+  /// ("--checkpoint") when dir already holds a checkpoint file, whatever its content (resume it, or choose
+  /// another folder), or when dir cannot be created, or every is 0.
+  static Checkpoint start(const std::string& dir, std::string command, nlohmann::json settings,
+                          nlohmann::json identity, std::uint64_t every);
+  /// Opens dir's checkpoint to go on from it. Throws ConfigError naming the file when it is missing, is not
+  /// JSON (e.g. truncated), is not a compctl checkpoint, has another format version, or belongs to another
+  /// command. The file is not changed.
+  static Checkpoint open(const std::string& dir, const std::string& command);
+  /// true when dir holds a checkpoint file (of any content).
+  static bool exists(const std::string& dir);
+
+  Checkpoint(Checkpoint&&) noexcept = default;
+  Checkpoint& operator=(Checkpoint&&) noexcept = default;
+
+  const std::string& folder() const { return dir_; }
+  /// DIR/checkpoint.json.
+  std::string file() const;
+  const std::string& command() const { return command_; }
+  const nlohmann::json& settings() const { return settings_; }
+  const nlohmann::json& identity() const { return identity_; }
+  /// The state open() read; null after start().
+  const nlohmann::json& state() const { return state_; }
+  std::uint64_t every() const { return every_; }
+  /// Changes the interval of later writes (it does not change results). Throws ConfigError when 0.
+  void set_every(std::uint64_t every);
+  /// Replaces the settings later writes record: for a resume that changed settings which do not change
+  /// results (the output folder, the thread count); the identity stays.
+  void set_settings(nlohmann::json settings) { settings_ = std::move(settings); }
+  /// true when a write is due after `count` units: count is a positive multiple of every().
+  bool due(std::uint64_t count) const { return count > 0 && count % every_ == 0; }
+
+  /// Throws ConfigError ("checkpoint") naming the first setting (dotted path) where identity differs from the
+  /// checkpoint's, with both values.
+  void check_identity(const nlohmann::json& identity) const;
+
+  /// Calls read(state()); a StateError or JSON error it throws (missing field, wrong type, a state an
+  /// optimiser rejects) becomes a ConfigError naming the file.
+  void restore(const std::function<void(const nlohmann::json& state)>& read) const;
+
+  /// Replaces the file with this state, atomically. Thread-safe (writes are serialised). Throws
+  /// std::runtime_error naming the file when it cannot be written.
+  void write(const nlohmann::json& state);
+
+ private:
+  Checkpoint() = default;
+
+  std::string dir_;
+  std::string command_;
+  nlohmann::json settings_;
+  nlohmann::json identity_;
+  nlohmann::json state_;
+  std::uint64_t every_ = 1;
+  std::uint64_t writes_ = 0;
+  std::unique_ptr<std::mutex> mutex_ = std::make_unique<std::mutex>();
+};
+
+/// Where two JSON values first differ: path is dotted ("budget.max_evaluations", "tasks[2].name"), a and b the
+/// values there (null for a member missing on that side).
+struct JsonDifference {
+  std::string path;
+  nlohmann::json a;
+  nlohmann::json b;
+};
+
+/// The first place where a and b differ (object members in sorted key order, then array elements in order),
+/// or nothing when they are equal.
+std::optional<JsonDifference> first_difference(const nlohmann::json& a, const nlohmann::json& b);
+
+}  // namespace compctl

@@ -1,0 +1,299 @@
+// Checkpoint and resume of the compctl program, with real processes: a run is started with --checkpoint,
+// killed with SIGKILL once its checkpoint has advanced, resumed with --resume, and its results file must equal
+// an uninterrupted run's, bit for bit, but for wall times.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <spawn.h>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Outcome compctl(const std::string& arguments) {
+  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// Starts compctl in the background; exec replaces the shell, so the pid is compctl's own.
+pid_t start_compctl(const std::string& arguments) {
+  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + arguments + " >/dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) return -1;
+  return pid;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_checkpoint_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json read_json(const fs::path& path) { return json::parse(read_text(path)); }
+
+// The results without their wall times (every "seconds" and "seconds_median" member, wherever it is).
+json without_timings(json j) {
+  if (j.is_object()) {
+    j.erase("seconds");
+    j.erase("seconds_median");
+    for (auto& [key, value] : j.items()) value = without_timings(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_timings(value);
+  }
+  return j;
+}
+
+struct KillCase {
+  std::string command;    // "optimize --task ... " (everything but --out, --checkpoint, --quiet)
+  std::string results;    // the results file in --out: "run.json"
+  std::uint64_t every;    // --checkpoint-every
+  std::function<bool(const json& state)> advanced;  // far enough to kill
+  std::function<bool(const json& state)> finished;  // the whole command done
+};
+
+// The test the issue asks for: kill part-way, resume, compare with an uninterrupted run.
+void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, const KillCase& c) {
+  const fs::path reference = fresh_dir(name + "_ref"), out = fresh_dir(name + "_out"), ck = fresh_dir(name + "_ck");
+  const auto started = std::chrono::steady_clock::now();
+  const Outcome plain = compctl(c.command + " --quiet --out " + reference.string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const double plain_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  const pid_t pid = start_compctl(c.command + " --quiet --out " + out.string() + " --checkpoint " + ck.string() +
+                                  " --checkpoint-every " + std::to_string(c.every));
+  ASSERT_GT(pid, 0);
+  // Poll the checkpoint (each version is complete: it is renamed into place) until it has advanced.
+  const fs::path file = ck / "checkpoint.json";
+  bool advanced = false, exited = false;
+  std::uint64_t first_writes = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!advanced && !exited && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (fs::exists(file)) {
+      const json j = json::parse(read_text(file), nullptr, false);
+      if (!j.is_discarded()) {
+        if (first_writes == 0) first_writes = j["writes"].get<std::uint64_t>();
+        advanced = j["writes"].get<std::uint64_t>() > first_writes && c.advanced(j["state"]);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  }
+  ASSERT_FALSE(exited) << name << ": the run ended before it could be killed (the uninterrupted run took "
+                       << plain_seconds << " s): give it a larger budget";
+  ASSERT_TRUE(advanced) << name << ": the checkpoint did not advance within 30 s";
+  const json killed = read_json(file);
+  ASSERT_FALSE(c.finished(killed["state"])) << name << ": killed too late to test a resume part-way";
+  EXPECT_FALSE(fs::exists(out / c.results));
+
+  const std::string verb = c.command.substr(0, c.command.find(' '));
+  const Outcome resumed = compctl(verb + " --resume " + ck.string() + " --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_TRUE(c.finished(read_json(file)["state"]));
+  const json a = without_timings(read_json(reference / c.results)), b = without_timings(read_json(out / c.results));
+  EXPECT_EQ(a.dump(), b.dump()) << name << ": the resumed results differ from the uninterrupted run's";
+  std::printf("[ %s ] uninterrupted %.2f s; killed after %llu checkpoint writes\n", name.c_str(), plain_seconds,
+              static_cast<unsigned long long>(killed["writes"].get<std::uint64_t>()));
+  fs::remove_all(reference);
+  fs::remove_all(out);
+  fs::remove_all(ck);
+}
+
+KillCase optimize_case(const std::string& arguments, std::uint64_t every) {
+  return {"optimize " + arguments + " --threads 1", "run.json", every,
+          [every](const json& s) { return s["run"]["generations"].get<std::uint64_t>() >= 2 * every; },
+          [](const json& s) { return s["finished"].get<bool>(); }};
+}
+
+TEST(CheckpointCli, OptimizeCmaEsResumedAfterSigkillEqualsUninterrupted) {
+  expect_resume_after_sigkill_equals_uninterrupted(
+      "cmaes", optimize_case("--task rosenbrock --dim 40 --optimizer cma-es --seed 3 --max-evals 60000", 20));
+}
+
+TEST(CheckpointCli, OptimizeNloptResumedAfterSigkillEqualsUninterrupted) {
+  expect_resume_after_sigkill_equals_uninterrupted(
+      "nlopt", optimize_case("--task rastrigin --dim 8 --optimizer nlopt:GN_CRS2_LM --seed 5 --max-evals 40000", 500));
+}
+
+TEST(CheckpointCli, OptimizeRbmEsResumedAfterSigkillEqualsUninterrupted) {
+  expect_resume_after_sigkill_equals_uninterrupted(
+      "rbmes", optimize_case("--task rastrigin --dim 20 --optimizer rbm-es --seed 2 --max-evals 30000", 10));
+}
+
+TEST(CheckpointCli, CompareResumedAfterSigkillEqualsUninterrupted) {
+  const std::size_t runs = 2 * 3;
+  expect_resume_after_sigkill_equals_uninterrupted(
+      "compare",
+      {"compare --optimizers cma-es,rbm-es --task rastrigin --dim 12 --trials 3 --max-evals 12000 --threads 1",
+       "compare.json", 20,
+       [](const json& s) { return s["done"].size() >= 1 && !s["current"].is_null(); },
+       [runs](const json& s) { return s["done"].size() == runs; }});
+}
+
+TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted) {
+  auto trials_done = [](const json& s) {
+    std::size_t done = 0;
+    for (const auto& [scenario, trials] : s["scenarios"].items())
+      for (const auto& t : trials) done += !t.is_null() && t["finished"].get<bool>();
+    return done;
+  };
+  expect_resume_after_sigkill_equals_uninterrupted(
+      "fit",
+      {"fit --trials 2 --threads 2 --seed 4 --max-epochs 400 --threshold 0.05 --scenarios pretrained "
+       "--fitting '{\"basis\": [\"B1\", \"B2\"], \"targets\": [\"T1\"]}'",
+       "fit.json", 25,
+       [](const json& s) {
+         // Both trials under way, one of them past its first task.
+         std::size_t started = 0, tasks = 0;
+         for (const auto& t : s["scenarios"]["pretrained"])
+           if (!t.is_null()) {
+             ++started;
+             tasks += t["done"]["tasks"].size();
+           }
+         return started == 2 && tasks >= 1;
+       },
+       [trials_done](const json& s) { return trials_done(s) == 2; }});
+}
+
+// A finished optimize checkpoint to break in the tests below.
+fs::path finished_checkpoint(const std::string& name, const std::string& extra = "") {
+  const fs::path ck = fresh_dir(name);
+  const Outcome o = compctl("optimize --task sphere --dim 3 --optimizer cma-es --max-evals 300 --quiet --checkpoint " +
+                            ck.string() + " --checkpoint-every 5 " + extra);
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  return ck;
+}
+
+TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
+  const fs::path ck = finished_checkpoint("corrupt");
+  const fs::path file = ck / "checkpoint.json";
+  const std::string text = read_text(file);
+  ASSERT_GT(text.size(), 100u);
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << text.substr(0, text.size() / 2);
+  const std::string truncated = read_text(file);
+  const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("corrupt"), std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find("terminate"), std::string::npos) << o.output;
+  EXPECT_EQ(read_text(file), truncated);
+
+  // A valid file whose state is broken: named, exit 2, untouched.
+  json j = json::parse(text);
+  j["state"]["optimizer"]["state"] = "garbage";
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << j.dump();
+  const Outcome broken = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(broken.exit_code, 2) << broken.output;
+  EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
+  EXPECT_EQ(read_text(file), j.dump());
+
+  // No checkpoint at all.
+  const Outcome missing = compctl("optimize --resume " + (ck / "nowhere").string() + " --quiet");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("holds no checkpoint"), std::string::npos) << missing.output;
+  fs::remove_all(ck);
+}
+
+TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
+  const fs::path ck = finished_checkpoint("mismatch");
+  const std::string before = read_text(ck / "checkpoint.json");
+  struct Case {
+    std::string flags, expected;
+  };
+  for (const Case& c : std::vector<Case>{{"--max-evals 400", "'--max-evals' = 400"},
+                                         {"--dim 4", "'--dim' = 4"},
+                                         {"--optimizer rbm-es", "'--optimizer' = \"rbm-es\""},
+                                         {"--seed 2", "'--seed' = 2"},
+                                         {"--optimizer-params '{\"popsize\": 8}'", "'--optimizer-params'"}}) {
+    const Outcome o = compctl("optimize --resume " + ck.string() + " " + c.flags + " --quiet");
+    EXPECT_EQ(o.exit_code, 2) << c.flags << "\n" << o.output;
+    EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.flags << "\n" << o.output;
+    EXPECT_NE(o.output.find("differs from the checkpoint"), std::string::npos) << o.output;
+    EXPECT_EQ(read_text(ck / "checkpoint.json"), before);
+  }
+  // The same values, a default given explicitly, and settings that do not change results are accepted.
+  const fs::path out = fresh_dir("mismatch_out");
+  const Outcome same = compctl("optimize --resume " + ck.string() + " --dim 3 --seed 1 --max-evals 300 --threads 1 "
+                               "--quiet --out " + out.string());
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_TRUE(fs::exists(out / "run.json"));
+  // Another command's checkpoint.
+  const Outcome other = compctl("compare --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("compctl optimize"), std::string::npos) << other.output;
+  fs::remove_all(ck);
+  fs::remove_all(out);
+}
+
+TEST(CheckpointCli, NewRunOntoAnExistingCheckpointIsRefused) {
+  const fs::path ck = finished_checkpoint("exists");
+  const std::string before = read_text(ck / "checkpoint.json");
+  for (const std::string command : {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1",
+                                    "fit --trials 1 --max-epochs 3"}) {
+    const Outcome o = compctl(command + " --quiet --checkpoint " + ck.string());
+    EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.output;
+    EXPECT_NE(o.output.find("already holds a checkpoint"), std::string::npos) << o.output;
+    EXPECT_NE(o.output.find("--resume"), std::string::npos) << o.output;
+    EXPECT_EQ(read_text(ck / "checkpoint.json"), before);
+  }
+  const Outcome every = compctl("optimize --task sphere --dim 3 --checkpoint-every 5 --quiet");
+  EXPECT_EQ(every.exit_code, 2) << every.output;
+  EXPECT_NE(every.output.find("--checkpoint-every"), std::string::npos) << every.output;
+  fs::remove_all(ck);
+}
+
+TEST(CheckpointCli, ResumingAFinishedRunRewritesItsResults) {
+  const fs::path out = fresh_dir("finished_out"), again = fresh_dir("finished_again");
+  const fs::path ck = finished_checkpoint("finished", "--out " + out.string());
+  const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet --out " + again.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(without_timings(read_json(out / "run.json")).dump(), without_timings(read_json(again / "run.json")).dump());
+  // The checkpoint remembers the new output folder.
+  EXPECT_EQ(read_json(ck / "checkpoint.json")["settings"]["out"], again.string());
+  fs::remove_all(ck);
+  fs::remove_all(out);
+  fs::remove_all(again);
+}
+
+}  // namespace

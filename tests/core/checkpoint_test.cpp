@@ -1,0 +1,225 @@
+#include <compctl/core/checkpoint.hpp>
+#include <compctl/core/error.hpp>
+#include <compctl/core/run.hpp>
+#include <compctl/optimizers/random_search.hpp>
+#include <compctl/tasks/test_functions.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace compctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_checkpoint_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no ConfigError)";
+}
+
+const nlohmann::json kSettings = {{"task", "sphere"}, {"dim", 3}};
+const nlohmann::json kIdentity = {{"task", {{"name", "sphere"}, {"dimension", 3}}}, {"budget", {{"max_evaluations", 500}}}};
+
+TEST(Checkpoint, WritesAndOpensTheWholeEnvelope) {
+  const fs::path dir = fresh_dir("roundtrip");
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 7);
+  EXPECT_FALSE(Checkpoint::exists(dir.string()));  // nothing is written before the first write
+  c.write({{"generation", 1}});
+  c.write({{"generation", 2}, {"x", 0.1}});
+  ASSERT_TRUE(Checkpoint::exists(dir.string()));
+
+  const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
+  EXPECT_EQ(r.settings(), kSettings);
+  EXPECT_EQ(r.identity(), kIdentity);
+  EXPECT_EQ(r.every(), 7u);
+  EXPECT_EQ(r.state()["generation"], 2);
+  EXPECT_EQ(r.state()["x"].get<double>(), 0.1);
+  const nlohmann::json raw = nlohmann::json::parse(read_text(dir / "checkpoint.json"));
+  EXPECT_EQ(raw["format"], "compctl.checkpoint");
+  EXPECT_EQ(raw["version"], Checkpoint::kVersion);
+  EXPECT_EQ(raw["command"], "optimize");
+  EXPECT_EQ(raw["writes"], 2);
+  // No temporary file is left next to it.
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1);
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, DueEveryNUnits) {
+  const fs::path dir = fresh_dir("due");
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 3);
+  EXPECT_FALSE(c.due(0));
+  EXPECT_FALSE(c.due(2));
+  EXPECT_TRUE(c.due(3));
+  EXPECT_TRUE(c.due(6));
+  EXPECT_FALSE(c.due(7));
+  EXPECT_THROW(c.set_every(0), ConfigError);
+  EXPECT_THROW(Checkpoint::start(fresh_dir("due0").string(), "optimize", kSettings, kIdentity, 0), ConfigError);
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, NeverStartsOverAnExistingCheckpoint) {
+  const fs::path dir = fresh_dir("exists");
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
+  c.write({{"generation", 1}});
+  const std::string before = read_text(dir / "checkpoint.json");
+  const std::string message = error_of([&] { Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1); });
+  EXPECT_EQ(read_text(dir / "checkpoint.json"), before);
+  EXPECT_NE(message.find("already holds a checkpoint"), std::string::npos) << message;
+  EXPECT_NE(message.find("--resume"), std::string::npos) << message;
+  // Even a corrupt file counts: it is not overwritten by a fresh start either.
+  std::ofstream(dir / "checkpoint.json") << "{\"format\": \"compctl.chec";
+  EXPECT_THROW(Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1), ConfigError);
+  EXPECT_EQ(read_text(dir / "checkpoint.json"), "{\"format\": \"compctl.chec");
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
+  const fs::path dir = fresh_dir("corrupt");
+  const std::string file = (dir / "checkpoint.json").string();
+  EXPECT_NE(error_of([&] { Checkpoint::open(dir.string(), "optimize"); }).find("holds no checkpoint"), std::string::npos);
+
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
+  c.write({{"generation", 1}});
+  const std::string good = read_text(file);
+  auto patched = [&](const char* key, const nlohmann::json& value) {
+    nlohmann::json j = nlohmann::json::parse(good);
+    j[key] = value;
+    return j.dump();
+  };
+
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {good.substr(0, good.size() / 2), "is corrupt"},
+      {"[1, 2]", "is not a compctl checkpoint"},
+      {patched("version", 99), "format version 99"},
+      {patched("command", "fit"), "compctl fit"},
+      {patched("settings", nullptr), "'settings'"},
+      {patched("every", 0), "'every'"},
+  };
+  for (const auto& [text, expected] : cases) {
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+    const std::string message = error_of([&] { Checkpoint::open(dir.string(), "optimize"); });
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+    EXPECT_NE(message.find(file), std::string::npos) << message;
+    EXPECT_EQ(read_text(file), text);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, MismatchedIdentityNamesTheFirstDifferingSetting) {
+  const fs::path dir = fresh_dir("identity");
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
+  c.write({{"generation", 1}});
+  const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
+  EXPECT_NO_THROW(r.check_identity(kIdentity));
+  nlohmann::json other = kIdentity;
+  other["budget"]["max_evaluations"] = 600;
+  const std::string message = error_of([&] { r.check_identity(other); });
+  EXPECT_NE(message.find("'budget.max_evaluations' = 600"), std::string::npos) << message;
+  EXPECT_NE(message.find("(500)"), std::string::npos) << message;
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, RestoreTurnsMalformedStateIntoAConfigErrorNamingTheFile) {
+  const fs::path dir = fresh_dir("restore");
+  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
+  c.write({{"generation", "one"}});
+  const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
+  const std::string message =
+      error_of([&] { r.restore([](const nlohmann::json& state) { (void)state.at("generation").get<int>(); }); });
+  EXPECT_NE(message.find((dir / "checkpoint.json").string()), std::string::npos) << message;
+  EXPECT_NE(message.find("not a usable checkpoint"), std::string::npos) << message;
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, WritesFromManyThreadsAreSerialised) {
+  const fs::path dir = fresh_dir("threads");
+  Checkpoint c = Checkpoint::start(dir.string(), "fit", kSettings, kIdentity, 1);
+  std::vector<std::thread> workers;
+  for (int t = 0; t < 4; ++t)
+    workers.emplace_back([&c, t] {
+      for (int i = 0; i < 50; ++i) c.write({{"thread", t}, {"i", i}, {"payload", std::vector<double>(200, 0.5 + t)}});
+    });
+  for (auto& w : workers) w.join();
+  const Checkpoint r = Checkpoint::open(dir.string(), "fit");
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir / "checkpoint.json"))["writes"], 200);
+  EXPECT_EQ(r.state()["i"], 49);
+  fs::remove_all(dir);
+}
+
+TEST(FirstDifference, WalksObjectsInKeyOrderAndArraysInIndexOrder) {
+  EXPECT_FALSE(first_difference(kIdentity, kIdentity));
+  const nlohmann::json a = {{"a", 1}, {"b", {{"c", {1, 2, 3}}, {"d", "x"}}}, {"e", true}};
+  nlohmann::json b = a;
+  b["b"]["c"][1] = 5;
+  b["e"] = false;
+  auto d = first_difference(a, b);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->path, "b.c[1]");
+  EXPECT_EQ(d->a, 2);
+  EXPECT_EQ(d->b, 5);
+  b = a;
+  b.erase("a");
+  d = first_difference(a, b);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->path, "a");
+  EXPECT_TRUE(d->b.is_null());
+  b = a;
+  b["b"]["c"].push_back(4);
+  d = first_difference(a, b);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->path, "b.c[3]");
+  EXPECT_EQ(d->b, 4);
+}
+
+// The run loop's state callback sees the record a resume needs: stopping there and going on from it gives the
+// uninterrupted run, bit for bit.
+TEST(RunStateCallback, ResumingFromAnyGenerationsStateGivesTheSameRun) {
+  const TestFunction task(TestFunctionKind::rastrigin, {.dimension = 4});
+  SerialEvaluator evaluator;
+  RunOptions options;
+  options.budget.max_evaluations = 600;
+  RandomSearch reference(task.search_space(), {.batch = 12}, 5);
+  std::vector<std::pair<nlohmann::json, nlohmann::json>> states;  // (optimizer state, run so far) per generation
+  RunOptions recording = options;
+  recording.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
+    EXPECT_EQ(so_far.stop_reason, StopReason::none);
+    states.emplace_back(o.save_state(), so_far.to_json());
+  });
+  const RunResult full = run(reference, task, evaluator, recording);
+  ASSERT_EQ(states.size(), full.generations);
+  for (std::size_t g : {std::size_t{0}, std::size_t{17}, states.size() - 2}) {
+    RandomSearch resumed(task.search_space(), {.batch = 12}, 5);
+    resumed.load_state(states[g].first);
+    RunOptions go_on = options;
+    go_on.resume = RunResult::from_json(states[g].second);
+    const RunResult rest = run(resumed, task, evaluator, go_on);
+    EXPECT_EQ(rest.to_json(false).dump(), full.to_json(false).dump()) << "resumed after generation " << g + 1;
+  }
+}
+
+}  // namespace
+}  // namespace compctl
