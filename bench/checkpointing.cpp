@@ -1,8 +1,9 @@
 #include "checkpointing.hpp"
 
-#include <filesystem>
-
 #include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <filesystem>
+#include <fstream>
 
 namespace compctl::cli {
 
@@ -15,9 +16,9 @@ void add_checkpoint_flags(CLI::App& command, CheckpointFlags& flags, std::uint64
   command.add_option("--resume", flags.resume,
                      "go on from DIR/checkpoint.json with its settings (and write further checkpoints there); "
                      "the results equal an uninterrupted run's");
-  flags.every_option = command.add_option("--checkpoint-every", flags.every,
-                                          "checkpoint interval in " + unit + " (default " +
-                                              std::to_string(default_every) + ")");
+  flags.every_option =
+      command.add_option("--checkpoint-every", flags.every,
+                         "checkpoint interval in " + unit + " (default " + std::to_string(default_every) + ")");
 }
 
 CheckpointSession::CheckpointSession(const CheckpointFlags& flags, std::string command, const Settings& given,
@@ -81,6 +82,45 @@ void CheckpointSession::write(const nlohmann::json& state) {
 }
 
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
+
+HistoryLog::HistoryLog(const std::string& dir) : path_((std::filesystem::path(dir) / kFileName).string()) {}
+
+std::vector<GenerationRecord> HistoryLog::restore(std::size_t n) {
+  std::vector<GenerationRecord> records;
+  std::ifstream in(path_, std::ios::binary);
+  std::string line, kept;
+  while (records.size() < n && std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) break;
+    try {
+      records.push_back(GenerationRecord::from_json(j));
+    } catch (const std::exception&) {
+      break;
+    }
+    kept += line + "\n";
+  }
+  if (records.size() < n)
+    throw ConfigError("checkpoint", "'" + path_ + "'",
+                      "holds " + std::to_string(records.size()) +
+                          " readable generation records; the checkpoint counts " + std::to_string(n) +
+                          " (the file was left as it is)");
+  in.close();
+  write_file_atomically(path_, kept);
+  written_ = n;
+  started_ = true;
+  return records;
+}
+
+void HistoryLog::append(const std::vector<GenerationRecord>& records) {
+  if (started_ && records.size() <= written_) return;
+  std::ofstream out(path_, std::ios::binary | (started_ ? std::ios::app : std::ios::trunc));
+  if (!out) throw std::runtime_error("cannot write '" + path_ + "'");
+  for (std::size_t i = started_ ? written_ : 0; i < records.size(); ++i) out << records[i].to_json().dump() << '\n';
+  out.flush();
+  if (!out) throw std::runtime_error("writing '" + path_ + "' failed");
+  written_ = records.size();
+  started_ = true;
+}
 
 nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimizer) {
   return {{"optimizer", optimizer.save_state()}, {"run", so_far.to_json()}};

@@ -12,15 +12,15 @@
 /// Keys in `free` (the third argument) may differ on resume and must not decide the results; every other
 /// given setting must equal the checkpoint's or be absent.
 #include <CLI/CLI.hpp>
+#include <compctl/core/checkpoint.hpp>
+#include <compctl/core/optimizer.hpp>
+#include <compctl/core/run.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
-
-#include <compctl/core/checkpoint.hpp>
-#include <compctl/core/optimizer.hpp>
-#include <compctl/core/run.hpp>
+#include <vector>
 
 #include "settings.hpp"
 
@@ -51,6 +51,8 @@ class CheckpointSession {
 
   bool active() const { return checkpoint_.has_value() || !dir_.empty(); }
   bool resuming() const { return resuming_; }
+  /// The checkpoint folder ("" when inactive).
+  const std::string& folder() const { return dir_; }
   /// The settings to run with.
   const Settings& settings() const { return settings_; }
 
@@ -65,7 +67,7 @@ class CheckpointSession {
   bool due(std::uint64_t n) const { return checkpoint_ && checkpoint_->due(n); }
   /// Writes the whole state; nothing when inactive. Thread-safe.
   void write(const nlohmann::json& state);
-  /// "; checkpoint DIR/checkpoint.json" or "" when inactive, for the closing lines.
+  /// DIR/checkpoint.json, or "" when inactive, for messages.
   std::string describe() const;
 
  private:
@@ -78,6 +80,27 @@ class CheckpointSession {
   std::set<std::string> free_;
   std::vector<std::string> changed_;  // given keys (not free) whose value differs from the checkpoint's
   std::optional<Checkpoint> checkpoint_;
+};
+
+/// An append-only log of a run's generation records next to its checkpoint (DIR/history.jsonl, one compact JSON
+/// record a line), so that a checkpoint write costs the optimiser's state and not the whole history, which
+/// grows with every generation: the checkpoint itself records how many lines count.
+class HistoryLog {
+ public:
+  static constexpr const char* kFileName = "history.jsonl";
+  explicit HistoryLog(const std::string& dir);
+  /// The first n records, for a resume; lines after them (written after the checkpoint) are dropped from the
+  /// file. Throws ConfigError naming the file when it holds fewer than n readable records.
+  std::vector<GenerationRecord> restore(std::size_t n);
+  /// Appends the records not yet in the file and flushes: call before writing the checkpoint that counts them.
+  /// Throws std::runtime_error naming the file when it cannot be written.
+  void append(const std::vector<GenerationRecord>& records);
+  std::string file() const { return path_; }
+
+ private:
+  std::string path_;
+  std::size_t written_ = 0;
+  bool started_ = false;  // false until the first append() or restore(): the first append starts a new file
 };
 
 /// The state of a run under way: {"optimizer": its save_state(), "run": so_far.to_json()}.

@@ -174,8 +174,9 @@ struct CompareCommand {
     if (!out.empty()) prepare_output_folder(out);
 
     Progress progress(quiet);
-    if (session.resuming())
-      progress.line("compare: resuming " + session.describe() + " after " + std::to_string(records.size()) + " runs");
+    const std::size_t resumed_runs = records.size();
+    const std::uint64_t resumed_generation =
+        current.is_null() ? 0 : current.at("state").at("run").at("generations").get<std::uint64_t>();
     for (const auto& name : names) {
       for (int trial = 0; trial < trials; ++trial) {
         const std::size_t index = static_cast<std::size_t>(&name - names.data()) * static_cast<std::size_t>(trials) +
@@ -285,6 +286,10 @@ struct CompareCommand {
                 has_target ? short_number(*budget.target).c_str() : "none",
                 static_cast<unsigned long long>(budget.max_evaluations), table.c_str());
     if (!out.empty()) std::printf("\nwritten %s/compare.json, compare.csv, trials.csv\n", out.c_str());
+    if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+    if (session.resuming())
+      std::printf("resumed after %zu finished runs, at generation %llu of the run under way\n", resumed_runs,
+                  static_cast<unsigned long long>(resumed_generation));
   }
 };
 

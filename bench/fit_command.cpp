@@ -113,7 +113,15 @@ struct FitCommand {
     std::vector<std::uint64_t> seeds;
     for (int i = 0; i < trials; ++i) seeds.push_back(first_seed + static_cast<std::uint64_t>(i));
     Progress progress(quiet);
-    if (session.resuming()) progress.line("fit: resuming " + session.describe());
+    // What the resume starts from: finished tasks, and epochs done of the tasks under way, over all trials.
+    std::size_t resumed_tasks = 0;
+    std::uint64_t resumed_epochs = 0;
+    for (const auto& [scenario, states] : resume)
+      for (const auto& s : states)
+        if (s) {
+          resumed_tasks += s->done.tasks.size();
+          if (s->current) resumed_epochs += s->current->run.generations;
+        }
     std::vector<ScenarioResult> results;
     for (const auto& scenario : scenarios) {
       std::mutex mutex;
@@ -156,6 +164,10 @@ struct FitCommand {
     write_output(out, "summary.txt", table);
     write_fit_figures(out, objective, results, report);
     std::printf("%s\nwritten %s/fit.json, fit.csv, summary.txt and figures\n", table.c_str(), out.c_str());
+    if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+    if (session.resuming())
+      std::printf("resumed with %zu finished tasks and %llu epochs of tasks under way\n", resumed_tasks,
+                  static_cast<unsigned long long>(resumed_epochs));
   }
 
   // The monolithic baselines on the first `count` seeds, against the pretrained compositional controller of

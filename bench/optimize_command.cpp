@@ -66,9 +66,22 @@ struct OptimizeCommand {
     options.budget = budget;
     options.seed = seed;
     std::optional<RunResult> finished;
+    // The history goes to its own append-only file, so that a write costs the state, not the whole history.
+    std::optional<HistoryLog> history;
+    if (session.active()) history.emplace(session.folder());
+    auto state_of = [&](const RunResult& so_far, const Optimizer& o, bool done) {
+      history->append(so_far.history);
+      RunResult head = so_far;
+      head.history.clear();
+      nlohmann::json state = run_state_json(head, o);
+      state["history_length"] = so_far.history.size();
+      state["finished"] = done;
+      return state;
+    };
     if (session.resuming())
       session.checkpoint().restore([&](const nlohmann::json& state) {
         RunResult so_far = restore_run_state(state, *optimizer);
+        so_far.history = history->restore(state.at("history_length").get<std::size_t>());
         if (state.at("finished").get<bool>())
           finished = std::move(so_far);
         else
@@ -77,14 +90,8 @@ struct OptimizeCommand {
     if (!out.empty()) prepare_output_folder(out);
 
     Progress progress(quiet);
-    if (options.resume)
-      progress.line("optimize: resuming " + session.describe() + " at generation " +
-                    std::to_string(options.resume->generations));
     options.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
-      if (!session.due(so_far.generations)) return;
-      nlohmann::json state = run_state_json(so_far, o);
-      state["finished"] = false;
-      session.write(state);
+      if (session.due(so_far.generations)) session.write(state_of(so_far, o, false));
     });
     options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
       progress.update(name + " on " + task->name() + ": generation " + std::to_string(r.generation) + ", " +
@@ -92,11 +99,7 @@ struct OptimizeCommand {
       return true;
     });
     const RunResult result = finished ? *finished : compctl::run(*optimizer, *task, *evaluator, options);
-    if (session.active()) {
-      nlohmann::json state = run_state_json(result, *optimizer);
-      state["finished"] = true;
-      session.write(state);
-    }
+    if (session.active()) session.write(state_of(result, *optimizer, true));
     progress.line(name + " on " + task->name() + ": " + std::string(stop_message(result.stop_reason)));
 
     nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", resolved}};
@@ -111,6 +114,9 @@ struct OptimizeCommand {
                 result.seconds);
     if (!out.empty()) std::printf("written      %s/run.json\n", out.c_str());
     if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
+    if (session.resuming())
+      std::printf("resumed      from generation %llu\n",
+                  static_cast<unsigned long long>(options.resume ? options.resume->generations : result.generations));
   }
 };
 

@@ -46,9 +46,11 @@ void first_difference_at(const nlohmann::json& a, const nlohmann::json& b, const
   }
   if (a.is_array() && b.is_array()) {
     const std::size_t n = std::min(a.size(), b.size());
-    for (std::size_t i = 0; i < n && !out; ++i) first_difference_at(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
-    if (!out) out = JsonDifference{path + "[" + std::to_string(n) + "]", n < a.size() ? a[n] : nlohmann::json(),
-                                   n < b.size() ? b[n] : nlohmann::json()};
+    for (std::size_t i = 0; i < n && !out; ++i)
+      first_difference_at(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
+    if (!out)
+      out = JsonDifference{path + "[" + std::to_string(n) + "]", n < a.size() ? a[n] : nlohmann::json(),
+                           n < b.size() ? b[n] : nlohmann::json()};
     return;
   }
   out = JsonDifference{path, a, b};
@@ -98,18 +100,18 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
                       "is corrupt (not valid JSON, e.g. truncated); it was left as it is: repair or remove it, or "
                       "start again in another folder");
   if (!j.is_object() || j.value("format", std::string()) != kFormat)
-    throw ConfigError("checkpoint", quoted(file), std::string("is not a compctl checkpoint (no \"format\": \"") +
-                                                      kFormat + "\")");
+    throw ConfigError("checkpoint", quoted(file),
+                      std::string("is not a compctl checkpoint (no \"format\": \"") + kFormat + "\")");
   require(j, "version", j.contains("version") && j["version"].is_number_integer(), file);
   if (j["version"].get<std::int64_t>() != kVersion)
-    throw ConfigError("checkpoint", quoted(file),
-                      "has format version " + j["version"].dump() + "; this build reads version " +
-                          std::to_string(kVersion));
+    throw ConfigError(
+        "checkpoint", quoted(file),
+        "has format version " + j["version"].dump() + "; this build reads version " + std::to_string(kVersion));
   require(j, "command", j.contains("command") && j["command"].is_string(), file);
   if (j["command"].get<std::string>() != command)
-    throw ConfigError("checkpoint", quoted(file),
-                      "was written by 'compctl " + j["command"].get<std::string>() + "', not 'compctl " + command +
-                          "'");
+    throw ConfigError(
+        "checkpoint", quoted(file),
+        "was written by 'compctl " + j["command"].get<std::string>() + "', not 'compctl " + command + "'");
   require(j, "settings", j.contains("settings") && j["settings"].is_object(), file);
   require(j, "identity", j.contains("identity"), file);
   require(j, "every", j.contains("every") && j["every"].is_number_unsigned() && j["every"].get<std::uint64_t>() > 0,
@@ -150,7 +152,7 @@ void Checkpoint::restore(const std::function<void(const nlohmann::json& state)>&
 
 void Checkpoint::write(const nlohmann::json& state) {
   std::lock_guard lock(*mutex_);
-  const nlohmann::json j = {{"format", kFormat},   {"version", kVersion}, {"command", command_},
+  const nlohmann::json j = {{"format", kFormat},     {"version", kVersion},   {"command", command_},
                             {"settings", settings_}, {"identity", identity_}, {"every", every_},
                             {"writes", writes_ + 1}, {"state", state}};
   write_file_atomically(file(), j.dump() + "\n");

@@ -39,8 +39,8 @@ class Checkpoint {
   /// Begins a new checkpoint in dir (created if needed); nothing is written until write(). Throws ConfigError
   /// ("--checkpoint") when dir already holds a checkpoint file, whatever its content (resume it, or choose
   /// another folder), or when dir cannot be created, or every is 0.
-  static Checkpoint start(const std::string& dir, std::string command, nlohmann::json settings,
-                          nlohmann::json identity, std::uint64_t every);
+  static Checkpoint start(const std::string& dir, std::string command, nlohmann::json settings, nlohmann::json identity,
+                          std::uint64_t every);
   /// Opens dir's checkpoint to go on from it. Throws ConfigError naming the file when it is missing, is not
   /// JSON (e.g. truncated), is not a compctl checkpoint, has another format version, or belongs to another
   /// command. The file is not changed.

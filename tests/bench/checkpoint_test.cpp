@@ -2,6 +2,9 @@
 // killed with SIGKILL once its checkpoint has advanced, resumed with --resume, and its results file must equal
 // an uninterrupted run's, bit for bit, but for wall times.
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
@@ -10,12 +13,9 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <spawn.h>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 extern char** environ;
 
@@ -49,7 +49,8 @@ pid_t start_compctl(const std::string& arguments) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_checkpoint_cli_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("compctl_checkpoint_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -76,11 +77,14 @@ json without_timings(json j) {
 }
 
 struct KillCase {
-  std::string command;    // "optimize --task ... " (everything but --out, --checkpoint, --quiet)
-  std::string results;    // the results file in --out: "run.json"
-  std::uint64_t every;    // --checkpoint-every
+  std::string command;  // "optimize --task ... " (everything but --out, --checkpoint, --quiet)
+  std::string results;  // the results file in --out: "run.json"
+  std::uint64_t every;  // --checkpoint-every
   std::function<bool(const json& state)> advanced;  // far enough to kill
   std::function<bool(const json& state)> finished;  // the whole command done
+  // What the resumed process must say it went on from, given the killed checkpoint's state: proof that it
+  // continued rather than started over (which would give the same results too).
+  std::function<std::string(const json& state)> resumed_from;
 };
 
 // The test the issue asks for: kill part-way, resume, compare with an uninterrupted run.
@@ -130,6 +134,9 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
   const std::string verb = c.command.substr(0, c.command.find(' '));
   const Outcome resumed = compctl(verb + " --resume " + ck.string() + " --quiet");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find(c.resumed_from(killed["state"])), std::string::npos)
+      << "expected '" << c.resumed_from(killed["state"]) << "' in\n"
+      << resumed.output;
   EXPECT_TRUE(c.finished(read_json(file)["state"]));
   const json a = without_timings(read_json(reference / c.results)), b = without_timings(read_json(out / c.results));
   EXPECT_EQ(a.dump(), b.dump()) << name << ": the resumed results differ from the uninterrupted run's";
@@ -141,24 +148,27 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
 }
 
 KillCase optimize_case(const std::string& arguments, std::uint64_t every) {
-  return {"optimize " + arguments + " --threads 1", "run.json", every,
+  return {"optimize " + arguments + " --threads 1",
+          "run.json",
+          every,
           [every](const json& s) { return s["run"]["generations"].get<std::uint64_t>() >= 2 * every; },
-          [](const json& s) { return s["finished"].get<bool>(); }};
+          [](const json& s) { return s["finished"].get<bool>(); },
+          [](const json& s) { return "resumed      from generation " + s["run"]["generations"].dump() + "\n"; }};
 }
 
 TEST(CheckpointCli, OptimizeCmaEsResumedAfterSigkillEqualsUninterrupted) {
   expect_resume_after_sigkill_equals_uninterrupted(
-      "cmaes", optimize_case("--task rosenbrock --dim 40 --optimizer cma-es --seed 3 --max-evals 60000", 20));
+      "cmaes", optimize_case("--task rosenbrock --dim 40 --optimizer cma-es --seed 3 --max-evals 30000", 20));
 }
 
 TEST(CheckpointCli, OptimizeNloptResumedAfterSigkillEqualsUninterrupted) {
   expect_resume_after_sigkill_equals_uninterrupted(
-      "nlopt", optimize_case("--task rastrigin --dim 8 --optimizer nlopt:GN_CRS2_LM --seed 5 --max-evals 40000", 500));
+      "nlopt", optimize_case("--task rastrigin --dim 8 --optimizer nlopt:GN_CRS2_LM --seed 5 --max-evals 8000", 200));
 }
 
 TEST(CheckpointCli, OptimizeRbmEsResumedAfterSigkillEqualsUninterrupted) {
   expect_resume_after_sigkill_equals_uninterrupted(
-      "rbmes", optimize_case("--task rastrigin --dim 20 --optimizer rbm-es --seed 2 --max-evals 30000", 10));
+      "rbmes", optimize_case("--task rastrigin --dim 20 --optimizer rbm-es --seed 2 --max-evals 40000", 10));
 }
 
 TEST(CheckpointCli, CompareResumedAfterSigkillEqualsUninterrupted) {
@@ -166,9 +176,12 @@ TEST(CheckpointCli, CompareResumedAfterSigkillEqualsUninterrupted) {
   expect_resume_after_sigkill_equals_uninterrupted(
       "compare",
       {"compare --optimizers cma-es,rbm-es --task rastrigin --dim 12 --trials 3 --max-evals 12000 --threads 1",
-       "compare.json", 20,
-       [](const json& s) { return s["done"].size() >= 1 && !s["current"].is_null(); },
-       [runs](const json& s) { return s["done"].size() == runs; }});
+       "compare.json", 20, [](const json& s) { return s["done"].size() >= 1 && !s["current"].is_null(); },
+       [runs](const json& s) { return s["done"].size() == runs; },
+       [](const json& s) {
+         return "resumed after " + std::to_string(s["done"].size()) + " finished runs, at generation " +
+                s["current"]["state"]["run"]["generations"].dump() + " of";
+       }});
 }
 
 TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted) {
@@ -179,21 +192,31 @@ TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted)
     return done;
   };
   expect_resume_after_sigkill_equals_uninterrupted(
-      "fit",
-      {"fit --trials 2 --threads 2 --seed 4 --max-epochs 400 --threshold 0.05 --scenarios pretrained "
-       "--fitting '{\"basis\": [\"B1\", \"B2\"], \"targets\": [\"T1\"]}'",
-       "fit.json", 25,
-       [](const json& s) {
-         // Both trials under way, one of them past its first task.
-         std::size_t started = 0, tasks = 0;
-         for (const auto& t : s["scenarios"]["pretrained"])
-           if (!t.is_null()) {
-             ++started;
-             tasks += t["done"]["tasks"].size();
-           }
-         return started == 2 && tasks >= 1;
-       },
-       [trials_done](const json& s) { return trials_done(s) == 2; }});
+      "fit", {"fit --trials 2 --threads 2 --seed 4 --max-epochs 100 --threshold 0.05 --scenarios pretrained "
+              "--fitting '{\"basis\": [\"B1\", \"B2\"], \"targets\": [\"T1\"]}'",
+              "fit.json", 10,
+              [](const json& s) {
+                // Both trials under way, one of them past its first task.
+                std::size_t started = 0, tasks = 0;
+                for (const auto& t : s["scenarios"]["pretrained"])
+                  if (!t.is_null()) {
+                    ++started;
+                    tasks += t["done"]["tasks"].size();
+                  }
+                return started == 2 && tasks >= 1;
+              },
+              [trials_done](const json& s) { return trials_done(s) == 2; },
+              [](const json& s) {
+                std::size_t tasks = 0;
+                std::uint64_t epochs = 0;
+                for (const auto& t : s["scenarios"]["pretrained"]) {
+                  if (t.is_null()) continue;
+                  tasks += t["done"]["tasks"].size();
+                  if (!t["current"].is_null()) epochs += t["current"]["run"]["generations"].get<std::uint64_t>();
+                }
+                return "resumed with " + std::to_string(tasks) + " finished tasks and " + std::to_string(epochs) +
+                       " epochs";
+              }});
 }
 
 // A finished optimize checkpoint to break in the tests below.
@@ -228,6 +251,14 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
   EXPECT_EQ(read_text(file), j.dump());
 
+  // The history log that the checkpoint counts on is gone: named, exit 2.
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+  fs::remove(ck / "history.jsonl");
+  const Outcome no_history = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(no_history.exit_code, 2) << no_history.output;
+  EXPECT_NE(no_history.output.find((ck / "history.jsonl").string()), std::string::npos) << no_history.output;
+  EXPECT_EQ(read_text(file), text);
+
   // No checkpoint at all.
   const Outcome missing = compctl("optimize --resume " + (ck / "nowhere").string() + " --quiet");
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
@@ -254,8 +285,10 @@ TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
   }
   // The same values, a default given explicitly, and settings that do not change results are accepted.
   const fs::path out = fresh_dir("mismatch_out");
-  const Outcome same = compctl("optimize --resume " + ck.string() + " --dim 3 --seed 1 --max-evals 300 --threads 1 "
-                               "--quiet --out " + out.string());
+  const Outcome same = compctl("optimize --resume " + ck.string() +
+                               " --dim 3 --seed 1 --max-evals 300 --threads 1 "
+                               "--quiet --out " +
+                               out.string());
   EXPECT_EQ(same.exit_code, 0) << same.output;
   EXPECT_TRUE(fs::exists(out / "run.json"));
   // Another command's checkpoint.
@@ -269,8 +302,8 @@ TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
 TEST(CheckpointCli, NewRunOntoAnExistingCheckpointIsRefused) {
   const fs::path ck = finished_checkpoint("exists");
   const std::string before = read_text(ck / "checkpoint.json");
-  for (const std::string command : {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1",
-                                    "fit --trials 1 --max-epochs 3"}) {
+  for (const std::string command :
+       {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1", "fit --trials 1 --max-epochs 3"}) {
     const Outcome o = compctl(command + " --quiet --checkpoint " + ck.string());
     EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.output;
     EXPECT_NE(o.output.find("already holds a checkpoint"), std::string::npos) << o.output;

@@ -1,16 +1,15 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <compctl/core/checkpoint.hpp>
 #include <compctl/core/error.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/random_search.hpp>
 #include <compctl/tasks/test_functions.hpp>
-
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 namespace compctl {
 namespace {
@@ -18,7 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_checkpoint_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("compctl_checkpoint_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -40,7 +40,8 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 const nlohmann::json kSettings = {{"task", "sphere"}, {"dim", 3}};
-const nlohmann::json kIdentity = {{"task", {{"name", "sphere"}, {"dimension", 3}}}, {"budget", {{"max_evaluations", 500}}}};
+const nlohmann::json kIdentity = {{"task", {{"name", "sphere"}, {"dimension", 3}}},
+                                  {"budget", {{"max_evaluations", 500}}}};
 
 TEST(Checkpoint, WritesAndOpensTheWholeEnvelope) {
   const fs::path dir = fresh_dir("roundtrip");
@@ -100,7 +101,8 @@ TEST(Checkpoint, NeverStartsOverAnExistingCheckpoint) {
 TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
   const fs::path dir = fresh_dir("corrupt");
   const std::string file = (dir / "checkpoint.json").string();
-  EXPECT_NE(error_of([&] { Checkpoint::open(dir.string(), "optimize"); }).find("holds no checkpoint"), std::string::npos);
+  EXPECT_NE(error_of([&] { Checkpoint::open(dir.string(), "optimize"); }).find("holds no checkpoint"),
+            std::string::npos);
 
   Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
   c.write({{"generation", 1}});
@@ -112,12 +114,9 @@ TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
   };
 
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {good.substr(0, good.size() / 2), "is corrupt"},
-      {"[1, 2]", "is not a compctl checkpoint"},
-      {patched("version", 99), "format version 99"},
-      {patched("command", "fit"), "compctl fit"},
-      {patched("settings", nullptr), "'settings'"},
-      {patched("every", 0), "'every'"},
+      {good.substr(0, good.size() / 2), "is corrupt"}, {"[1, 2]", "is not a compctl checkpoint"},
+      {patched("version", 99), "format version 99"},   {patched("command", "fit"), "compctl fit"},
+      {patched("settings", nullptr), "'settings'"},    {patched("every", 0), "'every'"},
   };
   for (const auto& [text, expected] : cases) {
     std::ofstream(file, std::ios::binary | std::ios::trunc) << text;

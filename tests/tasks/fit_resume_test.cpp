@@ -38,7 +38,9 @@ LearnerSettings settings_for(const std::string& optimizer, std::uint64_t epochs)
 }
 
 // What a checkpoint keeps of a task under way, after a trip through JSON text as in the file.
-TaskProgress through_text(const TaskProgress& p) { return TaskProgress::from_json(nlohmann::json::parse(p.to_json().dump())); }
+TaskProgress through_text(const TaskProgress& p) {
+  return TaskProgress::from_json(nlohmann::json::parse(p.to_json().dump()));
+}
 
 class LearnerResume : public ::testing::TestWithParam<const char*> {};
 
@@ -60,9 +62,16 @@ TEST_P(LearnerResume, ResumedTaskEqualsTheUninterruptedOneBitForBit) {
 
   SerialEvaluator other;
   IncrementalLearner resumer(settings_for(GetParam(), 12), other);
+  std::size_t epochs_run = 0;
+  resumer.on_generation([&](std::size_t, std::size_t, const GenerationRecord&, const Optimizer&) {
+    ++epochs_run;
+    return true;
+  });
   for (std::size_t g : {std::size_t{0}, std::size_t{5}, std::size_t{10}, std::size_t{11}}) {
     CompositionalController controller = frozen;
+    epochs_run = 0;
     const TaskResult r = resumer.learn_task(controller, objective, 2, RecurrentNetwork(), 99, through_text(saved[g]));
+    EXPECT_EQ(epochs_run, 12 - (g + 1));  // it went on, rather than starting over
     EXPECT_EQ(r.to_json(false).dump(), reference.to_json(false).dump()) << GetParam() << " after epoch " << g + 1;
     EXPECT_EQ(controller.to_json().dump(), full.to_json().dump());
   }
@@ -120,7 +129,8 @@ TEST_P(TrialResume, ResumedFromEverySavedStateGivesTheUninterruptedTrial) {
   const auto [optimizer, scenario] = GetParam();
   const FittingExperiment e = small_experiment(optimizer, 9);
   SerialEvaluator evaluator;
-  const ScenarioResult plain = std::string(scenario) == "scratch" ? fit_scratch(e, evaluator, 5) : fit_pretrained(e, evaluator, 5);
+  const ScenarioResult plain =
+      std::string(scenario) == "scratch" ? fit_scratch(e, evaluator, 5) : fit_pretrained(e, evaluator, 5);
   ScenarioResult reference;
   const std::vector<std::string> states = saved_states(e, scenario, 5, 4, reference);
   ASSERT_EQ(reference.to_json(false).dump(), plain.to_json(false).dump());  // saving changes nothing
@@ -133,8 +143,17 @@ TEST_P(TrialResume, ResumedFromEverySavedStateGivesTheUninterruptedTrial) {
     SerialEvaluator again;
     TrialOptions options;
     options.resume = &state;
+    std::uint64_t epochs_run = 0;
+    options.callback = [&](std::size_t, std::size_t, const GenerationRecord&, const Optimizer&) {
+      ++epochs_run;
+      return true;
+    };
     const ScenarioResult resumed = fit_trial(e, scenario, again, 5, options);
-    EXPECT_EQ(resumed.to_json(false).dump(), plain.to_json(false).dump()) << optimizer << " " << scenario << " state " << i;
+    const std::uint64_t epochs_done =
+        9 * state.done.tasks.size() + (state.current ? state.current->run.generations : 0);
+    EXPECT_EQ(epochs_run, 9 * tasks - epochs_done) << "state " << i;
+    EXPECT_EQ(resumed.to_json(false).dump(), plain.to_json(false).dump())
+        << optimizer << " " << scenario << " state " << i;
   }
 }
 
