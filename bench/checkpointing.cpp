@@ -75,6 +75,7 @@ void CheckpointSession::begin(const nlohmann::json& identity) {
   }
   checkpoint_->check_identity(identity);
   checkpoint_->set_settings(settings_.values());
+  checkpoint_->remove_stale_temporaries();
 }
 
 void CheckpointSession::write(const nlohmann::json& state) {

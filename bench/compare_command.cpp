@@ -155,6 +155,7 @@ struct CompareCommand {
     std::vector<TrialRecord> records;
     nlohmann::json done = nlohmann::json::array();
     nlohmann::json current;
+    std::uint64_t resumed_generation = 0;
     if (session.resuming())
       session.checkpoint().restore([&](const nlohmann::json& state) {
         for (const auto& j : state.at("done")) {
@@ -170,18 +171,17 @@ struct CompareCommand {
           done.push_back(j);
         }
         current = state.at("current");
+        if (!current.is_null()) resumed_generation = current.at("state").at("run").at("generations").get<std::uint64_t>();
       });
     if (!out.empty()) prepare_output_folder(out);
 
     Progress progress(quiet);
     const std::size_t resumed_runs = records.size();
-    const std::uint64_t resumed_generation =
-        current.is_null() ? 0 : current.at("state").at("run").at("generations").get<std::uint64_t>();
-    for (const auto& name : names) {
+    for (std::size_t n = 0; n < names.size(); ++n) {
+      const std::string& name = names[n];
       for (int trial = 0; trial < trials; ++trial) {
-        const std::size_t index = static_cast<std::size_t>(&name - names.data()) * static_cast<std::size_t>(trials) +
-                                  static_cast<std::size_t>(trial);
-        if (index < records.size()) continue;
+        // Runs go in the order optimiser, then trial; those the checkpoint holds are done.
+        if (n * static_cast<std::size_t>(trials) + static_cast<std::size_t>(trial) < resumed_runs) continue;
         const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(trial);
         const std::unique_ptr<Optimizer> optimizer =
             make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, true), seed);

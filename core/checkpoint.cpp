@@ -1,5 +1,11 @@
 #include "checkpoint.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,6 +25,24 @@ void require(const nlohmann::json& j, const char* field, bool ok, const std::str
   if (!j.contains(field) || !ok)
     throw ConfigError("checkpoint", quoted(file),
                       std::string("is not a usable checkpoint: field '") + field + "' is missing or of the wrong type");
+}
+
+// An exclusive, non-blocking flock on DIR/checkpoint.lock; ConfigError when another process holds it.
+std::shared_ptr<const int> lock_folder(const std::string& dir) {
+  const std::string path = (fs::path(dir) / Checkpoint::kLockName).string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw ConfigError("checkpoint", quoted(path), std::string("cannot be opened: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd);
+    throw ConfigError("checkpoint", quoted(dir),
+                      error == EWOULDBLOCK ? std::string("is in use by another compctl process (it holds ") + path + ")"
+                                           : std::string("cannot be locked: ") + std::strerror(error));
+  }
+  return std::shared_ptr<const int>(new int(fd), [](const int* p) {
+    ::close(*p);
+    delete p;
+  });
 }
 
 void first_difference_at(const nlohmann::json& a, const nlohmann::json& b, const std::string& path,
@@ -78,7 +102,15 @@ Checkpoint Checkpoint::start(const std::string& dir, std::string command, nlohma
   if (ec || !fs::is_directory(dir))
     throw ConfigError("checkpoint", quoted(dir),
                       "cannot be created as a folder" + (ec ? ": " + ec.message() : std::string()));
+  std::shared_ptr<const int> lock = lock_folder(dir);
+  // Checked again under the lock: another process may have begun here since.
+  if (exists(dir))
+    throw ConfigError("checkpoint", quoted(dir),
+                      "already holds a checkpoint (" + (fs::path(dir) / kFileName).string() +
+                          "), which a new run would overwrite: go on from it with --resume " + dir +
+                          ", or choose another folder");
   Checkpoint c;
+  c.lock_ = std::move(lock);
   c.dir_ = dir;
   c.command_ = std::move(command);
   c.settings_ = std::move(settings);
@@ -90,6 +122,7 @@ Checkpoint Checkpoint::start(const std::string& dir, std::string command, nlohma
 Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) {
   const std::string file = (fs::path(dir) / kFileName).string();
   if (!exists(dir)) throw ConfigError("resume", quoted(dir), "holds no checkpoint (" + file + " does not exist)");
+  std::shared_ptr<const int> lock = lock_folder(dir);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError("checkpoint", quoted(file), "cannot be opened");
   std::stringstream buffer;
@@ -119,6 +152,7 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
   require(j, "writes", j.contains("writes") && j["writes"].is_number_unsigned(), file);
   require(j, "state", j.contains("state"), file);
   Checkpoint c;
+  c.lock_ = std::move(lock);
   c.dir_ = dir;
   c.command_ = command;
   c.settings_ = std::move(j["settings"]);
@@ -147,6 +181,15 @@ void Checkpoint::restore(const std::function<void(const nlohmann::json& state)>&
     read(state_);
   } catch (const std::exception& e) {
     throw ConfigError("checkpoint", quoted(file()), std::string("is not a usable checkpoint: ") + e.what());
+  }
+}
+
+void Checkpoint::remove_stale_temporaries() const {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+    // write_file_atomically() names its temporary file after the target: "<target>.tmp.<pid>".
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file(ec) && name.rfind(std::string(kFileName) + ".tmp.", 0) == 0) fs::remove(entry.path(), ec);
   }
 }
 

@@ -35,15 +35,18 @@ class Checkpoint {
   static constexpr int kVersion = 1;
   static constexpr const char* kFormat = "compctl.checkpoint";
   static constexpr const char* kFileName = "checkpoint.json";
+  static constexpr const char* kLockName = "checkpoint.lock";
 
   /// Begins a new checkpoint in dir (created if needed); nothing is written until write(). Throws ConfigError
-  /// ("--checkpoint") when dir already holds a checkpoint file, whatever its content (resume it, or choose
-  /// another folder), or when dir cannot be created, or every is 0.
+  /// ("checkpoint") when dir already holds a checkpoint file, whatever its content (resume it, or choose
+  /// another folder), when dir cannot be created, when another process holds the folder, or every is 0.
+  /// The object holds an exclusive lock on DIR/checkpoint.lock (flock) while it lives, so that two processes
+  /// never write one checkpoint; the kernel releases it when the process dies, even by SIGKILL.
   static Checkpoint start(const std::string& dir, std::string command, nlohmann::json settings, nlohmann::json identity,
                           std::uint64_t every);
   /// Opens dir's checkpoint to go on from it. Throws ConfigError naming the file when it is missing, is not
   /// JSON (e.g. truncated), is not a compctl checkpoint, has another format version, or belongs to another
-  /// command. The file is not changed.
+  /// command, or another process holds the folder. The file is not changed.
   static Checkpoint open(const std::string& dir, const std::string& command);
   /// true when dir holds a checkpoint file (of any content).
   static bool exists(const std::string& dir);
@@ -76,6 +79,10 @@ class Checkpoint {
   /// optimiser rejects) becomes a ConfigError naming the file.
   void restore(const std::function<void(const nlohmann::json& state)>& read) const;
 
+  /// Removes the temporary files (checkpoint.json.tmp.PID) that a process killed in the middle of a write left in
+  /// the folder; the checkpoint itself is never touched. Call on resume, once the checkpoint has been accepted.
+  void remove_stale_temporaries() const;
+
   /// Replaces the file with this state, atomically. Thread-safe (writes are serialised). Throws
   /// std::runtime_error naming the file when it cannot be written.
   void write(const nlohmann::json& state);
@@ -91,6 +98,7 @@ class Checkpoint {
   std::uint64_t every_ = 1;
   std::uint64_t writes_ = 0;
   std::unique_ptr<std::mutex> mutex_ = std::make_unique<std::mutex>();
+  std::shared_ptr<const int> lock_;  // the locked file descriptor, closed (and so unlocked) with the last copy
 };
 
 /// Where two JSON values first differ: path is dotted ("budget.max_evaluations", "tasks[2].name"), a and b the

@@ -85,6 +85,7 @@ struct KillCase {
   // What the resumed process must say it went on from, given the killed checkpoint's state: proof that it
   // continued rather than started over (which would give the same results too).
   std::function<std::string(const json& state)> resumed_from;
+  bool check_lock = false;  // also try a second --resume while the first process runs
 };
 
 // The test the issue asks for: kill part-way, resume, compare with an uninterrupted run.
@@ -117,6 +118,12 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (!exited && c.check_lock) {
+    // A second process on the same checkpoint, while the first one runs, is refused and changes nothing.
+    const Outcome second = compctl(c.command.substr(0, c.command.find(' ')) + " --resume " + ck.string() + " --quiet");
+    EXPECT_EQ(second.exit_code, 2) << second.output;
+    EXPECT_NE(second.output.find("in use by another compctl process"), std::string::npos) << second.output;
   }
   if (!exited) {
     kill(pid, SIGKILL);
@@ -157,8 +164,9 @@ KillCase optimize_case(const std::string& arguments, std::uint64_t every) {
 }
 
 TEST(CheckpointCli, OptimizeCmaEsResumedAfterSigkillEqualsUninterrupted) {
-  expect_resume_after_sigkill_equals_uninterrupted(
-      "cmaes", optimize_case("--task rosenbrock --dim 40 --optimizer cma-es --seed 3 --max-evals 30000", 20));
+  KillCase c = optimize_case("--task rosenbrock --dim 40 --optimizer cma-es --seed 3 --max-evals 45000", 20);
+  c.check_lock = true;
+  expect_resume_after_sigkill_equals_uninterrupted("cmaes", c);
 }
 
 TEST(CheckpointCli, OptimizeNloptResumedAfterSigkillEqualsUninterrupted) {
@@ -185,38 +193,38 @@ TEST(CheckpointCli, CompareResumedAfterSigkillEqualsUninterrupted) {
 }
 
 TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted) {
-  auto trials_done = [](const json& s) {
-    std::size_t done = 0;
-    for (const auto& [scenario, trials] : s["scenarios"].items())
-      for (const auto& t : trials) done += !t.is_null() && t["finished"].get<bool>();
-    return done;
+  // Both scenarios; killed in the second, so that the resume restores the first scenario's finished trials,
+  // finished tasks of the second and the tasks under way in both worker threads.
+  auto finished_trials = [](const json& trials) {
+    std::size_t n = 0;
+    for (const auto& t : trials) n += !t.is_null() && t["finished"].get<bool>();
+    return n;
   };
   expect_resume_after_sigkill_equals_uninterrupted(
-      "fit", {"fit --trials 2 --threads 2 --seed 4 --max-epochs 100 --threshold 0.05 --scenarios pretrained "
-              "--fitting '{\"basis\": [\"B1\", \"B2\"], \"targets\": [\"T1\"]}'",
-              "fit.json", 10,
-              [](const json& s) {
-                // Both trials under way, one of them past its first task.
-                std::size_t started = 0, tasks = 0;
-                for (const auto& t : s["scenarios"]["pretrained"])
-                  if (!t.is_null()) {
-                    ++started;
-                    tasks += t["done"]["tasks"].size();
-                  }
-                return started == 2 && tasks >= 1;
-              },
-              [trials_done](const json& s) { return trials_done(s) == 2; },
-              [](const json& s) {
-                std::size_t tasks = 0;
-                std::uint64_t epochs = 0;
-                for (const auto& t : s["scenarios"]["pretrained"]) {
-                  if (t.is_null()) continue;
-                  tasks += t["done"]["tasks"].size();
-                  if (!t["current"].is_null()) epochs += t["current"]["run"]["generations"].get<std::uint64_t>();
-                }
-                return "resumed with " + std::to_string(tasks) + " finished tasks and " + std::to_string(epochs) +
-                       " epochs";
-              }});
+      "fit",
+      {"fit --trials 2 --threads 2 --seed 4 --max-epochs 100 --threshold 0.05 --scenarios scratch,pretrained "
+       "--fitting '{\"basis\": [\"B1\"], \"targets\": [\"T1\"]}'",
+       "fit.json", 10,
+       [finished_trials](const json& s) {
+         std::size_t tasks = 0;
+         for (const auto& t : s["scenarios"]["pretrained"])
+           if (!t.is_null()) tasks += t["done"]["tasks"].size();
+         return finished_trials(s["scenarios"]["scratch"]) == 2 && tasks >= 1;
+       },
+       [finished_trials](const json& s) {
+         return finished_trials(s["scenarios"]["scratch"]) == 2 && finished_trials(s["scenarios"]["pretrained"]) == 2;
+       },
+       [](const json& s) {
+         std::size_t tasks = 0;
+         std::uint64_t epochs = 0;
+         for (const auto& [scenario, trials] : s["scenarios"].items())
+           for (const auto& t : trials) {
+             if (t.is_null()) continue;
+             tasks += t["done"]["tasks"].size();
+             if (!t["current"].is_null()) epochs += t["current"]["run"]["generations"].get<std::uint64_t>();
+           }
+         return "resumed with " + std::to_string(tasks) + " finished tasks and " + std::to_string(epochs) + " epochs";
+       }});
 }
 
 // A finished optimize checkpoint to break in the tests below.

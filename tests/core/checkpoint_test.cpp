@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <compctl/core/checkpoint.hpp>
 #include <compctl/core/error.hpp>
 #include <compctl/core/run.hpp>
@@ -43,12 +44,20 @@ const nlohmann::json kSettings = {{"task", "sphere"}, {"dim", 3}};
 const nlohmann::json kIdentity = {{"task", {{"name", "sphere"}, {"dimension", 3}}},
                                   {"budget", {{"max_evaluations", 500}}}};
 
+// Writes one checkpoint and lets go of the folder (and its lock), as a process that ended would.
+void write_once(const fs::path& dir, const std::string& command, const nlohmann::json& state) {
+  Checkpoint c = Checkpoint::start(dir.string(), command, kSettings, kIdentity, 1);
+  c.write(state);
+}
+
 TEST(Checkpoint, WritesAndOpensTheWholeEnvelope) {
   const fs::path dir = fresh_dir("roundtrip");
-  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 7);
-  EXPECT_FALSE(Checkpoint::exists(dir.string()));  // nothing is written before the first write
-  c.write({{"generation", 1}});
-  c.write({{"generation", 2}, {"x", 0.1}});
+  {
+    Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 7);
+    EXPECT_FALSE(Checkpoint::exists(dir.string()));  // nothing is written before the first write
+    c.write({{"generation", 1}});
+    c.write({{"generation", 2}, {"x", 0.1}});
+  }
   ASSERT_TRUE(Checkpoint::exists(dir.string()));
 
   const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
@@ -62,10 +71,36 @@ TEST(Checkpoint, WritesAndOpensTheWholeEnvelope) {
   EXPECT_EQ(raw["version"], Checkpoint::kVersion);
   EXPECT_EQ(raw["command"], "optimize");
   EXPECT_EQ(raw["writes"], 2);
-  // No temporary file is left next to it.
-  int files = 0;
-  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 1);
+  // No temporary file is left next to it: only the checkpoint and its lock file.
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir)) files.push_back(entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"checkpoint.json", "checkpoint.lock"}));
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, RemovesOnlyTheTemporariesOfInterruptedWrites) {
+  const fs::path dir = fresh_dir("stale");
+  write_once(dir, "optimize", {{"generation", 1}});
+  std::ofstream(dir / "checkpoint.json.tmp.12345") << "{\"half";
+  std::ofstream(dir / "run.json.tmp.12345") << "{}";
+  Checkpoint::open(dir.string(), "optimize").remove_stale_temporaries();
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.json.tmp.12345"));
+  EXPECT_TRUE(fs::exists(dir / "run.json.tmp.12345"));
+  EXPECT_EQ(Checkpoint::open(dir.string(), "optimize").state()["generation"], 1);
+  fs::remove_all(dir);
+}
+
+TEST(Checkpoint, OneProcessAtATimeHoldsAFolder) {
+  const fs::path dir = fresh_dir("lock");
+  {
+    Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
+    c.write({{"generation", 1}});
+    // flock conflicts between open file descriptions even within one process, which stands in for another one.
+    const std::string message = error_of([&] { Checkpoint::open(dir.string(), "optimize"); });
+    EXPECT_NE(message.find("in use by another compctl process"), std::string::npos) << message;
+  }
+  EXPECT_NO_THROW(Checkpoint::open(dir.string(), "optimize"));  // released with the object
   fs::remove_all(dir);
 }
 
@@ -104,8 +139,7 @@ TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
   EXPECT_NE(error_of([&] { Checkpoint::open(dir.string(), "optimize"); }).find("holds no checkpoint"),
             std::string::npos);
 
-  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
-  c.write({{"generation", 1}});
+  write_once(dir, "optimize", {{"generation", 1}});
   const std::string good = read_text(file);
   auto patched = [&](const char* key, const nlohmann::json& value) {
     nlohmann::json j = nlohmann::json::parse(good);
@@ -130,8 +164,7 @@ TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
 
 TEST(Checkpoint, MismatchedIdentityNamesTheFirstDifferingSetting) {
   const fs::path dir = fresh_dir("identity");
-  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
-  c.write({{"generation", 1}});
+  write_once(dir, "optimize", {{"generation", 1}});
   const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
   EXPECT_NO_THROW(r.check_identity(kIdentity));
   nlohmann::json other = kIdentity;
@@ -144,8 +177,7 @@ TEST(Checkpoint, MismatchedIdentityNamesTheFirstDifferingSetting) {
 
 TEST(Checkpoint, RestoreTurnsMalformedStateIntoAConfigErrorNamingTheFile) {
   const fs::path dir = fresh_dir("restore");
-  Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 1);
-  c.write({{"generation", "one"}});
+  write_once(dir, "optimize", {{"generation", "one"}});
   const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
   const std::string message =
       error_of([&] { r.restore([](const nlohmann::json& state) { (void)state.at("generation").get<int>(); }); });
@@ -156,13 +188,15 @@ TEST(Checkpoint, RestoreTurnsMalformedStateIntoAConfigErrorNamingTheFile) {
 
 TEST(Checkpoint, WritesFromManyThreadsAreSerialised) {
   const fs::path dir = fresh_dir("threads");
-  Checkpoint c = Checkpoint::start(dir.string(), "fit", kSettings, kIdentity, 1);
-  std::vector<std::thread> workers;
-  for (int t = 0; t < 4; ++t)
-    workers.emplace_back([&c, t] {
-      for (int i = 0; i < 50; ++i) c.write({{"thread", t}, {"i", i}, {"payload", std::vector<double>(200, 0.5 + t)}});
-    });
-  for (auto& w : workers) w.join();
+  {
+    Checkpoint c = Checkpoint::start(dir.string(), "fit", kSettings, kIdentity, 1);
+    std::vector<std::thread> workers;
+    for (int t = 0; t < 4; ++t)
+      workers.emplace_back([&c, t] {
+        for (int i = 0; i < 50; ++i) c.write({{"thread", t}, {"i", i}, {"payload", std::vector<double>(200, 0.5 + t)}});
+      });
+    for (auto& w : workers) w.join();
+  }
   const Checkpoint r = Checkpoint::open(dir.string(), "fit");
   EXPECT_EQ(nlohmann::json::parse(read_text(dir / "checkpoint.json"))["writes"], 200);
   EXPECT_EQ(r.state()["i"], 49);
