@@ -82,6 +82,10 @@ void CheckpointSession::write(const nlohmann::json& state) {
   if (checkpoint_) checkpoint_->write(state);
 }
 
+void CheckpointSession::write_text(const std::string& state_text) {
+  if (checkpoint_) checkpoint_->write_text(state_text);
+}
+
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
 
 HistoryLog::HistoryLog(const std::string& dir) : path_((std::filesystem::path(dir) / kFileName).string()) {}

@@ -67,6 +67,8 @@ class CheckpointSession {
   bool due(std::uint64_t n) const { return checkpoint_ && checkpoint_->due(n); }
   /// Writes the whole state; nothing when inactive. Thread-safe.
   void write(const nlohmann::json& state);
+  /// Checkpoint::write_text(); nothing when inactive. Thread-safe.
+  void write_text(const std::string& state_text);
   /// DIR/checkpoint.json, or "" when inactive, for messages.
   std::string describe() const;
 

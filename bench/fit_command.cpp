@@ -26,12 +26,14 @@ namespace compctl::cli {
 namespace {
 
 // The fit command's checkpoint state: every trial's TrialState (null before it starts), per scenario, in the
-// order of seeds. Worker threads report their trial's state; each report rewrites the whole file.
+// order of seeds: {"scenarios": {"pretrained": [...], "scratch": [...]}}. Worker threads report their trial's
+// state; each report rewrites the whole file. Each trial is kept as JSON text, serialised once per report by
+// the reporting thread, so that a write joins texts instead of dumping every trial again.
 class FitCheckpointState {
  public:
   FitCheckpointState(CheckpointSession& session, const std::vector<std::string>& scenarios, std::size_t trials)
       : session_(session) {
-    for (const auto& s : scenarios) trials_[s] = std::vector<nlohmann::json>(trials);
+    for (const auto& s : scenarios) trials_[s] = std::vector<std::string>(trials, "null");
   }
 
   /// Reads the checkpoint's state; returns the trial states per scenario for fit_trials().
@@ -45,7 +47,7 @@ class FitCheckpointState {
           throw StateError("'scenarios." + scenario + "' must list " + std::to_string(rows.size()) + " trials");
         auto& states = resume[scenario];
         for (std::size_t k = 0; k < rows.size(); ++k) {
-          rows[k] = list[k];
+          rows[k] = list[k].dump();
           states.push_back(list[k].is_null() ? std::nullopt : std::optional<TrialState>(TrialState::from_json(list[k])));
         }
       }
@@ -55,18 +57,24 @@ class FitCheckpointState {
 
   /// Records trial k of scenario and writes the whole state. Thread-safe.
   void save(const std::string& scenario, std::size_t k, const TrialState& trial) {
-    nlohmann::json j = trial.to_json();
+    std::string text = trial.to_json().dump();
     std::lock_guard lock(mutex_);
-    trials_.at(scenario).at(k) = std::move(j);
-    nlohmann::json scenarios = nlohmann::json::object();
-    for (const auto& [name, rows] : trials_) scenarios[name] = rows;
-    session_.write({{"scenarios", std::move(scenarios)}});
+    trials_.at(scenario).at(k) = std::move(text);
+    std::string state = "{\"scenarios\":{";
+    for (const auto& [name, rows] : trials_) {
+      if (state.back() != '{') state += ',';
+      state += nlohmann::json(name).dump() + ":[";
+      for (std::size_t i = 0; i < rows.size(); ++i) state += (i ? "," : "") + rows[i];
+      state += ']';
+    }
+    state += "}}";
+    session_.write_text(state);
   }
 
  private:
   CheckpointSession& session_;
   std::mutex mutex_;
-  std::map<std::string, std::vector<nlohmann::json>> trials_;
+  std::map<std::string, std::vector<std::string>> trials_;
 };
 
 struct FitCommand {

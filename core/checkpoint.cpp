@@ -193,12 +193,20 @@ void Checkpoint::remove_stale_temporaries() const {
   }
 }
 
-void Checkpoint::write(const nlohmann::json& state) {
+void Checkpoint::write(const nlohmann::json& state) { write_text(state.dump()); }
+
+void Checkpoint::write_text(const std::string& state_text) {
   std::lock_guard lock(*mutex_);
-  const nlohmann::json j = {{"format", kFormat},     {"version", kVersion},   {"command", command_},
-                            {"settings", settings_}, {"identity", identity_}, {"every", every_},
-                            {"writes", writes_ + 1}, {"state", state}};
-  write_file_atomically(file(), j.dump() + "\n");
+  const nlohmann::json envelope = {{"format", kFormat},     {"version", kVersion},   {"command", command_},
+                                   {"settings", settings_}, {"identity", identity_}, {"every", every_},
+                                   {"writes", writes_ + 1}};
+  // The envelope's members, then the state as the last one: "{...}" becomes "{..., "state": STATE}".
+  std::string text = envelope.dump();
+  text.pop_back();
+  text += ",\"state\":";
+  text += state_text;
+  text += "}\n";
+  write_file_atomically(file(), text);
   ++writes_;
 }
 

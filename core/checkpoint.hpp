@@ -86,6 +86,9 @@ class Checkpoint {
   /// Replaces the file with this state, atomically. Thread-safe (writes are serialised). Throws
   /// std::runtime_error naming the file when it cannot be written.
   void write(const nlohmann::json& state);
+  /// write() of a state given as JSON text (one value), for a command that keeps its parts serialised and
+  /// joins them, rather than building and dumping the whole state every time. The text is not checked.
+  void write_text(const std::string& state_text);
 
  private:
   Checkpoint() = default;

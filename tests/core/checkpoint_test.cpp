@@ -104,6 +104,19 @@ TEST(Checkpoint, OneProcessAtATimeHoldsAFolder) {
   fs::remove_all(dir);
 }
 
+TEST(Checkpoint, StateGivenAsTextReadsBackAsTheSameJson) {
+  const fs::path dir = fresh_dir("text");
+  const nlohmann::json state = {{"trials", {nullptr, {{"x", 0.1}, {"y", "inf"}}}}};
+  {
+    Checkpoint c = Checkpoint::start(dir.string(), "fit", kSettings, kIdentity, 1);
+    c.write_text(state.dump());
+  }
+  const Checkpoint r = Checkpoint::open(dir.string(), "fit");
+  EXPECT_EQ(r.state(), state);
+  EXPECT_EQ(r.settings(), kSettings);
+  fs::remove_all(dir);
+}
+
 TEST(Checkpoint, DueEveryNUnits) {
   const fs::path dir = fresh_dir("due");
   Checkpoint c = Checkpoint::start(dir.string(), "optimize", kSettings, kIdentity, 3);
