@@ -27,6 +27,13 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(NLopt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(box2d REQUIRED)
+# Distributed evaluation (MpiEvaluator, `compctl ... --evaluator mpi` under mpiexec or srun): on when an MPI
+# is found. Without it core holds no MPI code and needs no MPI.
+find_package(MPI COMPONENTS CXX QUIET)
+option(COMPCTL_WITH_MPI "Build the MPI evaluator (needs an MPI, e.g. Debian's libopenmpi-dev)" ${MPI_CXX_FOUND})
+if(COMPCTL_WITH_MPI AND NOT MPI_CXX_FOUND)
+  find_package(MPI COMPONENTS CXX REQUIRED)
+endif()
 
 include(GNUInstallDirs)
 include(cmake/compctl_target.cmake)

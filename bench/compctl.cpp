@@ -7,7 +7,15 @@
 
 #include "commands.hpp"
 
-int main(int argc, char** argv) {
+#ifdef COMPCTL_HAVE_MPI
+#include <compctl/core/mpi_evaluator.hpp>
+#include <compctl/core/mpi_session.hpp>
+#include <compctl/tasks/registry.hpp>
+#endif
+
+namespace {
+
+int run_command(int argc, char** argv) {
   CLI::App app{"compctl: parallel black-box optimisation and compositional neuro-controllers"};
   app.require_subcommand(1);
   compctl::cli::add_list_command(app);
@@ -32,4 +40,26 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef COMPCTL_HAVE_MPI
+  // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations
+  // (--evaluator mpi) until rank 0 is done, then exit with its exit code.
+  if (compctl::MpiSession::launched_by_mpi()) {
+    compctl::MpiSession session;
+    if (session.rank() > 0) return compctl::serve_evaluations(session, compctl::task_from_description);
+    const int code = run_command(argc, argv);
+    if (session.size() > 1 && !session.evaluators_created())
+      std::fprintf(
+          stderr,
+          "compctl: note: launched on %d MPI ranks, but nothing used --evaluator mpi: ranks 1..%d stayed idle\n",
+          session.size(), session.size() - 1);
+    compctl::stop_evaluation_workers(session, code);
+    return code;
+  }
+#endif
+  return run_command(argc, argv);
 }

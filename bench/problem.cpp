@@ -1,9 +1,49 @@
 #include "problem.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 #include <compctl/core/error.hpp>
 #include <compctl/tasks/registry.hpp>
 
+#ifdef COMPCTL_HAVE_MPI
+#include <compctl/core/mpi_evaluator.hpp>
+#endif
+
 namespace compctl::cli {
+namespace {
+
+// "mpi": rank 0's end of the workers started in main(). --threads counts threads per worker rank, 1 unless
+// given: one rank per core is how MPI jobs are usually laid out.
+std::unique_ptr<Evaluator> make_mpi_evaluator(const Settings& settings, int threads) {
+#ifdef COMPCTL_HAVE_MPI
+  MpiSession* session = MpiSession::current();
+  if (!session)
+    throw ConfigError(
+        settings.source("evaluator"), "'mpi'",
+        "needs an MPI launch: mpiexec -n K compctl ... (or srun), K >= 2; rank 0 optimises, the others evaluate");
+  if (session->size() < 2)
+    throw ConfigError(settings.source("evaluator"), "'mpi'",
+                      "needs at least 2 MPI ranks (rank 0 optimises, the others evaluate), got " +
+                          std::to_string(session->size()) + "; launch with mpiexec -n K, K >= 2");
+  MpiEvaluatorSettings mpi;
+  mpi.threads = threads;
+  if (const char* timeout = std::getenv("COMPCTL_MPI_TIMEOUT")) {
+    char* end = nullptr;
+    mpi.timeout_seconds = std::strtod(timeout, &end);
+    if (end == timeout || *end != '\0' || !(mpi.timeout_seconds > 0.0) || !std::isfinite(mpi.timeout_seconds))
+      throw ConfigError("COMPCTL_MPI_TIMEOUT", std::string("'") + timeout + "'", "must be a number of seconds > 0");
+  }
+  return std::make_unique<MpiEvaluator>(*session, mpi);
+#else
+  (void)threads;
+  throw ConfigError(
+      settings.source("evaluator"), "'mpi'",
+      "this compctl was built without MPI; reconfigure with -DCOMPCTL_WITH_MPI=ON (needs libopenmpi-dev)");
+#endif
+}
+
+}  // namespace
 
 std::unique_ptr<Task> resolve_task(const Settings& settings) {
   nlohmann::json task_settings = settings.object("task_settings");
@@ -13,7 +53,9 @@ std::unique_ptr<Task> resolve_task(const Settings& settings) {
 
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings) {
   const auto threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
-  return make_evaluator(settings.text("evaluator", "openmp"), threads);
+  const std::string name = settings.text("evaluator", "openmp");
+  if (name == "mpi") return make_mpi_evaluator(settings, settings.has("threads") ? threads : 1);
+  return make_evaluator(name, threads);
 }
 
 Budget resolve_budget(const Settings& settings, std::uint64_t default_evals) {

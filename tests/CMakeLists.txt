@@ -15,6 +15,32 @@ foreach(folder core optimizers tasks sims bench)
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
 endforeach()
 
+# The MPI evaluator: its own tests run as one job of 3 ranks (rank 0 runs GoogleTest, ranks 1 and 2 evaluate),
+# oversubscribed on machines with fewer cores and allowed as root (CI containers); the program's MPI tests
+# (tests/bench/compctl_mpi_test.cpp) launch mpiexec themselves, the same way.
+if(COMPCTL_WITH_MPI)
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE mpiexec_version ERROR_QUIET)
+  if(mpiexec_version MATCHES "Open MPI|OpenRTE")
+    set(default_mpiexec_flags --oversubscribe)
+  endif()
+  set(COMPCTL_MPIEXEC_FLAGS "${default_mpiexec_flags}" CACHE STRING "Flags of mpiexec before -n in the MPI tests")
+  set(mpi_test_environment OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+
+  add_executable(core_mpi_tests core/mpi_evaluator_mpi.cpp)
+  target_link_libraries(core_mpi_tests PRIVATE compctl::compctl GTest::gtest)
+  compctl_warnings(core_mpi_tests)
+  add_test(NAME core_mpi_tests
+           COMMAND ${MPIEXEC_EXECUTABLE} ${COMPCTL_MPIEXEC_FLAGS} ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:core_mpi_tests>)
+  set_tests_properties(core_mpi_tests PROPERTIES ENVIRONMENT "${mpi_test_environment}" TIMEOUT 300 LABELS "core;mpi")
+
+  if(TARGET bench_tests)
+    string(REPLACE ";" " " mpiexec_flags_text "${COMPCTL_MPIEXEC_FLAGS}")
+    target_compile_definitions(bench_tests PRIVATE COMPCTL_MPIEXEC="${MPIEXEC_EXECUTABLE} ${mpiexec_flags_text} ${MPIEXEC_NUMPROC_FLAG}"
+                                                   COMPCTL_MPI_TEST_PROGRAM="$<TARGET_FILE:core_mpi_tests>")
+    add_dependencies(bench_tests core_mpi_tests)
+  endif()
+endif()
+
 # The installed package works for a separate project (find_package(compctl)).
 add_test(NAME consumer_project
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -1,0 +1,330 @@
+// The compctl program under mpiexec: --evaluator mpi gives the serial run's record, bit for bit; asking for
+// MPI where there is none is a clear error; a failure on rank 0 ends every rank with a non-zero exit code;
+// a killed or hung worker ends the job within a bounded time with a message naming its rank. Every job
+// runs as 3 ranks on whatever cores there are, under a deadline: a hang fails the test, it never blocks.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_mpi_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Outcome {
+  bool finished = false;  // false: the deadline passed and the job was killed
+  int exit_code = -1;     // -signal when killed by one
+  double seconds = 0.0;
+  std::string output;  // stdout and stderr
+};
+
+// A shell command in a process group of its own, its output in a file, so that a test can act on the job
+// while it runs and kill whatever is left of it.
+class Job {
+ public:
+  explicit Job(const std::string& command) : log_(fresh_dir("log_" + std::to_string(++count_))) {
+    const std::string path = log_.string();
+    start_ = Clock::now();
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd < 0) ::_exit(127);
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~Job() {
+    if (!done_) finish(0.0);
+    fs::remove(log_);
+  }
+
+  /// Waits up to deadline seconds; past it, kills the process group and reports finished = false.
+  Outcome finish(double deadline) {
+    Outcome o;
+    int status = 0;
+    for (;;) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        o.finished = true;
+        break;
+      }
+      if (std::chrono::duration<double>(Clock::now() - start_).count() > deadline) {
+        ::kill(-pid_, SIGKILL);
+        ::waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    done_ = true;
+    o.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    o.output = read_text(log_);
+    return o;
+  }
+  std::string output_so_far() const { return read_text(log_); }
+
+ private:
+  static inline int count_ = 0;
+  fs::path log_;
+  Clock::time_point start_;
+  pid_t pid_ = -1;
+  bool done_ = false;
+};
+
+Outcome run(const std::string& command, double deadline = 120.0) { return Job(command).finish(deadline); }
+
+#ifdef COMPCTL_HAVE_MPI
+
+// Every job is tagged through its environment, so that the tests find their own processes and no others.
+std::string tag() { return "compctl-mpi-test-" + std::to_string(::getpid()); }
+
+std::string mpiexec(int ranks) {
+  return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 COMPCTL_TEST_TAG=" + tag() + " " + COMPCTL_MPIEXEC +
+         " " + std::to_string(ranks) + " ";
+}
+
+std::string compctl_under_mpi(int ranks, const std::string& arguments) {
+  return mpiexec(ranks) + COMPCTL_BINARY + " " + arguments;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// Everything but wall times and the evaluator's own description.
+nlohmann::json without_timings(nlohmann::json j) {
+  j.erase("seconds");
+  j["settings"].erase("evaluator");
+  for (auto& row : j["history"]) row.erase("seconds");
+  return j;
+}
+
+void expect_mpi_run_as_serial(const std::string& arguments, const std::string& mpi_threads) {
+  const fs::path a = fresh_dir("serial"), b = fresh_dir("mpi");
+  const Outcome s =
+      run(std::string(COMPCTL_BINARY) + " optimize " + arguments + " --evaluator serial --quiet --out " + a.string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(
+      3, "optimize " + arguments + " --evaluator mpi " + mpi_threads + " --quiet --out " + b.string()));
+  ASSERT_TRUE(m.finished) << m.output;
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  const auto ja = read_json(a / "run.json"), jb = read_json(b / "run.json");
+  EXPECT_EQ(ja["settings"]["evaluator"]["name"], "serial");
+  EXPECT_EQ(jb["settings"]["evaluator"]["name"], "mpi");
+  EXPECT_EQ(jb["settings"]["evaluator"]["ranks"], 3);
+  EXPECT_EQ(jb["settings"]["evaluator"]["workers"], 2);
+  EXPECT_GT(ja["history"].size(), 2u);
+  EXPECT_EQ(without_timings(ja).dump(), without_timings(jb).dump());
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CompctlMpi, TestFunctionRunsAreTheSerialRuns) {
+  expect_mpi_run_as_serial("--task rastrigin --dim 6 --optimizer cma-es --seed 3 --max-evals 2000", "");
+  expect_mpi_run_as_serial("--task rosenbrock --dim 4 --optimizer random-search --seed 5 --max-evals 1000",
+                           "--threads 2");
+}
+
+TEST(CompctlMpi, FunctionFittingRunIsTheSerialRun) {
+  expect_mpi_run_as_serial("--task fit:T4 --optimizer cma-es --seed 2 --max-evals 300", "--threads 2");
+}
+
+TEST(CompctlMpi, SnakeRunIsTheSerialRun) {
+  expect_mpi_run_as_serial("--task snake-table:left --optimizer cma-es --seed 1 --max-evals 60", "");
+}
+
+TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
+  const fs::path a = fresh_dir("compare_serial"), b = fresh_dir("compare_mpi");
+  const std::string arguments =
+      "compare --optimizers random-search,cma-es --task sphere --dim 3 --trials 3 "
+      "--max-evals 600 --target 1e-3 --quiet --out ";
+  ASSERT_EQ(run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --evaluator serial").exit_code, 0);
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  nlohmann::json ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
+  ASSERT_EQ(jb["runs"].size(), 6u);
+  for (auto* j : {&ja, &jb}) {
+    (*j)["settings"].erase("evaluator");
+    for (auto& r : (*j)["runs"]) r.erase("seconds");
+    for (auto& s : (*j)["summary"]) s.erase("seconds_median");
+  }
+  EXPECT_EQ(ja.dump(), jb.dump());
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CompctlMpi, OneRankIsAClearError) {
+  const Outcome o = run(compctl_under_mpi(1, "optimize --evaluator mpi --max-evals 10 --quiet"));
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("needs at least 2 MPI ranks"), std::string::npos) << o.output;
+}
+
+TEST(CompctlMpi, NoLauncherIsAClearError) {
+  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
+}
+
+TEST(CompctlMpi, IdleRanksAreNoted) {
+  const Outcome o = run(compctl_under_mpi(2, "optimize --evaluator serial --dim 2 --max-evals 20 --quiet"));
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
+}
+
+// Each rank's own exit code, printed by a shell around it that then exits 0 (mpiexec would otherwise
+// end the job at the first non-zero exit and the others could not report).
+std::vector<std::string> exit_lines(const std::string& output) {
+  std::vector<std::string> lines;
+  const std::regex line("rank [0-9]+ exits with [0-9]+");
+  for (auto it = std::sregex_iterator(output.begin(), output.end(), line); it != std::sregex_iterator(); ++it)
+    lines.push_back(it->str());
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+std::string each_rank_reports(const std::string& program) {
+  return mpiexec(3) + "sh -c '" + program +
+         "; code=$?; echo \"rank ${OMPI_COMM_WORLD_RANK:-$PMI_RANK} exits with $code\"'";
+}
+
+TEST(CompctlMpi, ErrorOnRankZeroEndsEveryRankNonZero) {
+  const Outcome o = run(each_rank_reports(std::string(COMPCTL_BINARY) +
+                                          " optimize --evaluator mpi --optimizer no-such --max-evals 10 --quiet"));
+  ASSERT_TRUE(o.finished) << o.output;
+  EXPECT_NE(o.output.find("'optimizer' = 'no-such'"), std::string::npos) << o.output;
+  EXPECT_EQ(exit_lines(o.output),
+            (std::vector<std::string>{"rank 0 exits with 2", "rank 1 exits with 2", "rank 2 exits with 2"}))
+      << o.output;
+  // Without the shell around it, mpiexec itself fails.
+  const Outcome plain =
+      run(compctl_under_mpi(3, "optimize --evaluator mpi --optimizer no-such --max-evals 10 --quiet"));
+  EXPECT_TRUE(plain.finished);
+  EXPECT_NE(plain.exit_code, 0) << plain.output;
+}
+
+TEST(CompctlMpi, ThrowingTaskEndsTheRunWithItsIndexAndEveryRankNonZero) {
+  const Outcome o = run(each_rank_reports(std::string(COMPCTL_MPI_TEST_PROGRAM) + " --throwing-run"));
+  ASSERT_TRUE(o.finished) << o.output;
+  EXPECT_NE(o.output.find("error: evaluation of candidate 5 failed: test:throws: candidate 5"), std::string::npos)
+      << o.output;
+  EXPECT_EQ(exit_lines(o.output),
+            (std::vector<std::string>{"rank 0 exits with 1", "rank 1 exits with 1", "rank 2 exits with 1"}))
+      << o.output;
+}
+
+// The pid of rank `rank` of this test's compctl job, once it has used `cpu_seconds` of CPU time (it is
+// then evaluating), or -1 after `wait` seconds.
+pid_t busy_rank(int rank, double cpu_seconds, double wait) {
+  const std::string tag_entry = "COMPCTL_TEST_TAG=" + tag();
+  const std::string ompi = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank), pmi = "PMI_RANK=" + std::to_string(rank);
+  const auto start = Clock::now();
+  while (std::chrono::duration<double>(Clock::now() - start).count() < wait) {
+    for (const auto& entry : fs::directory_iterator("/proc")) {
+      const std::string name = entry.path().filename();
+      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (read_text(entry.path() / "comm") != "compctl\n") continue;
+      std::string environment = read_text(entry.path() / "environ");
+      std::vector<std::string> vars;
+      std::stringstream split(environment);
+      for (std::string v; std::getline(split, v, '\0');) vars.push_back(v);
+      auto has = [&](const std::string& v) { return std::find(vars.begin(), vars.end(), v) != vars.end(); };
+      if (!has(tag_entry) || !(has(ompi) || has(pmi))) continue;
+      // utime and stime, fields 14 and 15 of /proc/PID/stat, counted after the command name's ')'.
+      const std::string stat = read_text(entry.path() / "stat");
+      std::stringstream fields(stat.substr(stat.rfind(')') + 2));
+      std::string field;
+      double ticks = 0.0;
+      for (int i = 3; i <= 15 && fields >> field; ++i)
+        if (i >= 14) ticks += std::stod(field);
+      if (ticks / static_cast<double>(::sysconf(_SC_CLK_TCK)) >= cpu_seconds)
+        return static_cast<pid_t>(std::stol(name));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
+// A long snake run (minutes serially) that the tests interrupt.
+const std::string kLongSnakeRun =
+    "optimize --task snake-table:left --optimizer cma-es --max-evals 100000 --evaluator mpi --quiet";
+
+TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
+  Job job(compctl_under_mpi(3, kLongSnakeRun));
+  const pid_t worker = busy_rank(2, 0.5, 60.0);
+  ASSERT_GT(worker, 0) << "rank 2 never got busy: " << job.output_so_far();
+  ::kill(worker, SIGKILL);
+  const auto killed = Clock::now();
+  const Outcome o = job.finish(120.0);
+  const double after_kill = std::chrono::duration<double>(Clock::now() - killed).count();
+  ASSERT_TRUE(o.finished) << o.output;
+  EXPECT_LT(after_kill, 20.0);
+  EXPECT_NE(o.exit_code, 0) << o.output;
+  // Open MPI's mpiexec names the rank and the signal.
+  EXPECT_TRUE(std::regex_search(o.output, std::regex("rank 2 .*signal 9"))) << o.output;
+}
+
+TEST(CompctlMpi, HungWorkerEndsTheRunAfterTheTimeout) {
+  Job job("COMPCTL_MPI_TIMEOUT=2 " + compctl_under_mpi(3, kLongSnakeRun));
+  const pid_t worker = busy_rank(1, 0.5, 60.0);
+  ASSERT_GT(worker, 0) << "rank 1 never got busy: " << job.output_so_far();
+  ::kill(worker, SIGSTOP);
+  const auto stopped = Clock::now();
+  const Outcome o = job.finish(120.0);
+  const double after_stop = std::chrono::duration<double>(Clock::now() - stopped).count();
+  ::kill(worker, SIGKILL);  // in case the launcher left it stopped
+  ASSERT_TRUE(o.finished) << o.output;
+  EXPECT_LT(after_stop, 30.0);
+  EXPECT_NE(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("compctl: error: MPI rank 1 sent no result for"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("(timeout 2 s)"), std::string::npos) << o.output;
+}
+
+TEST(CompctlMpi, BadTimeoutIsAClearError) {
+  const Outcome o =
+      run("COMPCTL_MPI_TIMEOUT=soon " + compctl_under_mpi(2, "optimize --evaluator mpi --max-evals 10 --quiet"));
+  EXPECT_NE(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("'COMPCTL_MPI_TIMEOUT' = 'soon': must be a number of seconds > 0"), std::string::npos)
+      << o.output;
+}
+
+#else
+
+TEST(CompctlMpi, WithoutMpiTheEvaluatorIsAClearError) {
+  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("built without MPI"), std::string::npos) << o.output;
+}
+
+#endif
+
+}  // namespace
