@@ -2,11 +2,14 @@
 // the incremental learner), with its results file, the trained controller, a table and figures; and
 // `--play CONTROLLER.json --style S`, which replays one style of a saved controller without training.
 #include <chrono>
+#include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/tasks/snake_schedule.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <sstream>
 
@@ -15,6 +18,7 @@
 #include "output.hpp"
 #include "progress.hpp"
 #include "snake_figures.hpp"
+#include "snake_html.hpp"
 
 namespace compctl::cli {
 namespace {
@@ -48,12 +52,23 @@ struct SnakeCommand {
 
   void run() const {
     const Settings settings = flags.settings();
-    settings.reject_unknown({"optimizer", "optimizer_params", "episodes", "threads", "seed", "styles", "reward_mode",
-                             "snake", "out", "play", "style"});
+    settings.reject_unknown({"optimizer",    "optimizer_params",
+                             "episodes",     "threads",
+                             "seed",         "styles",
+                             "reward_mode",  "snake",
+                             "out",          "play",
+                             "style",        "schedule",
+                             "blend",        "goto",
+                             "goal_radius",  "time_limit",
+                             "turn_on",      "turn_off",
+                             "decide_every", "max_turn",
+                             "escape_time",  "html"});
     if (settings.has("play")) return play(settings);
-    if (settings.has("style"))
-      throw ConfigError(settings.source("style"), settings.values().at("style").dump(),
-                        "is for --play; training takes --styles");
+    for (const char* play_only : {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on",
+                                  "turn_off", "decide_every", "max_turn", "escape_time"})
+      if (settings.has(play_only))
+        throw ConfigError(settings.source(play_only), settings.values().at(play_only).dump(),
+                          "is for --play; training takes --styles");
     train(settings);
   }
 
@@ -129,6 +144,16 @@ struct SnakeCommand {
     write_snake_figures(out, result);
     const std::string table = summary_table(result);
     write_output(out, "summary.txt", table);
+    if (settings.has("html")) {
+      // Each style's kept episode again, with the segment poses the page draws (the same bits: run_snake_style).
+      std::vector<SnakeReplayRun> runs;
+      for (const SnakeStyleResult& s : result.styles)
+        runs.push_back({to_string(s.style) + " (reward " + short_number(s.episode.reward) + ")",
+                        run_snake_style(objective, result.controller, s.style,
+                                        experiment.locomotion.episode.control_steps, true)});
+      maybe_html(settings, "training, seed " + std::to_string(seed), runs, result.controller,
+                 experiment.locomotion.snake);
+    }
     std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
                 table.c_str(), seconds, threads, out.c_str());
   }
@@ -155,23 +180,17 @@ struct SnakeCommand {
     return out.str();
   }
 
-  // --play: the controller file, its own snake settings (laid under --snake and --reward-mode), one episode.
-  void play(const Settings& settings) const {
-    for (const char* training_only : {"optimizer", "optimizer_params", "episodes", "threads", "seed", "styles"})
-      if (settings.has(training_only))
-        throw ConfigError(settings.source(training_only), settings.values().at(training_only).dump(),
-                          "is a training setting; --play replays without training");
-    const std::string path = settings.text("play", "");
-    if (!settings.has("style"))
-      throw ConfigError("--style", "missing", "--play needs the style to replay (straight, left or right)");
-    const std::string style_name = settings.text("style", "");
-    SnakeStyle style = SnakeStyle::straight;
-    try {
-      style = parse_snake_style(style_name);
-    } catch (const ConfigError&) {
-      throw ConfigError(settings.source("style"), "'" + style_name + "'", "must be straight, left or right");
-    }
+  // A saved controller and the snake it was trained on: the controller file's own settings, laid under
+  // --snake and --reward-mode.
+  struct Loaded {
+    std::string path;
+    CompositionalController controller;
+    SnakeLocomotion objective;
+    bool stored = false;
+  };
 
+  static Loaded load(const Settings& settings) {
+    const std::string path = settings.text("play", "");
     nlohmann::json file;
     try {
       file = read_json_file(path);
@@ -202,21 +221,105 @@ struct SnakeCommand {
     }
     locomotion_json.merge_patch(settings.object("snake"));
     apply_reward_mode(settings, locomotion_json);
-    const SnakeLocomotion objective(SnakeLocomotionSettings::from_json(locomotion_json));
+    SnakeLocomotion objective(SnakeLocomotionSettings::from_json(locomotion_json));
     try {
       objective.check_controller(controller);
     } catch (const StateError& e) {
       throw StateError(path + ": " + e.what() + " (not a controller of this snake)");
     }
-    std::size_t row = controller.task_count();
+    return {path, std::move(controller), std::move(objective), stored};
+  }
+
+  static std::string row_names(const CompositionalController& controller) {
     std::string rows;
-    for (std::size_t k = 0; k < controller.task_count(); ++k) {
-      if (controller.task_name(k) == style_name && row == controller.task_count()) row = k;
+    for (std::size_t k = 0; k < controller.task_count(); ++k)
       rows += (rows.empty() ? "" : ", ") + controller.task_name(k);
+    return rows.empty() ? "none" : rows;
+  }
+
+  // Every style a steered run may choose must have its row, checked before running (naming the flag).
+  static void require_rows(const Settings& settings, const char* flag, const Loaded& loaded,
+                           const std::vector<SnakeStyle>& styles) {
+    for (SnakeStyle s : styles) {
+      bool found = false;
+      for (std::size_t k = 0; k < loaded.controller.task_count(); ++k)
+        found = found || loaded.controller.task_name(k) == to_string(s);
+      if (!found)
+        throw ConfigError(settings.source(flag), settings.values().at(flag).dump(),
+                          loaded.path + " has no row for style '" + to_string(s) +
+                              "' (its rows: " + row_names(loaded.controller) + ")");
     }
+  }
+
+  static double blend_of(const Settings& settings) {
+    const double blend = settings.number("blend", 0.0);
+    if (!(std::isfinite(blend) && blend >= 0.0 && blend <= 60.0))
+      throw ConfigError(settings.source("blend"), fixed(blend, 3), "must be between 0 and 60 seconds");
+    return blend;
+  }
+
+  nlohmann::json play_report(const char* command, const Loaded& loaded) const {
+    return {{"command", command},
+            {"build", build_info()},
+            {"controller_file", loaded.path},
+            {"snake_locomotion", loaded.objective.settings().to_json()},
+            {"settings_from", loaded.stored ? "the controller file, then --snake and --reward-mode"
+                                            : "the defaults, then --snake and --reward-mode"}};
+  }
+
+  static void maybe_html(const Settings& settings, const std::string& title, const std::vector<SnakeReplayRun>& runs,
+                         const CompositionalController& controller, const SnakeDefinition& snake) {
+    if (!settings.has("html")) return;
+    const std::string path = settings.text("html", "");
+    write_snake_html(path, settings.source("html"), title, runs, controller, snake);
+    std::printf("written %s\n", path.c_str());
+  }
+
+  static std::string switches_text(const SnakeSteeredRun& run) {
+    std::string s = to_string(run.records.front().style) + "@0";
+    for (const SnakeSwitch& w : run.switches) s += " " + to_string(w.to) + "@" + fixed(w.time, 2);
+    return s;
+  }
+
+  // --play: replay one style (--style), a schedule (--schedule) or seek a goal (--goto).
+  void play(const Settings& settings) const {
+    for (const char* training_only : {"optimizer", "optimizer_params", "episodes", "threads", "seed", "styles"})
+      if (settings.has(training_only))
+        throw ConfigError(settings.source(training_only), settings.values().at(training_only).dump(),
+                          "is a training setting; --play replays without training");
+    int modes = 0;
+    for (const char* mode : {"style", "schedule", "goto"}) modes += settings.has(mode) ? 1 : 0;
+    if (modes != 1)
+      throw ConfigError("--play", modes ? "--style, --schedule and --goto together" : "no mode",
+                        "needs exactly one of --style S, --schedule STYLE:SECONDS,... or --goto X,Y");
+    if (settings.has("blend") && settings.has("style"))
+      throw ConfigError(settings.source("blend"), settings.values().at("blend").dump(),
+                        "is for --schedule and --goto (--style holds one row)");
+    if (!settings.has("goto"))
+      for (const char* goal_only :
+           {"goal_radius", "time_limit", "turn_on", "turn_off", "decide_every", "max_turn", "escape_time"})
+        if (settings.has(goal_only))
+          throw ConfigError(settings.source(goal_only), settings.values().at(goal_only).dump(), "is for --goto");
+    if (settings.has("schedule")) return play_schedule(settings);
+    if (settings.has("goto")) return play_goal(settings);
+
+    const std::string style_name = settings.text("style", "");
+    SnakeStyle style = SnakeStyle::straight;
+    try {
+      style = parse_snake_style(style_name);
+    } catch (const ConfigError&) {
+      throw ConfigError(settings.source("style"), "'" + style_name + "'", "must be straight, left or right");
+    }
+    const Loaded loaded = load(settings);
+    const std::string& path = loaded.path;
+    const CompositionalController& controller = loaded.controller;
+    const SnakeLocomotion& objective = loaded.objective;
+    std::size_t row = controller.task_count();
+    for (std::size_t k = 0; k < controller.task_count() && row == controller.task_count(); ++k)
+      if (controller.task_name(k) == style_name) row = k;
     if (row == controller.task_count())
       throw ConfigError(settings.source("style"), "'" + style_name + "'",
-                        path + " has no row for this style (its rows: " + (rows.empty() ? "none" : rows) + ")");
+                        path + " has no row for this style (its rows: " + row_names(controller) + ")");
     SnakeEpisodeResult episode;
     try {
       episode = objective.episode(controller, row, style);
@@ -226,16 +329,11 @@ struct SnakeCommand {
 
     const std::string out = settings.text("out", "results/snake");
     prepare_output_folder(out);
-    nlohmann::json report = {{"command", "snake --play"},
-                             {"build", build_info()},
-                             {"controller_file", path},
-                             {"style", style_name},
-                             {"row", row},
-                             {"gating_weights", vector_to_json(controller.gating_weights(row))},
-                             {"snake_locomotion", objective.settings().to_json()},
-                             {"settings_from", stored ? "the controller file, then --snake and --reward-mode"
-                                                      : "the defaults, then --snake and --reward-mode"},
-                             {"episode", episode_json(episode)}};
+    nlohmann::json report = play_report("snake --play", loaded);
+    report["style"] = style_name;
+    report["row"] = row;
+    report["gating_weights"] = vector_to_json(controller.gating_weights(row));
+    report["episode"] = episode_json(episode);
     write_output(out, "play.json", report.dump(1) + "\n");
     write_play_figure(out, style_name + " replayed from " + path + " (reward " + short_number(episode.reward) + ")",
                       episode);
@@ -244,6 +342,125 @@ struct SnakeCommand {
                 fixed(episode.reward, 2).c_str(), fixed(episode.distance, 2).c_str(), fixed(episode.side, 2).c_str(),
                 fixed(episode.heading_degrees, 1).c_str(), episode.steps,
                 episode.turn_reached ? "  (turn limit reached)" : "", out.c_str());
+    if (settings.has("html")) {
+      // The same episode again, with the segment poses the page draws (the same bits: run_snake_style).
+      SnakeSteeredRun run =
+          run_snake_style(objective, controller, style, objective.settings().episode.control_steps, true);
+      maybe_html(settings, style_name + " replayed from " + path, {{style_name, std::move(run)}}, controller,
+                 objective.settings().snake);
+    }
+  }
+
+  void play_schedule(const Settings& settings) const {
+    const std::vector<SnakeScheduleEntry> schedule =
+        parse_snake_schedule(settings.text("schedule", ""), settings.source("schedule"));
+    const double blend = blend_of(settings);
+    const Loaded loaded = load(settings);
+    std::vector<SnakeStyle> styles;
+    for (const SnakeScheduleEntry& e : schedule) styles.push_back(e.style);
+    require_rows(settings, "schedule", loaded, styles);
+    const SnakeSteeredRun run = run_snake_schedule(loaded.objective, loaded.controller, schedule, blend);
+
+    const std::string out = settings.text("out", "results/snake");
+    prepare_output_folder(out);
+    nlohmann::json report = play_report("snake --play --schedule", loaded);
+    nlohmann::json entries = nlohmann::json::array();
+    for (const SnakeScheduleEntry& e : schedule)
+      entries.push_back({{"style", to_string(e.style)}, {"duration", double_to_json(e.duration)}});
+    report["schedule"] = entries;
+    report["blend"] = double_to_json(blend);
+    report["blend_rule"] =
+        "linear in the gating weights over round(blend / control_step) control steps, from the row in use; the "
+        "mixed table, linear in the weights, moves the same way";
+    report["run"] = to_json(run, loaded.controller);
+    write_output(out, "schedule.json", report.dump(1) + "\n");
+    const SnakeSteeringRecord& end = run.records.back();
+    write_steered_figure(out, "schedule",
+                         "schedule " + settings.text("schedule", "") + " (blend " + short_number(blend) + " s)", run);
+    std::printf(
+        "schedule %s, blend %s s: %d control steps (%s s)\nswitches: %s\nend: head (%s, %s) m, centre of mass (%s, "
+        "%s) m, heading %s deg\nwritten %s/schedule.json and schedule.png\n",
+        settings.text("schedule", "").c_str(), short_number(blend).c_str(), run.steps, fixed(end.time, 2).c_str(),
+        switches_text(run).c_str(), fixed(end.head.x, 2).c_str(), fixed(end.head.y, 2).c_str(),
+        fixed(end.centre_of_mass.x, 2).c_str(), fixed(end.centre_of_mass.y, 2).c_str(),
+        fixed(end.heading * 180.0 / 3.14159265358979323846, 1).c_str(), out.c_str());
+    maybe_html(settings, "schedule " + settings.text("schedule", ""), {{"schedule", run}}, loaded.controller,
+               loaded.objective.settings().snake);
+  }
+
+  void play_goal(const Settings& settings) const {
+    const std::vector<std::string> xy = settings.list("goto", "");
+    SnakeGoal goal;
+    auto coordinate = [&](const std::string& s) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+        throw ConfigError(settings.source("goto"), "'" + settings.text("goto", "") + "'",
+                          "must be X,Y in metres (the snake's initial frame: x forward, y left)");
+      return v;
+    };
+    if (xy.size() != 2)
+      throw ConfigError(settings.source("goto"), "'" + settings.text("goto", "") + "'",
+                        "must be X,Y in metres (the snake's initial frame: x forward, y left)");
+    goal.position = {coordinate(xy[0]), coordinate(xy[1])};
+    constexpr double kDegree = 3.14159265358979323846 / 180.0;
+    goal.radius = settings.number("goal_radius", goal.radius);
+    goal.time_limit = settings.number("time_limit", goal.time_limit);
+    goal.rule.turn_on = settings.number("turn_on", goal.rule.turn_on / kDegree) * kDegree;
+    goal.rule.turn_off = settings.number("turn_off", goal.rule.turn_off / kDegree) * kDegree;
+    goal.rule.decision_steps = static_cast<int>(settings.integer("decide_every", 1, 1, 1000000));
+    goal.rule.max_turn = settings.number("max_turn", goal.rule.max_turn / kDegree) * kDegree;
+    const double escape = settings.number("escape_time", 3.0);
+    if (!(std::isfinite(escape) && escape > 0.0 && escape <= 3600.0))
+      throw ConfigError(settings.source("escape_time"), fixed(escape, 3), "must be in (0, 3600] seconds");
+    try {
+      goal.validate();
+    } catch (const ConfigError& e) {
+      const std::string field = e.field();
+      std::string flag = "--goto";
+      if (field == "goal.radius") flag = settings.source("goal_radius");
+      if (field == "goal.time_limit") flag = settings.source("time_limit");
+      if (field == "goal.turn_on") flag = settings.source("turn_on");
+      if (field == "goal.turn_off") flag = settings.source("turn_off");
+      if (field == "goal.max_turn") flag = settings.source("max_turn");
+      throw ConfigError(flag, e.value(), std::string(e.what()) + " (--turn-on and --turn-off are in degrees)");
+    }
+    const double blend = blend_of(settings);
+    const Loaded loaded = load(settings);
+    require_rows(settings, "goto", loaded, {SnakeStyle::straight, SnakeStyle::left, SnakeStyle::right});
+    goal.rule.escape_steps =
+        std::max(1, static_cast<int>(std::lround(escape / loaded.objective.settings().snake.control_step)));
+    const SnakeSteeredRun run = run_snake_goal(loaded.objective, loaded.controller, goal, blend);
+
+    const std::string out = settings.text("out", "results/snake");
+    prepare_output_folder(out);
+    nlohmann::json report = play_report("snake --play --goto", loaded);
+    report["blend"] = double_to_json(blend);
+    report["rule"] =
+        "bearing b = angle(goal - head) - angle(head - centre of mass), wrapped to (-pi, pi]; every decision_steps "
+        "control steps: b > turn_on -> left, b < -turn_on -> right, |b| < turn_off -> straight, else keep; after "
+        "turning more than max_turn in one turn, straight for escape_steps (a goal inside the turning circle)";
+    report["run"] = to_json(run, loaded.controller);
+    write_output(out, "goal.json", report.dump(1) + "\n");
+    const SnakeSteeringRecord& end = run.records.back();
+    const std::string where = "(" + short_number(goal.position.x) + ", " + short_number(goal.position.y) + ")";
+    write_steered_figure(out, "goal",
+                         "goal " + where +
+                             (run.arrived ? ": arrived at " + fixed(run.arrival_time, 2) + " s"
+                                          : ": not reached in " + fixed(end.time, 2) + " s"),
+                         run);
+    std::printf(
+        "goal %s m, radius %s m: %s\nswitches: %s\nend: head (%s, %s) m, %s m from the goal, heading %s deg\n"
+        "written %s/goal.json and goal.png\n",
+        where.c_str(), short_number(goal.radius).c_str(),
+        (run.arrived ? "arrived at " + fixed(run.arrival_time, 2) + " s"
+                     : "not reached in " + fixed(end.time, 2) + " s")
+            .c_str(),
+        switches_text(run).c_str(), fixed(end.head.x, 2).c_str(), fixed(end.head.y, 2).c_str(),
+        fixed(run.final_goal_distance, 2).c_str(), fixed(end.heading * 180.0 / 3.14159265358979323846, 1).c_str(),
+        out.c_str());
+    maybe_html(settings, "goal " + where, {{"goal " + where, run}}, loaded.controller,
+               loaded.objective.settings().snake);
   }
 };
 
@@ -269,6 +486,24 @@ void add_snake_command(CLI::App& app) {
   f.add(*command, "out", "results folder (default results/snake)");
   f.add(*command, "play", "CONTROLLER.json: replay one style of a saved controller instead of training");
   f.add(*command, "style", "with --play: the style (row) to replay");
+  f.add(*command, "schedule",
+        "with --play: STYLE:SECONDS,... one continuous episode switching rows at those times (e.g. "
+        "straight:2,left:3,right:3); writes DIR/schedule.json and schedule.png");
+  f.add(*command, "blend",
+        "with --schedule or --goto: seconds over which the gating row moves linearly to the next style's (default 0)");
+  f.add(*command, "goto",
+        "with --play: X,Y (m, initial frame: x forward, y left): steer towards it by the bearing rule; writes "
+        "DIR/goal.json and goal.png");
+  f.add(*command, "goal-radius", "with --goto: arrived when the head is this close (m, default 0.3)");
+  f.add(*command, "time-limit", "with --goto: give up after this many seconds (default 60)");
+  f.add(*command, "turn-on", "with --goto: turn when |bearing| exceeds this (degrees, default 20)");
+  f.add(*command, "turn-off", "with --goto: back to straight when |bearing| is below this (degrees, default 5)");
+  f.add(*command, "decide-every", "with --goto: apply the rule every this many control steps (default 1)");
+  f.add(*command, "max-turn",
+        "with --goto: after turning this much in one turn without facing the goal, go straight to escape (degrees, "
+        "default 210, 0: never)");
+  f.add(*command, "escape-time", "with --goto: seconds straight when escaping (default 3)");
+  f.add(*command, "html", "FILE.html: also write a self-contained browser replay of the run(s)");
   add_config_flag(*command, f);
   command->add_flag("--quiet", state->quiet, "no progress line");
   command->callback([state] { state->run(); });

@@ -135,4 +135,38 @@ void write_play_figure(const std::string& out, const std::string& title, const S
   render_figure(out, "play", script.str(), 800, 650);
 }
 
+void write_steered_figure(const std::string& out, const std::string& stem, const std::string& title,
+                          const SnakeSteeredRun& run) {
+  std::ostringstream data;
+  data << "# block 0: x_head y_head x_com y_com (m, the snake's initial frame), one line per control step\n";
+  for (const SnakeSteeringRecord& r : run.records)
+    data << number(r.head.x) << ' ' << number(r.head.y) << ' ' << number(r.centre_of_mass.x) << ' '
+         << number(r.centre_of_mass.y) << '\n';
+  data << "\n\n# block 1: switches: x_head y_head time new_style (the head where the new style begins)\n";
+  for (const SnakeSwitch& s : run.switches) {
+    const SnakeSteeringRecord& r = run.records[static_cast<std::size_t>(s.step - 1)];
+    data << number(r.head.x) << ' ' << number(r.head.y) << ' ' << number(s.time) << ' ' << to_string(s.to) << '\n';
+  }
+  write_output(out, stem + ".dat", data.str());
+  std::ostringstream script;
+  script << "set title '" << title << "'\n" << axes_preamble();
+  if (run.goal)
+    script << "set object 1 circle at " << number(run.goal->position.x) << ',' << number(run.goal->position.y)
+           << " size " << number(run.goal->radius) << " fc rgb '#2ca02c' fs transparent solid 0.3 border lc rgb "
+           << "'#2ca02c'\n";
+  script << "plot '" << stem << ".dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'head', '' index 0 "
+         << "using 3:4 with lines dt 3 lc rgb '#1f77b4' title 'centre of mass'";
+  if (!run.switches.empty())  // an empty block would make gnuplot fail
+    script << ", '' index 1 using 1:2 with points pt 7 ps 1.4 lc rgb '#ff7f0e' title 'switch', '' index 1 using "
+           << "1:2:(sprintf('%s %.2fs', stringcolumn(4), $3)) with labels offset 1,0.8 font ',9' notitle";
+  script << ", '' index 0 every ::0::0 using 1:2 with points pt 7 ps 1.8 lc rgb 'black' title 'start (head)', '' "
+         << "index 0 every ::" << run.records.size() - 1 << "::" << run.records.size() - 1
+         << " using 1:2 with points pt 6 ps 1.8 lc rgb 'black' title 'end (head)'";
+  if (run.goal)
+    script << ", '+' every ::0::0 using (" << number(run.goal->position.x) << "):(" << number(run.goal->position.y)
+           << ") with points pt 3 ps 2 lc rgb '#2ca02c' title 'goal'";
+  script << '\n';
+  render_figure(out, stem, script.str(), 900, 700);
+}
+
 }  // namespace compctl::cli

@@ -3,6 +3,7 @@
 /// plot (Fig. 8, equal axis scale, start marked), the gating table as grouped bars per task (Fig. 9), and the
 /// learning curves (best reward against episodes, per style); and the figure of one replayed episode.
 #include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/tasks/snake_schedule.hpp>
 #include <string>
 
 namespace compctl::cli {
@@ -12,5 +13,11 @@ void write_snake_figures(const std::string& out, const SnakeTrainingResult& resu
 
 /// Writes play.dat, play.gp and play.png into out: the head and centre-of-mass trajectories of one episode.
 void write_play_figure(const std::string& out, const std::string& title, const SnakeEpisodeResult& episode);
+
+/// Writes <stem>.dat, .gp and .png into out: a steered run's head and centre-of-mass trajectories, each
+/// switch marked and labelled with the new style, the start and end marked, and the goal (circle of its
+/// radius) for goal runs.
+void write_steered_figure(const std::string& out, const std::string& stem, const std::string& title,
+                          const SnakeSteeredRun& run);
 
 }  // namespace compctl::cli

@@ -28,3 +28,14 @@ foreach(example custom_task custom_optimizer)
     set_tests_properties(example_${example} PROPERTIES LABELS examples)
   endif()
 endforeach()
+
+# The snake replay page in a real browser (headless Chromium, Debian's chromium package), only where it is
+# installed: the page draws the snake and it moves between two screenshots.
+find_program(COMPCTL_CHROMIUM NAMES chromium chromium-browser)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(COMPCTL_CHROMIUM AND Python3_Interpreter_FOUND AND TARGET compctl_cli)
+  add_test(NAME snake_replay_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench/snake_replay_browser.py
+                   $<TARGET_FILE:compctl_cli> ${COMPCTL_CHROMIUM} ${PROJECT_BINARY_DIR}/snake_replay_browser)
+  set_tests_properties(snake_replay_browser PROPERTIES LABELS browser TIMEOUT 300)
+endif()
