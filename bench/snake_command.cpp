@@ -410,7 +410,7 @@ struct SnakeCommand {
     goal.rule.turn_off = settings.number("turn_off", goal.rule.turn_off / kDegree) * kDegree;
     goal.rule.decision_steps = static_cast<int>(settings.integer("decide_every", 1, 1, 1000000));
     goal.rule.max_turn = settings.number("max_turn", goal.rule.max_turn / kDegree) * kDegree;
-    const double escape = settings.number("escape_time", 3.0);
+    const double escape = settings.number("escape_time", 8.0);
     if (!(std::isfinite(escape) && escape > 0.0 && escape <= 3600.0))
       throw ConfigError(settings.source("escape_time"), fixed(escape, 3), "must be in (0, 3600] seconds");
     try {
@@ -502,7 +502,7 @@ void add_snake_command(CLI::App& app) {
   f.add(*command, "max-turn",
         "with --goto: after turning this much in one turn without facing the goal, go straight to escape (degrees, "
         "default 210, 0: never)");
-  f.add(*command, "escape-time", "with --goto: seconds straight when escaping (default 3)");
+  f.add(*command, "escape-time", "with --goto: seconds straight when escaping (default 8)");
   f.add(*command, "html", "FILE.html: also write a self-contained browser replay of the run(s)");
   add_config_flag(*command, f);
   command->add_flag("--quiet", state->quiet, "no progress line");

@@ -66,7 +66,7 @@ struct SnakeGoalRule {
   double turn_off = 5.0 * std::numbers::pi / 180.0;    ///< back to straight when |bearing| is below this
   int decision_steps = 1;                              ///< decide every this many control steps
   double max_turn = 210.0 * std::numbers::pi / 180.0;  ///< escape after turning this much (0: never)
-  int escape_steps = 60;                               ///< control steps straight when escaping (3 s)
+  int escape_steps = 160;                              ///< control steps straight when escaping (8 s)
 
   /// Throws ConfigError ("goal.turn_on", ...) unless 0 <= turn_off < turn_on <= pi, decision_steps >= 1,
   /// max_turn >= 0 and escape_steps >= 1.
