@@ -289,8 +289,11 @@ struct SnakeCommand {
                           "is a training setting; --play replays without training");
     int modes = 0;
     for (const char* mode : {"style", "schedule", "goto"}) modes += settings.has(mode) ? 1 : 0;
-    if (modes != 1)
-      throw ConfigError("--play", modes ? "--style, --schedule and --goto together" : "no mode",
+    if (modes == 0)  // named as before --schedule and --goto existed
+      throw ConfigError("--style", "missing",
+                        "--play needs the style to replay (straight, left or right), or --schedule or --goto");
+    if (modes > 1)
+      throw ConfigError("--play", "--style, --schedule and --goto together",
                         "needs exactly one of --style S, --schedule STYLE:SECONDS,... or --goto X,Y");
     if (settings.has("blend") && settings.has("style"))
       throw ConfigError(settings.source("blend"), settings.values().at("blend").dump(),
