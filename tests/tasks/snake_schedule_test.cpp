@@ -174,5 +174,29 @@ TEST(SnakeGoal, TurnsLeftFirstTowardsAGoalOnTheLeft) {
   EXPECT_EQ(run.arrived, run.final_goal_distance <= goal.radius);
 }
 
+TEST(SnakeGoal, EscapesStraightAfterTurningTooFarWithoutFacingTheGoal) {
+  const SnakeLocomotionSettings s = settings_with(40);
+  const SnakeLocomotion objective(s);
+  const CompositionalController c = hand_built(s);
+  SnakeGoal goal;
+  goal.position = {-3.0, 0.5};  // behind and a little to the left: far more than max_turn away
+  goal.time_limit = 6.0;
+  goal.rule.max_turn = 15.0 * kDeg;
+  goal.rule.escape_steps = 10;
+  const SnakeSteeredRun run = run_snake_goal(objective, c, goal);
+  EXPECT_EQ(run.records[1].style, SnakeStyle::left);
+  std::size_t escape = 0;
+  for (const SnakeSwitch& w : run.switches)
+    if (w.to == SnakeStyle::straight && escape == 0) escape = static_cast<std::size_t>(w.step);
+  ASSERT_GT(escape, 0u) << "never escaped";
+  // It escaped because it had turned more than max_turn (the goal was still well off to the side) ...
+  EXPECT_GT(std::abs(run.records[escape - 1].heading - run.records[0].heading), goal.rule.max_turn);
+  const SnakeSteeringRecord& at = run.records[escape - 1];
+  EXPECT_GT(std::abs(snake_goal_bearing(at.head, at.centre_of_mass, goal.position)), goal.rule.turn_off);
+  // ... and held straight for escape_steps control steps.
+  ASSERT_GE(run.records.size(), escape + 10);
+  for (std::size_t i = escape; i < escape + 10; ++i) EXPECT_EQ(run.records[i].style, SnakeStyle::straight) << i;
+}
+
 }  // namespace
 }  // namespace compctl
