@@ -61,3 +61,14 @@ if(TARGET example_compositional_controller AND TARGET example_reuse_controller)
   set_tests_properties(example_compositional_controller PROPERTIES LABELS examples FIXTURES_SETUP repertoire)
   set_tests_properties(example_reuse_controller PROPERTIES LABELS examples FIXTURES_REQUIRED repertoire)
 endif()
+
+# The snake replay page in a real browser (headless Chromium, Debian's chromium package), only where it is
+# installed: the page draws the snake and it moves between two screenshots.
+find_program(COMPCTL_CHROMIUM NAMES chromium chromium-browser)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(COMPCTL_CHROMIUM AND Python3_Interpreter_FOUND AND TARGET compctl_cli)
+  add_test(NAME snake_replay_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench/snake_replay_browser.py
+                   $<TARGET_FILE:compctl_cli> ${COMPCTL_CHROMIUM} ${PROJECT_BINARY_DIR}/snake_replay_browser)
+  set_tests_properties(snake_replay_browser PROPERTIES LABELS browser TIMEOUT 300)
+endif()
