@@ -32,9 +32,13 @@ constexpr int kDepth = 2;
 constexpr double kTargetChunkSeconds = 1e-3;
 constexpr std::size_t kChunksPerWorker = 4;
 // Waiting: a short spin of yields (cheap when another process wants the core), then sleeps doubling up
-// to the limit, so that idle ranks of an oversubscribed node leave the cores to the busy ones.
+// to a limit, so that idle ranks of an oversubscribed node leave the cores to the busy ones. Every probe
+// drives MPI's progress engine (a few microseconds of CPU), so rank 0 sleeps longer when chunks are long:
+// up to an eighth of a chunk's expected time, which delays only the last results of a batch (the workers
+// hold the next chunk already).
 constexpr int kYields = 64;
-constexpr int kRankZeroMaxSleepMicroseconds = 100;
+constexpr int kRankZeroMinSleepMicroseconds = 100;
+constexpr int kRankZeroMaxSleepMicroseconds = 1000;
 constexpr int kWorkerMaxSleepMicroseconds = 200;
 
 using Clock = std::chrono::steady_clock;
@@ -384,7 +388,13 @@ std::vector<double> MpiEvaluator::evaluate(const Task& task, const Population& c
   std::uint64_t failed_index = kNoIndex;
   std::string failed_message, unavailable;
   double total_seconds = 0.0;
-  Backoff backoff(kRankZeroMaxSleepMicroseconds);
+  int max_sleep_us = kRankZeroMinSleepMicroseconds;
+  if (seconds_per_candidate_ > 0.0) {
+    const double chunk_us = seconds_per_candidate_ * 1e6 * static_cast<double>(chunk) / settings_.threads;
+    max_sleep_us = static_cast<int>(std::clamp(chunk_us / 8.0, static_cast<double>(kRankZeroMinSleepMicroseconds),
+                                               static_cast<double>(kRankZeroMaxSleepMicroseconds)));
+  }
+  Backoff backoff(max_sleep_us);
   std::vector<char> bytes;
   while (received < n) {
     int flag = 0;
