@@ -3,6 +3,7 @@
 // program instead runs an optimiser on a task that throws on the workers and ends as the compctl program
 // does (tests/bench/compctl_mpi_test.cpp checks every rank's exit code).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <compctl/core/error.hpp>
@@ -12,9 +13,12 @@
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
+#include <compctl/tasks/compositional_controller.hpp>
+#include <compctl/tasks/recurrent_network.hpp>
 #include <compctl/tasks/registry.hpp>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
@@ -197,6 +201,28 @@ TEST(MpiEvaluator, CandidatesSeeTheirOwnContext) {
 TEST(MpiEvaluator, FunctionFittingTaskBitIdenticalToSerial) {
   const auto task = make_task("fit:T4", {});
   expect_same_as_serial(*task, 12, 3, 1);
+}
+
+// A compositional task on top of a saved basis: the workers load the same file the description names.
+TEST(MpiEvaluator, PretrainedCompositionalTaskBitIdenticalToSerial) {
+  CompositionalController basis(3.0);
+  Rng rng(17);
+  for (std::size_t k = 0; k < 2; ++k) {
+    auto sub = std::make_unique<RecurrentNetwork>();
+    Eigen::VectorXd p(sub->parameter_count());
+    for (Eigen::Index i = 0; i < p.size(); ++i) p[i] = rng.uniform(-1.0, 1.0);
+    sub->set_parameters(p);
+    Eigen::VectorXd gating(static_cast<Eigen::Index>(k) + 1);
+    for (Eigen::Index i = 0; i < gating.size(); ++i) gating[i] = rng.uniform(-1.0, 1.0);
+    basis.add_task(std::move(sub), gating, k == 0 ? "B1" : "B2");
+  }
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("compctl_mpi_basis_" + std::to_string(::getpid()) + ".json");
+  basis.save(path.string());
+  const auto task = make_task("fit:T4", {{"pretrained", path.string()}});
+  EXPECT_GT(task->dimension(), 2);  // a new sub-controller and a gating row of 3
+  expect_same_as_serial(*task, 10, 6, 2);
+  std::filesystem::remove(path);
 }
 
 TEST(MpiEvaluator, SnakeTaskBitIdenticalToSerial) {
