@@ -24,7 +24,10 @@ if(COMPCTL_WITH_MPI)
     set(default_mpiexec_flags --oversubscribe)
   endif()
   set(COMPCTL_MPIEXEC_FLAGS "${default_mpiexec_flags}" CACHE STRING "Flags of mpiexec before -n in the MPI tests")
-  set(mpi_test_environment OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1)
+  # Open MPI's shared-memory single copy (process_vm_readv) is blocked in most containers; copy-in/out works
+  # everywhere and is all these small jobs need.
+  set(mpi_test_environment OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+                           OMPI_MCA_btl_vader_single_copy_mechanism=none)
 
   add_executable(core_mpi_tests core/mpi_evaluator_mpi.cpp)
   target_link_libraries(core_mpi_tests PRIVATE compctl::compctl GTest::gtest)

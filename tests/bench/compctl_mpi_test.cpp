@@ -108,8 +108,16 @@ Outcome run(const std::string& command, double deadline = 120.0) { return Job(co
 std::string tag() { return "compctl-mpi-test-" + std::to_string(::getpid()); }
 
 std::string mpiexec(int ranks) {
-  return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 COMPCTL_TEST_TAG=" + tag() + " " + COMPCTL_MPIEXEC +
-         " " + std::to_string(ranks) + " ";
+  // Root in CI containers; no single-copy shared memory there either (tests/CMakeLists.txt says why).
+  std::string command = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
+  command += "OMPI_MCA_btl_vader_single_copy_mechanism=none COMPCTL_TEST_TAG=";
+  command += tag();
+  command += " ";
+  command += COMPCTL_MPIEXEC;
+  command += " ";
+  command += std::to_string(ranks);
+  command += " ";
+  return command;
 }
 
 std::string compctl_under_mpi(int ranks, const std::string& arguments) {
