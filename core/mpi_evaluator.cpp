@@ -31,12 +31,12 @@ constexpr int kDepth = 2;
 // least kChunksPerWorker chunks per worker for the queue to balance uneven episodes.
 constexpr double kTargetChunkSeconds = 1e-3;
 constexpr std::size_t kChunksPerWorker = 4;
-// Waiting: a short spin of yields (cheap when another process wants the core), then sleeps doubling up
-// to a limit, so that idle ranks of an oversubscribed node leave the cores to the busy ones. Every probe
-// drives MPI's progress engine (a few microseconds of CPU), so rank 0 sleeps longer when chunks are long:
-// up to an eighth of a chunk's expected time, which delays only the last results of a batch (the workers
-// hold the next chunk already).
-constexpr int kYields = 64;
+// Waiting: a short spin of probes and yields (cheap when another process wants the core), then sleeps
+// doubling up to a limit, so that idle ranks of an oversubscribed node leave the cores to the busy ones.
+// Every probe drives MPI's progress engine (a few microseconds of CPU), so the spin is short and rank 0
+// sleeps longer when chunks are long: up to an eighth of a chunk's expected time, which delays only the
+// last results of a batch (the workers hold the next chunk already).
+constexpr auto kSpin = std::chrono::microseconds(100);
 constexpr int kRankZeroMinSleepMicroseconds = 100;
 constexpr int kRankZeroMaxSleepMicroseconds = 1000;
 constexpr int kWorkerMaxSleepMicroseconds = 200;
@@ -46,20 +46,24 @@ using Clock = std::chrono::steady_clock;
 class Backoff {
  public:
   explicit Backoff(int max_sleep_us) : max_sleep_us_(max_sleep_us) {}
-  void reset() { tries_ = 0; }
+  void reset() { sleeps_ = -1; }
   void wait() {
-    if (tries_ < kYields) {
-      std::this_thread::yield();
-    } else {
-      const int shift = std::min(tries_ - kYields, 20);
-      std::this_thread::sleep_for(std::chrono::microseconds(std::min(max_sleep_us_, 1 << shift)));
+    if (sleeps_ < 0) {
+      spin_end_ = Clock::now() + kSpin;
+      sleeps_ = 0;
     }
-    ++tries_;
+    if (sleeps_ == 0 && Clock::now() < spin_end_) {
+      std::this_thread::yield();
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(std::min(max_sleep_us_, 1 << std::min(sleeps_, 20))));
+    ++sleeps_;
   }
 
  private:
   int max_sleep_us_;
-  int tries_ = 0;
+  int sleeps_ = -1;  // -1: the wait has not started
+  Clock::time_point spin_end_;
 };
 
 // Byte buffers: fixed-size values copied in and out, so that a message is one MPI_BYTE transfer.
