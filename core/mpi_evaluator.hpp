@@ -4,6 +4,9 @@
 /// Fitnesses are bit-identical to SerialEvaluator's for any number of ranks and threads: candidate i is
 /// evaluated with EvalContext{seed, generation, i} wherever it runs, by a task rebuilt from
 /// Task::describe(). Part of compctl only when it is built with COMPCTL_WITH_MPI.
+/// With more ranks x threads than cores, run with OMP_WAIT_POLICY=passive: idle OpenMP threads otherwise
+/// spin against the other ranks (snake batches, 3 ranks x 2 threads on 2 cores: 0.58x serial's throughput
+/// with the default policy, 1.80x with passive; bench/micro/mpi_bench.cpp).
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -35,6 +38,7 @@ struct MpiEvaluatorSettings {
 
   /// Throws ConfigError naming the field (threads < 1, workers < 0 or >= ranks, timeout < 0 or NaN).
   void validate(int ranks) const;
+  /// The settings as written into describe() ("candidates_per_message": "auto" for 0).
   nlohmann::json to_json() const;
 };
 
@@ -42,19 +46,24 @@ struct MpiEvaluatorSettings {
 /// marked broken, so that it aborts the whole job on exit instead of waiting for the lost rank.
 class MpiWorkerLost : public std::runtime_error {
  public:
+  /// rank: the lost worker (-1 when the failing call names none); message: what happened, for the user.
   MpiWorkerLost(int rank, const std::string& message) : std::runtime_error(message), rank_(rank) {}
+  /// The lost worker's rank, or -1.
   int rank() const { return rank_; }
 
  private:
   int rank_;
 };
 
+/// The evaluator of rank 0; see the file comment. Holds no MPI state of its own beyond its task's number
+/// and measured cost, so several may be used one after the other on the same workers.
 class MpiEvaluator final : public Evaluator {
  public:
   /// On rank 0 of session. Throws ConfigError when the session has fewer than 2 ranks or the settings are
   /// invalid, std::logic_error on another rank.
   explicit MpiEvaluator(MpiSession& session, MpiEvaluatorSettings settings = {});
 
+  /// "mpi".
   std::string name() const override { return "mpi"; }
   /// As Evaluator::evaluate, from the main thread only. Also throws ConfigError when a worker cannot
   /// rebuild the task from its description, MpiWorkerLost when a worker is lost, std::logic_error when
@@ -67,6 +76,7 @@ class MpiEvaluator final : public Evaluator {
 
   /// Candidates per message for a batch of n (the automatic choice, or the fixed setting).
   std::size_t candidates_per_message(std::size_t n) const;
+  /// The worker ranks in use (1..workers()).
   int workers() const { return workers_; }
 
  private:

@@ -23,7 +23,9 @@ class MpiSession {
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 
+  /// This process's rank (0 runs the program).
   int rank() const { return rank_; }
+  /// The number of ranks.
   int size() const { return size_; }
   /// A duplicate of MPI_COMM_WORLD (compctl's messages never meet the application's) whose error handler
   /// returns error codes instead of aborting, so that a failed call can be reported with its rank.
@@ -37,13 +39,16 @@ class MpiSession {
 
   /// Rank 0 has stopped the workers, or this worker was stopped: the destructor may finalise.
   void mark_finished() { finished_ = true; }
+  /// See mark_finished().
   bool finished() const { return finished_; }
   /// A rank is lost or a call failed: the destructor aborts the job with exit_code instead of finalising.
   void mark_broken(int exit_code = 1);
+  /// See mark_broken().
   bool broken() const { return broken_; }
 
   /// True once an MpiEvaluator has been built on rank 0 (the compctl program warns when ranks stayed idle).
   bool evaluators_created() const { return evaluators_created_; }
+  /// Called by MpiEvaluator's constructor.
   void note_evaluator_created() { evaluators_created_ = true; }
 
  private:
