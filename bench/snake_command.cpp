@@ -13,10 +13,12 @@
 #include <memory>
 #include <sstream>
 
+#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
 #include "output.hpp"
 #include "progress.hpp"
+#include "snake_checkpoint.hpp"
 #include "snake_figures.hpp"
 #include "snake_html.hpp"
 
@@ -48,6 +50,7 @@ nlohmann::json episode_json(const SnakeEpisodeResult& e) {
 
 struct SnakeCommand {
   Flags flags;
+  CheckpointFlags checkpoint;
   bool quiet = false;
 
   void run() const {
@@ -63,6 +66,10 @@ struct SnakeCommand {
                              "turn_on",      "turn_off",
                              "decide_every", "max_turn",
                              "escape_time",  "html"});
+    if (settings.has("play") && !(checkpoint.checkpoint.empty() && checkpoint.resume.empty()))
+      throw ConfigError(checkpoint.resume.empty() ? "--checkpoint" : "--resume",
+                        "'" + (checkpoint.resume.empty() ? checkpoint.checkpoint : checkpoint.resume) + "'",
+                        "is for training; --play replays without training and has nothing to checkpoint");
     if (settings.has("play")) return play(settings);
     for (const char* play_only : {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on",
                                   "turn_off", "decide_every", "max_turn", "escape_time"})
@@ -87,7 +94,9 @@ struct SnakeCommand {
     locomotion["episode"]["reward_mode"] = mode;
   }
 
-  void train(const Settings& settings) const {
+  void train(const Settings& given) const {
+    CheckpointSession session = snake_checkpoint_session(checkpoint, given);
+    const Settings& settings = session.settings();
     // The experiment: the defaults, then the --snake object, then the flags.
     nlohmann::json experiment_json = settings.object("snake");
     nlohmann::json learner = nlohmann::json::object();
@@ -111,6 +120,7 @@ struct SnakeCommand {
     const auto seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
     const auto threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
     const std::string out = settings.text("out", "results/snake");
+    const SnakeCheckpointing checkpointing(session, experiment, seed);
     prepare_output_folder(out);
 
     OpenMpEvaluator evaluator(threads);
@@ -125,7 +135,7 @@ struct SnakeCommand {
       return true;
     };
     const auto start = std::chrono::steady_clock::now();
-    const SnakeTrainingResult result = train_snake(experiment, evaluator, seed, callback);
+    const SnakeTrainingResult result = train_snake(experiment, evaluator, seed, checkpointing.options(callback));
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     progress.line("snake: " + std::to_string(result.styles.size()) + " styles trained in " + fixed(seconds, 1) + " s");
 
@@ -156,6 +166,7 @@ struct SnakeCommand {
     }
     std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
                 table.c_str(), seconds, threads, out.c_str());
+    std::printf("%s", checkpointing.summary().c_str());
   }
 
   static std::string summary_table(const SnakeTrainingResult& result) {
@@ -508,6 +519,7 @@ void add_snake_command(CLI::App& app) {
   f.add(*command, "escape-time", "with --goto: seconds straight when escaping (default 8)");
   f.add(*command, "html", "FILE.html: also write a self-contained browser replay of the run(s)");
   add_config_flag(*command, f);
+  add_checkpoint_flags(*command, state->checkpoint, kSnakeCheckpointEvery, "generations of the style under way");
   command->add_flag("--quiet", state->quiet, "no progress line");
   command->callback([state] { state->run(); });
 }

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 extern char** environ;
 
@@ -85,7 +86,9 @@ struct KillCase {
   // What the resumed process must say it went on from, given the killed checkpoint's state: proof that it
   // continued rather than started over (which would give the same results too).
   std::function<std::string(const json& state)> resumed_from;
-  bool check_lock = false;  // also try a second --resume while the first process runs
+  bool check_lock = false;                  // also try a second --resume while the first process runs
+  std::vector<std::string> ignored = {};    // JSON pointers left out of the comparison (e.g. the output folder)
+  std::vector<std::string> identical = {};  // further files in --out that must be equal byte for byte
 };
 
 // The test the issue asks for: kill part-way, resume, compare with an uninterrupted run.
@@ -145,8 +148,18 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
       << "expected '" << c.resumed_from(killed["state"]) << "' in\n"
       << resumed.output;
   EXPECT_TRUE(c.finished(read_json(file)["state"]));
-  const json a = without_timings(read_json(reference / c.results)), b = without_timings(read_json(out / c.results));
+  json a = without_timings(read_json(reference / c.results)), b = without_timings(read_json(out / c.results));
+  for (const std::string& pointer : c.ignored)
+    for (json* j : {&a, &b}) {
+      const json::json_pointer p(pointer);
+      ASSERT_TRUE(j->contains(p)) << pointer;
+      (*j)[p.parent_pointer()].erase(p.back());
+    }
   EXPECT_EQ(a.dump(), b.dump()) << name << ": the resumed results differ from the uninterrupted run's";
+  for (const std::string& file : c.identical) {
+    EXPECT_GT(read_text(reference / file).size(), 0u) << file;
+    EXPECT_EQ(read_text(reference / file), read_text(out / file)) << name << ": " << file << " differs";
+  }
   std::printf("[ %s ] uninterrupted %.2f s; killed after %llu checkpoint writes\n", name.c_str(), plain_seconds,
               static_cast<unsigned long long>(killed["writes"].get<std::uint64_t>()));
   fs::remove_all(reference);
@@ -225,6 +238,29 @@ TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted)
            }
          return "resumed with " + std::to_string(tasks) + " finished tasks and " + std::to_string(epochs) + " epochs";
        }});
+}
+
+// Three styles of 45 episodes of 200 control steps each (5 generations of rbm-es per style), a checkpoint every
+// generation: killed in the second or third style, once one style is finished and the next is under way.
+const std::string kSnakeTraining =
+    "snake --episodes 45 --seed 3 --threads 1 --snake '{\"episode\": {\"control_steps\": 200}}'";
+
+TEST(CheckpointCli, SnakeResumedAfterSigkillEqualsUninterrupted) {
+  KillCase c{kSnakeTraining,
+             "snake.json",
+             1,
+             [](const json& s) { return s["training"]["done"].size() >= 1 && !s["training"]["current"].is_null(); },
+             [](const json& s) { return s["training"]["finished"].get<bool>(); },
+             [](const json& s) {
+               const json& t = s["training"];
+               const std::size_t n = t["done"].size();
+               const char* styles[] = {"straight", "left", "right"};
+               return "resumed with " + std::to_string(n) + " finished styles and " +
+                      t["current"]["run"]["generations"].dump() + " generations of " + styles[n] + " under way\n";
+             }};
+  c.ignored = {"/settings/out"};  // the output folders differ
+  c.identical = {"controller.json", "summary.txt"};
+  expect_resume_after_sigkill_equals_uninterrupted("snake", c);
 }
 
 // A finished optimize checkpoint to break in the tests below.
@@ -310,8 +346,8 @@ TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
 TEST(CheckpointCli, NewRunOntoAnExistingCheckpointIsRefused) {
   const fs::path ck = finished_checkpoint("exists");
   const std::string before = read_text(ck / "checkpoint.json");
-  for (const std::string command :
-       {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1", "fit --trials 1 --max-epochs 3"}) {
+  for (const std::string command : {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1",
+                                    "fit --trials 1 --max-epochs 3", "snake --episodes 9"}) {
     const Outcome o = compctl(command + " --quiet --checkpoint " + ck.string());
     EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.output;
     EXPECT_NE(o.output.find("already holds a checkpoint"), std::string::npos) << o.output;
@@ -332,6 +368,109 @@ TEST(CheckpointCli, ResumingAFinishedRunRewritesItsResults) {
   EXPECT_EQ(without_timings(read_json(out / "run.json")).dump(), without_timings(read_json(again / "run.json")).dump());
   // The checkpoint remembers the new output folder.
   EXPECT_EQ(read_json(ck / "checkpoint.json")["settings"]["out"], again.string());
+  fs::remove_all(ck);
+  fs::remove_all(out);
+  fs::remove_all(again);
+}
+
+// A finished snake checkpoint (tiny: 18 episodes of 20 control steps per style).
+const std::string kTinySnake = "snake --episodes 18 --seed 5 --snake '{\"episode\": {\"control_steps\": 20}}'";
+
+fs::path finished_snake_checkpoint(const std::string& name, const fs::path& out) {
+  const fs::path ck = fresh_dir(name);
+  const Outcome o =
+      compctl(kTinySnake + " --quiet --checkpoint-every 1 --checkpoint " + ck.string() + " --out " + out.string());
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("checkpoint " + (ck / "checkpoint.json").string()), std::string::npos) << o.output;
+  return ck;
+}
+
+TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLeftAsTheyAre) {
+  const fs::path out = fresh_dir("snake_out"), again = fresh_dir("snake_again");
+  const fs::path ck = finished_snake_checkpoint("snake_refused", out);
+  const fs::path file = ck / "checkpoint.json";
+  const std::string text = read_text(file);
+  const json saved = json::parse(text);
+  ASSERT_TRUE(saved["state"]["training"]["finished"].get<bool>());
+  ASSERT_EQ(saved["state"]["training"]["done"].size(), 3u);
+
+  // Settings that decide the results must be the checkpoint's.
+  struct Case {
+    std::string flags, expected;
+  };
+  for (const Case& c : std::vector<Case>{{"--episodes 27", "'--episodes' = 27"},
+                                         {"--seed 6", "'--seed' = 6"},
+                                         {"--styles straight,left", "'--styles'"},
+                                         {"--reward-mode forward", "'--reward-mode'"},
+                                         {"--optimizer cma-es", "'--optimizer'"},
+                                         {"--snake '{\"episode\": {\"control_steps\": 21}}'", "'--snake'"}}) {
+    const Outcome o = compctl("snake --resume " + ck.string() + " " + c.flags + " --quiet");
+    EXPECT_EQ(o.exit_code, 2) << c.flags << "\n" << o.output;
+    EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.flags << "\n" << o.output;
+    EXPECT_NE(o.output.find("differs from the checkpoint"), std::string::npos) << o.output;
+    EXPECT_EQ(read_text(file), text);
+  }
+
+  // A new run into the folder, and --play with a checkpoint flag.
+  const Outcome exists = compctl(kTinySnake + " --quiet --checkpoint " + ck.string());
+  EXPECT_EQ(exists.exit_code, 2) << exists.output;
+  EXPECT_NE(exists.output.find("already holds a checkpoint"), std::string::npos) << exists.output;
+  EXPECT_EQ(read_text(file), text);
+  for (const std::string flag : {"--checkpoint", "--resume"}) {
+    const Outcome play = compctl("snake --play " + (out / "controller.json").string() + " --style left " + flag + " " +
+                                 ck.string() + " --quiet --out " + again.string());
+    EXPECT_EQ(play.exit_code, 2) << play.output;
+    EXPECT_NE(play.output.find("'" + flag + "'"), std::string::npos) << play.output;
+    EXPECT_NE(play.output.find("--play replays without training"), std::string::npos) << play.output;
+    EXPECT_EQ(read_text(file), text);
+  }
+
+  // The same settings, with the free ones changed, go on (here: the finished run's results, written again).
+  const Outcome same =
+      compctl("snake --resume " + ck.string() + " --episodes 18 --seed 5 --threads 1 --quiet --out " + again.string());
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_NE(same.output.find("resumed with 3 finished styles\n"), std::string::npos) << same.output;
+  EXPECT_EQ(read_text(out / "controller.json"), read_text(again / "controller.json"));
+  json a = without_timings(read_json(out / "snake.json")), b = without_timings(read_json(again / "snake.json"));
+  EXPECT_EQ(b["settings"]["threads"], 1);
+  for (json* j : {&a, &b})
+    for (const char* free : {"out", "threads", "evaluator"}) (*j)["settings"].erase(free);
+  EXPECT_EQ(a.dump(), b.dump());
+  EXPECT_EQ(read_json(file)["settings"]["out"], again.string());
+
+  // Corrupt: truncated, and a valid file whose state is another training's or malformed.
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << text.substr(0, text.size() / 2);
+  const std::string truncated = read_text(file);
+  const Outcome o = compctl("snake --resume " + file.parent_path().string() + " --quiet");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("corrupt"), std::string::npos) << o.output;
+  EXPECT_EQ(read_text(file), truncated);
+  struct Broken {
+    std::string pointer;
+    json value;
+    std::string expected;
+  };
+  for (const Broken& c : std::vector<Broken>{{"/state/training/seed", "6", "seed 6"},
+                                             {"/state/training/done/1/name", "right", "is not left"},
+                                             {"/state/training/done/0/error", "much", "error"},
+                                             {"/state/training", json::object(), "'seed'"}}) {
+    json j = saved;
+    j[json::json_pointer(c.pointer)] = c.value;
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << j.dump();
+    const Outcome broken = compctl("snake --resume " + ck.string() + " --quiet");
+    EXPECT_EQ(broken.exit_code, 2) << c.pointer << "\n" << broken.output;
+    EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
+    EXPECT_NE(broken.output.find("is not a usable checkpoint"), std::string::npos) << broken.output;
+    EXPECT_NE(broken.output.find(c.expected), std::string::npos) << c.pointer << "\n" << broken.output;
+    EXPECT_EQ(read_text(file), j.dump());
+  }
+  // Another command's checkpoint.
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+  const Outcome other = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("compctl snake"), std::string::npos) << other.output;
+  EXPECT_EQ(read_text(file), text);
   fs::remove_all(ck);
   fs::remove_all(out);
   fs::remove_all(again);

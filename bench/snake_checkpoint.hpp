@@ -1,0 +1,61 @@
+#pragma once
+/// compctl snake's checkpoints (bench/checkpointing.hpp for the flags and the session): the state is
+///   {"training": SnakeTrainingState}   (the finished styles' results and rows, the style under way)
+/// written every --checkpoint-every generations of the style under way and after every style. The training runs
+/// its styles one after another on one thread (the evaluator spreads each generation's episodes), so there is one
+/// writer. On resume --out, --threads and --html may change; every other setting must equal the checkpoint's.
+///
+/// How SnakeCommand::train() uses it:
+///   CheckpointSession session = snake_checkpoint_session(flags, given);
+///   const Settings& settings = session.settings();
+///   ... resolve the experiment and seed ...
+///   SnakeCheckpointing checkpointing(session, experiment, seed);   // begins, or checks and restores
+///   ... train_snake(experiment, evaluator, seed, checkpointing.options(callback)) ...
+///   std::printf("%s", checkpointing.summary().c_str());
+#include <compctl/tasks/snake_locomotion.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "checkpointing.hpp"
+#include "settings.hpp"
+
+namespace compctl::cli {
+
+/// The --checkpoint-every default for compctl snake, in generations of the style under way.
+inline constexpr std::uint64_t kSnakeCheckpointEvery = 10;
+
+/// The session of compctl snake: the settings that may change on resume are out, threads and html. Throws as
+/// CheckpointSession's constructor does.
+CheckpointSession snake_checkpoint_session(const CheckpointFlags& flags, const Settings& given);
+
+/// The resolved settings that decide the results: {"experiment": experiment.to_json(), "seed"}.
+nlohmann::json snake_checkpoint_identity(const SnakeExperiment& experiment, std::uint64_t seed);
+
+/// The checkpointing of one training.
+class SnakeCheckpointing {
+ public:
+  /// Calls session.begin(snake_checkpoint_identity(experiment, seed)) and, on resume, reads the checkpoint's
+  /// state. Throws ConfigError naming the setting that differs from the checkpoint's, or naming the file when its
+  /// state is malformed or not of this training (SnakeTrainingState::check()). A finished training's checkpoint
+  /// is written again at once, with this resume's settings. The session must outlive this.
+  SnakeCheckpointing(CheckpointSession& session, const SnakeExperiment& experiment, std::uint64_t seed);
+
+  /// train_snake()'s options: callback, and when the session is active the resume state and a save into the
+  /// checkpoint every N generations and after every style.
+  SnakeTrainingOptions options(LearnerCallback callback) const;
+  /// "checkpoint DIR/checkpoint.json\n" when active, and on resume "resumed with N finished styles and G
+  /// generations of STYLE under way\n"; "" when inactive.
+  std::string summary() const;
+
+  /// The state read from the checkpoint (resume only).
+  const std::optional<SnakeTrainingState>& resumed() const { return resumed_; }
+
+ private:
+  CheckpointSession* session_;
+  std::optional<SnakeTrainingState> resumed_;
+  std::vector<std::string> styles_;
+};
+
+}  // namespace compctl::cli
