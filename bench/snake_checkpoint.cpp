@@ -4,6 +4,14 @@
 
 namespace compctl::cli {
 
+void reject_checkpoint_flags_for_play(const CheckpointFlags& flags) {
+  const char* why = "is for training; --play replays without training and has nothing to checkpoint";
+  if (!flags.checkpoint.empty()) throw ConfigError("--checkpoint", "'" + flags.checkpoint + "'", why);
+  if (!flags.resume.empty()) throw ConfigError("--resume", "'" + flags.resume + "'", why);
+  if (flags.every_option && flags.every_option->count() > 0)
+    throw ConfigError("--checkpoint-every", std::to_string(flags.every), why);
+}
+
 CheckpointSession snake_checkpoint_session(const CheckpointFlags& flags, const Settings& given) {
   // Episodes give the same bits on any thread count; the folders and the page do not touch the results.
   return CheckpointSession(flags, "snake", given, {"out", "threads", "html"});

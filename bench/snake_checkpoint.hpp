@@ -26,6 +26,9 @@ namespace compctl::cli {
 /// The --checkpoint-every default for compctl snake, in generations of the style under way.
 inline constexpr std::uint64_t kSnakeCheckpointEvery = 10;
 
+/// Throws ConfigError naming --checkpoint, --resume or --checkpoint-every when one is given: --play trains nothing.
+void reject_checkpoint_flags_for_play(const CheckpointFlags& flags);
+
 /// The session of compctl snake: the settings that may change on resume are out, threads and html. Throws as
 /// CheckpointSession's constructor does.
 CheckpointSession snake_checkpoint_session(const CheckpointFlags& flags, const Settings& given);

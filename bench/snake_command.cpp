@@ -66,10 +66,7 @@ struct SnakeCommand {
                              "turn_on",      "turn_off",
                              "decide_every", "max_turn",
                              "escape_time",  "html"});
-    if (settings.has("play") && !(checkpoint.checkpoint.empty() && checkpoint.resume.empty()))
-      throw ConfigError(checkpoint.resume.empty() ? "--checkpoint" : "--resume",
-                        "'" + (checkpoint.resume.empty() ? checkpoint.checkpoint : checkpoint.resume) + "'",
-                        "is for training; --play replays without training and has nothing to checkpoint");
+    if (settings.has("play")) reject_checkpoint_flags_for_play(checkpoint);
     if (settings.has("play")) return play(settings);
     for (const char* play_only : {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on",
                                   "turn_off", "decide_every", "max_turn", "escape_time"})

@@ -416,9 +416,10 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
   EXPECT_EQ(exists.exit_code, 2) << exists.output;
   EXPECT_NE(exists.output.find("already holds a checkpoint"), std::string::npos) << exists.output;
   EXPECT_EQ(read_text(file), text);
-  for (const std::string flag : {"--checkpoint", "--resume"}) {
+  for (const std::string flag : {"--checkpoint", "--resume", "--checkpoint-every"}) {
+    const std::string value = flag == "--checkpoint-every" ? "3" : ck.string();
     const Outcome play = compctl("snake --play " + (out / "controller.json").string() + " --style left " + flag + " " +
-                                 ck.string() + " --quiet --out " + again.string());
+                                 value + " --quiet --out " + again.string());
     EXPECT_EQ(play.exit_code, 2) << play.output;
     EXPECT_NE(play.output.find("'" + flag + "'"), std::string::npos) << play.output;
     EXPECT_NE(play.output.find("--play replays without training"), std::string::npos) << play.output;
