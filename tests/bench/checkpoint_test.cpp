@@ -13,32 +13,22 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "cli_test_support.hpp"
 
 extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
+using compctl_cli_test::compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
+using compctl_cli_test::read_text;
 using nlohmann::json;
-
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
 
 // Starts compctl in the background; exec replaces the shell, so the pid is compctl's own.
 pid_t start_compctl(const std::string& arguments) {
@@ -49,21 +39,7 @@ pid_t start_compctl(const std::string& arguments) {
   return pid;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("compctl_checkpoint_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-json read_json(const fs::path& path) { return json::parse(read_text(path)); }
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_checkpoint_cli", name); }
 
 // The results without their wall times (every "seconds" and "seconds_median" member, wherever it is).
 json without_timings(json j) {

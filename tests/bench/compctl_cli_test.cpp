@@ -1,43 +1,23 @@
 // Tests of the compctl program itself: real processes, real files.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
+
+#include "cli_test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using compctl_cli_test::compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
 
-Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_cli_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_cli_test", name); }
 
 // Everything but wall times and the evaluator's own description (the thread count is the point).
 nlohmann::json without_timings(nlohmann::json j) {

@@ -20,23 +20,16 @@
 #include <thread>
 #include <vector>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using compctl_cli_test::read_json;
+using compctl_cli_test::read_text;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_mpi_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_mpi_test", name); }
 
 struct Outcome {
   bool finished = false;  // false: the deadline passed and the job was killed
@@ -122,11 +115,6 @@ std::string mpiexec(int ranks) {
 
 std::string compctl_under_mpi(int ranks, const std::string& arguments) {
   return mpiexec(ranks) + COMPCTL_BINARY + " " + arguments;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
 }
 
 // Everything but wall times and the evaluator's own description.

@@ -1,47 +1,26 @@
 // Tests of `compctl snake`: the real program, real files, a tiny training budget (18 episodes of 20 control
 // steps per style).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <compctl/core/json.hpp>
 #include <compctl/tasks/compositional_controller.hpp>
 #include <compctl/tasks/recurrent_network.hpp>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using compctl_cli_test::compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_snake_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_snake_test", name); }
 
 const std::string kTiny = "snake --episodes 18 --snake '{\"episode\": {\"control_steps\": 20}}' --seed 5 --quiet";
 

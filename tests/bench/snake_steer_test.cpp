@@ -1,48 +1,26 @@
 // Tests of `compctl snake --play` with --schedule, --goto and --html: the real program on a hand-built
 // three-style controller (no training, so these are fast), and one tiny training for its page.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/table_sub_controller.hpp>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
+
+#include "cli_test_support.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
+using compctl_cli_test::read_text;
 
-struct Outcome {
-  int exit_code;
-  std::string output;
-};
-
-Outcome compctl_run(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// Not compctl(): that name is the namespace here.
+Outcome compctl_run(const std::string& arguments) { return compctl_cli_test::compctl(arguments); }
 
 // The JSON block of a replay page, parsed.
 nlohmann::json page_data(const fs::path& page) {
@@ -68,8 +46,7 @@ std::unique_ptr<SubController> gait(const SnakeLocomotionSettings& s, double off
 class SnakeSteer : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("compctl_steer_test_" + std::to_string(::getpid())));
-    fs::remove_all(*dir_);
+    dir_ = new fs::path(compctl_cli_test::fresh_dir("compctl_steer", "test"));
     fs::create_directories(*dir_);
     SnakeLocomotionSettings s;
     s.episode.control_steps = 40;
