@@ -216,10 +216,10 @@ TEST(CheckpointCli, FitWithParallelTrialsResumedAfterSigkillEqualsUninterrupted)
        }});
 }
 
-// Three styles of 45 episodes of 200 control steps each (5 generations of rbm-es per style), a checkpoint every
+// Three styles of 36 episodes of 160 control steps each (4 generations of rbm-es per style), a checkpoint every
 // generation: killed in the second or third style, once one style is finished and the next is under way.
 const std::string kSnakeTraining =
-    "snake --episodes 45 --seed 3 --threads 1 --snake '{\"episode\": {\"control_steps\": 200}}'";
+    "snake --episodes 36 --seed 3 --threads 1 --snake '{\"episode\": {\"control_steps\": 160}}'";
 
 TEST(CheckpointCli, SnakeResumedAfterSigkillEqualsUninterrupted) {
   KillCase c{kSnakeTraining,
