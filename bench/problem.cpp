@@ -51,6 +51,12 @@ std::unique_ptr<Task> resolve_task(const Settings& settings) {
   return make_task(settings.text("task", "sphere"), task_settings);
 }
 
+std::unique_ptr<TaskFamily> resolve_task_family(const Settings& settings) {
+  nlohmann::json task_settings = settings.object("task_settings");
+  if (settings.has("dim")) task_settings["dimension"] = settings.integer("dim", 10, 1, 100000);
+  return make_task_family(settings.text("task", "sphere"), task_settings);
+}
+
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings) {
   const auto threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   const std::string name = settings.text("evaluator", "openmp");

@@ -9,6 +9,7 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/core/task.hpp>
+#include <compctl/tasks/task_family.hpp>
 
 #include "settings.hpp"
 
@@ -16,6 +17,9 @@ namespace compctl::cli {
 
 /// Builds the task from "task", "dim" and "task_settings". Throws ConfigError.
 std::unique_ptr<Task> resolve_task(const Settings& settings);
+/// The task family of "task", "dim" and "task_settings" (make_task_family(): "fit:<NAME>" and "snake:<style>" are
+/// trained per trial seed, any other task is the same for every seed). Throws ConfigError.
+std::unique_ptr<TaskFamily> resolve_task_family(const Settings& settings);
 /// Builds the evaluator from "evaluator" (default openmp) and "threads" (default 2).
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings);
 /// The budget from "max_evals", "max_generations", "target", "max_seconds"; default_evals applies when

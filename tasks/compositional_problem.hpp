@@ -1,0 +1,95 @@
+#pragma once
+/// The compositional task families of comparisons: one new row of a compositional controller, learnt on top of a
+/// basis that a fixed reference learner trains from the trial seed (task_family.hpp).
+///
+///   "fit:<NAME>"     the target NAME learnt after every function before it in the paper's order B1, B2, B3, T1,
+///                    T2, T3, T4 (T2-cubed-argument stands in T2's place: after B1..T1). fit:B1 has no basis.
+///                    Measure: the error, success = error <= threshold (0.9).
+///   "snake:<style>"  the style learnt after the styles before it in the paper's order straight, left, right.
+///                    Measure: the reward.
+///
+/// Basis task j of seed s is trained with seed IncrementalLearner::task_seed(s, j), as in compctl fit's pretrained
+/// scenario and compctl snake: the basis of fit:T4 for seed s is the B1..T3 of `compctl fit` trial s when both
+/// use the same learner. The reference learner is "basis_learner" (LearnerSettings fields over the experiment's
+/// defaults): for fit CMA-ES, threshold 0.9, 20000 epochs, which reaches the threshold reliably (the paper's RBM-ES
+/// mostly does not: rbm-es.md); for the snake the paper's RBM-ES with 600 episodes per style.
+#include <compctl/core/task.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "function_fitting.hpp"
+#include "incremental_learner.hpp"
+#include "snake_locomotion.hpp"
+#include "task_family.hpp"
+
+namespace compctl {
+
+/// "fit:<NAME>". Settings (all optional, errors name "fit:<NAME>.<field>"): "network", "samples", "tau", the new
+/// row's region and bound fields ("init_lower", ..., "gating_upper", as FitTask), "basis_learner".
+class FitFamily final : public TaskFamily {
+ public:
+  /// Throws ConfigError naming an unknown target or a bad setting (an unknown basis optimiser included).
+  FitFamily(const std::string& target, const nlohmann::json& settings);
+
+  std::string name() const override { return "fit:" + target_; }
+  /// {"name", "family": "compositional", "basis": [names], "basis_learner", "network", "samples", "tau", the
+  /// region fields, "threshold", "basis_seed": rule}.
+  nlohmann::json describe() const override;
+  SearchSpace search_space() const override;
+  ProblemMeasure measure() const override { return ProblemMeasure::error; }
+  /// The error threshold, 0.9.
+  std::optional<double> threshold() const override { return threshold_; }
+  /// The paper's 20000 epochs times the CMA-ES default population of the dimension, 4 + floor(3 ln d).
+  std::optional<FamilyBudget> default_budget() const override;
+  bool seeded() const override { return !basis_.empty(); }
+  SeededProblem problem(std::uint64_t seed, Evaluator& evaluator, const BasisCallback& progress = {}) const override;
+
+  /// The functions trained before the target, in order.
+  const std::vector<std::string>& basis() const { return basis_; }
+
+ private:
+  std::string target_;
+  std::vector<std::string> basis_;
+  RecurrentNetworkSettings network_;
+  FittingSamples samples_;
+  double tau_ = 4.0;
+  LearnerSettings basis_learner_;
+  LearnerSettings row_learner_;  // only its regions and bounds matter
+  double threshold_ = 0.9;
+};
+
+/// "snake:<style>". Settings (all optional): "snake", "cpg", "episode", "table" (SnakeLocomotionSettings), "tau",
+/// the new row's region and bound fields (over the snake's defaults: genes [-2, 2], gating [-0.5, 0.5]),
+/// "basis_learner" (over SnakeExperiment::default_learner(), history off).
+class SnakeFamily final : public TaskFamily {
+ public:
+  /// Throws ConfigError naming an unknown style or a bad setting.
+  SnakeFamily(const std::string& style, const nlohmann::json& settings);
+
+  std::string name() const override { return "snake:" + to_string(style_); }
+  nlohmann::json describe() const override;
+  SearchSpace search_space() const override;
+  ProblemMeasure measure() const override { return ProblemMeasure::reward; }
+  std::optional<double> threshold() const override { return std::nullopt; }
+  /// The paper's 600 episodes.
+  std::optional<FamilyBudget> default_budget() const override;
+  bool seeded() const override { return locomotion_.styles.size() > 1; }
+  SeededProblem problem(std::uint64_t seed, Evaluator& evaluator, const BasisCallback& progress = {}) const override;
+
+ private:
+  SnakeStyle style_;
+  SnakeLocomotionSettings locomotion_;  // styles: the basis, then the style
+  double tau_ = 4.0;
+  LearnerSettings basis_learner_;
+  LearnerSettings row_learner_;
+};
+
+/// The basis of "fit:<NAME>": every function before it in the paper's order. Throws ConfigError ("task") for an
+/// unknown target.
+std::vector<std::string> fit_basis_of(const std::string& target);
+/// The basis of "snake:<style>".
+std::vector<SnakeStyle> snake_basis_of(SnakeStyle style);
+
+}  // namespace compctl

@@ -1,0 +1,87 @@
+#include "task_family.hpp"
+
+#include <compctl/core/error.hpp>
+
+#include "compositional_problem.hpp"
+#include "function_fitting.hpp"
+#include "registry.hpp"
+
+namespace compctl {
+
+const char* measure_name(ProblemMeasure measure) {
+  switch (measure) {
+    case ProblemMeasure::fitness:
+      return "fitness";
+    case ProblemMeasure::error:
+      return "error";
+    case ProblemMeasure::reward:
+      return "reward";
+  }
+  return "fitness";
+}
+
+std::optional<double> PlainTaskFamily::threshold() const {
+  if (const std::optional<double> optimum = task_->known_optimum()) return *optimum + 1e-8;
+  return std::nullopt;
+}
+
+std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings) {
+  const nlohmann::json s = settings.is_null() ? nlohmann::json::object() : settings;
+  if (name.rfind("snake:", 0) == 0) return std::make_unique<SnakeFamily>(name.substr(6), s);
+  if (name.rfind("fit:", 0) == 0 && s.is_object()) {
+    const std::string target = name.substr(4);
+    bool known = false;
+    for (const auto& t : fitting_targets()) known = known || t.name == target;
+    // A fixed basis from a file, or none: the same problem for every seed, the registered FitTask.
+    const bool fixed = s.contains("pretrained");
+    if (known && s.contains("basis")) {
+      if (s["basis"] != "none" && s["basis"] != "trained")
+        throw ConfigError(name + ".basis", s["basis"].dump(),
+                          "must be \"trained\" (per trial seed, the default) or \"none\" (scratch)");
+      if (fixed) throw ConfigError(name + ".basis", s["basis"].dump(), "leave it out with \"pretrained\"");
+    }
+    if (known && !fixed && s.value("basis", std::string("trained")) == "trained") {
+      nlohmann::json rest = s;
+      rest.erase("basis");
+      return std::make_unique<FitFamily>(target, rest);
+    }
+    if (known && s.contains("basis")) {
+      nlohmann::json rest = s;
+      rest.erase("basis");
+      return std::make_unique<PlainTaskFamily>(make_task(name, rest));
+    }
+  }
+  return std::make_unique<PlainTaskFamily>(make_task(name, settings));
+}
+
+std::vector<TaskFamilyInfo> task_family_infos() {
+  std::vector<TaskFamilyInfo> all;
+  for (const auto& t : fitting_targets()) {
+    std::string basis;
+    for (const auto& b : fit_basis_of(t.name)) {
+      if (!basis.empty()) basis += ",";
+      basis += b;
+    }
+    // Built piecewise: GCC 12 warns falsely (-Wrestrict) on long chains of + on temporaries.
+    std::string summary = "learn " + t.formula;
+    summary += " on a basis trained per trial seed (";
+    summary += basis.empty() ? std::string("none") : basis;
+    summary += "); measure: epochs to error <= 0.9";
+    all.push_back({"fit:" + t.name, summary});
+  }
+  for (SnakeStyle style : {SnakeStyle::straight, SnakeStyle::left, SnakeStyle::right}) {
+    std::string basis;
+    for (SnakeStyle b : snake_basis_of(style)) {
+      if (!basis.empty()) basis += ",";
+      basis += to_string(b);
+    }
+    std::string summary = "the " + to_string(style);
+    summary += " style on a basis trained per trial seed (";
+    summary += basis.empty() ? std::string("none") : basis;
+    summary += "); measure: reward";
+    all.push_back({"snake:" + to_string(style), summary});
+  }
+  return all;
+}
+
+}  // namespace compctl

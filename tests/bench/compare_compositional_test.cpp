@@ -1,0 +1,193 @@
+// compctl compare on the compositional tasks fit:<NAME> and snake:<style>: real processes, real files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Outcome compctl(const std::string& arguments) {
+  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_compare_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// trials.csv without its 9th column, the wall time.
+std::string without_seconds(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (int i = 0; std::getline(fields, field, ','); ++i)
+      if (i != 8) out += field + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+nlohmann::json runs_without_timings(nlohmann::json j) {
+  for (auto& run : j["runs"]) run.erase("seconds");
+  return j["runs"];
+}
+
+const std::string kTinyFit =
+    "--task fit:T4 --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}'";
+const std::string kTinySnake =
+    "--task snake:left --task-settings "
+    "'{\"episode\":{\"control_steps\":5},\"basis_learner\":{\"max_evaluations\":12}}'";
+
+TEST(CompareCompositional, FitIsTheSameBitForBitForOneAndTwoThreads) {
+  const fs::path a = fresh_dir("fit1"), b = fresh_dir("fit2");
+  const std::string args = "compare " + kTinyFit + " --optimizers cma-es,nlopt:GN_CRS2_LM --trials 3 --max-evals 400";
+  const Outcome oa = compctl(args + " --threads 1 --out " + a.string());
+  ASSERT_EQ(oa.exit_code, 0) << oa.output;
+  const Outcome ob = compctl(args + " --threads 2 --quiet --out " + b.string());
+  ASSERT_EQ(ob.exit_code, 0) << ob.output;
+  EXPECT_NE(oa.output.find("basis for seed 2: B1"), std::string::npos) << oa.output;
+  EXPECT_NE(oa.output.find("measure: error"), std::string::npos) << oa.output;
+  EXPECT_NE(oa.output.find("epochs q1"), std::string::npos) << oa.output;
+  const auto ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
+  EXPECT_EQ(runs_without_timings(ja).dump(), runs_without_timings(jb).dump());
+  EXPECT_EQ(without_seconds(read_text(a / "trials.csv")), without_seconds(read_text(b / "trials.csv")));
+  EXPECT_EQ(ja["settings"]["measure"]["name"], "error");
+  EXPECT_EQ(ja["settings"]["measure"]["target"], 0.9);
+  EXPECT_EQ(ja["settings"]["budget"]["max_evaluations"], 400);
+  EXPECT_EQ(ja["settings"]["task"]["basis"].size(), 6u);
+  ASSERT_EQ(ja["runs"].size(), 6u);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const fs::path basis = a / "basis" / ("seed-" + std::to_string(seed) + ".json");
+    ASSERT_TRUE(fs::exists(basis)) << basis;
+    EXPECT_EQ(read_text(basis), read_text(b / "basis" / basis.filename()));
+    EXPECT_EQ(read_json(basis)["basis"]["seed"], seed);
+    EXPECT_EQ(read_json(basis)["tasks"].size(), 6u);  // the controller's rows B1..T3
+  }
+  EXPECT_NE(read_text(a / "basis" / "seed-1.json"), read_text(a / "basis" / "seed-2.json"));
+  for (const auto& run : ja["runs"]) {
+    EXPECT_LE(run["best_fitness"].get<double>() <= 0.9, run["success"].get<bool>());
+    if (run["success"].get<bool>())
+      EXPECT_EQ(run["epochs_to_target"], run["generations"]);
+    else
+      EXPECT_TRUE(run["epochs_to_target"].is_null());
+  }
+  EXPECT_NE(read_text(a / "compare.csv").find("epochs_median"), std::string::npos);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CompareCompositional, SnakeMeasuresTheRewardAgainstATargetInRewardUnits) {
+  const fs::path dir = fresh_dir("snake");
+  const Outcome o =
+      compctl("compare " + kTinySnake +
+              " --optimizers rbm-es,cma-es --trials 2 --max-evals 30 --target 1 --quiet --out " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("reward q1"), std::string::npos) << o.output;
+  const auto j = read_json(dir / "compare.json");
+  EXPECT_EQ(j["settings"]["measure"]["name"], "reward");
+  EXPECT_EQ(j["settings"]["measure"]["target"], 1.0);
+  EXPECT_TRUE(j["settings"]["budget"]["target"].is_null());  // a reward target does not stop a run
+  int successes = 0;
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["reward"].get<double>(), -run["best_fitness"].get<double>());
+    EXPECT_EQ(run["success"].get<bool>(), run["reward"].get<double>() >= 1.0);
+    EXPECT_GE(run["evaluations"].get<int>(), 30);
+    successes += run["success"].get<bool>() && run["optimizer"] == "rbm-es";
+  }
+  EXPECT_EQ(j["summary"][0]["successes"], successes);
+  EXPECT_TRUE(fs::exists(dir / "basis" / "seed-1.json"));
+  EXPECT_EQ(read_json(dir / "basis" / "seed-1.json")["snake_locomotion"]["styles"], nlohmann::json({"straight"}));
+  fs::remove_all(dir);
+}
+
+TEST(CompareCompositional, DefaultBudgetsAreThePapers) {
+  // snake:straight has no basis; 600 episodes of 3 control steps are quick.
+  const fs::path dir = fresh_dir("budget");
+  const Outcome o = compctl(
+      "compare --task snake:straight --task-settings '{\"episode\":{\"control_steps\":3}}' "
+      "--optimizers random-search --trials 1 --quiet --out " +
+      dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto j = read_json(dir / "compare.json");
+  EXPECT_EQ(j["settings"]["budget"]["max_evaluations"], 600);
+  EXPECT_NE(j["settings"]["budget_rule"].get<std::string>().find("600 episodes"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "basis"));  // straight has no basis
+  fs::remove_all(dir);
+}
+
+TEST(CompareCompositional, BadInputExitsWithTwoAndWritesNothing) {
+  struct Case {
+    std::string arguments;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"--task snake:up", "'task' = 'snake:up'"},
+      {"--task fit:T9", "'task' = 'fit:T9'"},
+      {"--task fit:T4 --task-settings '{\"basis_learner\":{\"optimizer\":\"nope\"}}'",
+       "'fit:T4.basis_learner.optimizer' = 'nope'"},
+      {"--task fit:T4 --task-settings '{\"colour\":1}'", "fit:T4.colour"},
+      {"--task snake:left --task-settings '{\"episode\":{\"control_steps\":-2}}'", "episode.control_steps"},
+      {"--task snake:left --evaluator mpi", "'mpi'"},
+  };
+  for (const auto& c : cases) {
+    const fs::path dir = fresh_dir("bad");
+    const Outcome o = compctl("compare " + c.arguments + " --trials 1 --quiet --out " + dir.string());
+    EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
+    EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.arguments << "\n" << o.output;
+    EXPECT_FALSE(fs::exists(dir)) << c.arguments;
+  }
+}
+
+TEST(CompareCompositional, ResumingAFinishedCheckpointGivesTheSameRuns) {
+  const fs::path dir = fresh_dir("ck_out"), ck = fresh_dir("ck");
+  const std::string args = "compare " + kTinyFit + " --optimizers cma-es,rbm-es --trials 2 --max-evals 300 --quiet";
+  const Outcome first = compctl(args + " --checkpoint " + ck.string() + " --checkpoint-every 3 --out " + dir.string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const auto before = read_json(dir / "compare.json");
+  fs::remove_all(dir);
+  const Outcome again = compctl("compare --resume " + ck.string() + " --quiet --out " + dir.string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(runs_without_timings(read_json(dir / "compare.json")).dump(), runs_without_timings(before).dump());
+  // Another basis learner is another problem: the checkpoint refuses it.
+  const Outcome other = compctl(
+      "compare --resume " + ck.string() +
+      " --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":5}}' --quiet");
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  fs::remove_all(dir);
+  fs::remove_all(ck);
+}
+
+}  // namespace
