@@ -1,6 +1,11 @@
 // compctl compare on the compositional tasks fit:<NAME> and snake:<style>: real processes, real files.
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -8,6 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
+
+extern char** environ;
 
 namespace {
 
@@ -98,11 +106,12 @@ TEST(CompareCompositional, FitIsTheSameBitForBitForOneAndTwoThreads) {
   }
   EXPECT_NE(read_text(a / "basis" / "seed-1.json"), read_text(a / "basis" / "seed-2.json"));
   for (const auto& run : ja["runs"]) {
-    EXPECT_LE(run["best_fitness"].get<double>() <= 0.9, run["success"].get<bool>());
-    if (run["success"].get<bool>())
+    EXPECT_EQ(run["best_fitness"].get<double>() <= 0.9, run["success"].get<bool>());
+    if (run["success"].get<bool>()) {
       EXPECT_EQ(run["epochs_to_target"], run["generations"]);
-    else
+    } else {
       EXPECT_TRUE(run["epochs_to_target"].is_null());
+    }
   }
   EXPECT_NE(read_text(a / "compare.csv").find("epochs_median"), std::string::npos);
   fs::remove_all(a);
@@ -187,6 +196,56 @@ TEST(CompareCompositional, ResumingAFinishedCheckpointGivesTheSameRuns) {
       " --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":5}}' --quiet");
   EXPECT_EQ(other.exit_code, 2) << other.output;
   fs::remove_all(dir);
+  fs::remove_all(ck);
+}
+
+// Killed part-way through a run on the compositional problem: the resumed comparison trains the bases again and
+// ends with the uninterrupted one's runs, bit for bit.
+TEST(CompareCompositional, ResumedAfterSigkillEqualsUninterrupted) {
+  const fs::path reference = fresh_dir("kill_ref"), out = fresh_dir("kill_out"), ck = fresh_dir("kill_ck");
+  // --target 0: no run stops early, so there is a run under way to kill.
+  const std::string args =
+      "compare " + kTinyFit + " --optimizers cma-es,rbm-es --trials 2 --max-evals 8000 --target 0 --threads 1 --quiet";
+  const Outcome plain = compctl(args + " --out " + reference.string());
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + args + " --out " + out.string() +
+                              " --checkpoint " + ck.string() + " --checkpoint-every 20 >/dev/null 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const fs::path file = ck / "checkpoint.json";
+  bool advanced = false, exited = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!advanced && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    if (fs::exists(file)) {
+      const nlohmann::json j = nlohmann::json::parse(read_text(file), nullptr, false);
+      advanced = !j.is_discarded() && j["state"]["done"].size() >= 1 && !j["state"]["current"].is_null();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+  }
+  ASSERT_FALSE(exited) << "the run ended before it could be killed";
+  ASSERT_TRUE(advanced) << "the checkpoint did not advance within 60 s";
+  const nlohmann::json killed = nlohmann::json::parse(read_text(file));
+  const Outcome resumed = compctl("compare --resume " + ck.string() + " --quiet");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed after " + std::to_string(killed["state"]["done"].size()) + " finished runs"),
+            std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(runs_without_timings(read_json(out / "compare.json")).dump(),
+            runs_without_timings(read_json(reference / "compare.json")).dump());
+  EXPECT_EQ(read_text(out / "basis" / "seed-2.json"), read_text(reference / "basis" / "seed-2.json"));
+  fs::remove_all(reference);
+  fs::remove_all(out);
   fs::remove_all(ck);
 }
 

@@ -142,7 +142,9 @@ TEST(CompositionalProblem, EveryRegisteredOptimizerRunsOnBothFamilies) {
       EXPECT_GE(r.evaluations, 1u);
       // The budget is checked before each generation: the last one began below it.
       EXPECT_LT(before_last, kBudget);
-      if (r.stop_reason == StopReason::max_evaluations) EXPECT_GE(r.evaluations, kBudget);
+      if (r.stop_reason == StopReason::max_evaluations) {
+        EXPECT_GE(r.evaluations, kBudget);
+      }
     }
     EXPECT_GT(optimizers, 20);  // random search, cma-es and its variants, rbm-es and its variant, NLopt's algorithms
   }
