@@ -241,14 +241,14 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
   if (measure.kind == ProblemMeasure::error) {
     script = "set multiplot layout 1,3 title 'compare on " + task +
              " (threshold: error <= " + short_number(*measure.target) + ")'\n" + common +
-             "set logscale y\nset format y '10^{%L}'\nset title 'final error per trial'\n" + panel("2", all) +
+             "set logscale y\nset format y '%g'\nset title 'final error per trial'\n" + panel("2", all) +
              "set title 'epochs to threshold (successful trials)'\n" + reached_panel("4") +
              "set title 'evaluations to threshold (successful trials)'\n" + reached_panel("3") + "unset multiplot\n";
     render_figure(out, "compare", script, 1500, 500);
     return;
   }
   script = "set multiplot layout 1,2 title 'compare on " + task + "'\n" + common +
-           "set logscale y\nset format y '10^{%L}'\nset title 'best fitness per trial'\n" + panel("2", all) +
+           "set logscale y\nset format y '%g'\nset title 'best fitness per trial'\n" + panel("2", all) +
            "unset logscale y\nset format y '%g'\nset title 'evaluations to target (successful trials)'\n" +
            reached_panel("3") + "unset multiplot\n";
   render_figure(out, "compare", script, 1100, 500);
@@ -356,7 +356,7 @@ struct CompareCommand {
         std::string reached;
         for (const auto& t : problem.basis["basis"]["tasks"])
           reached += (reached.empty() ? "" : ", ") + t["name"].get<std::string>() + " " +
-                     short_number(t["error"].get<double>()) + " in " +
+                     short_number(double_from_json(t["error"], "error")) + " in " +
                      std::to_string(t["epochs"].get<std::uint64_t>()) + " epochs";
         progress.line(what + reached);
         if (!out.empty()) {
@@ -419,6 +419,24 @@ struct CompareCommand {
     }
     progress.line("compare: " + std::to_string(records.size()) + " runs done");
 
+    // How well the reference learner did on the bases: a basis task that missed its threshold makes that trial's
+    // problem harder for every optimiser alike.
+    nlohmann::json bases = nlohmann::json::array();
+    std::size_t basis_tasks = 0, basis_reached = 0;
+    for (const auto& [seed, problem] : problems) {
+      if (problem.basis.is_null()) continue;
+      nlohmann::json tasks = nlohmann::json::array();
+      for (const auto& t : problem.basis["basis"]["tasks"]) {
+        ++basis_tasks;
+        basis_reached += t["reached_threshold"].get<bool>();
+        tasks.push_back({{"name", t["name"]},
+                         {"loss", t["error"]},
+                         {"epochs", t["epochs"]},
+                         {"evaluations", t["evaluations"]},
+                         {"reached_threshold", t["reached_threshold"]}});
+      }
+      bases.push_back({{"seed", seed}, {"file", "basis/seed-" + std::to_string(seed) + ".json"}, {"tasks", tasks}});
+    }
     std::vector<Summary> summaries;
     for (const auto& name : names) summaries.push_back(summarise(name, records, measure));
     const bool has_target = measure.has_target();
@@ -505,15 +523,17 @@ struct CompareCommand {
           {"budget_rule", budget_rule + ", the same for every optimiser"},
           {"measure", measure_json},
           {"success", measure.success_rule()}};
-      if (compositional && family->seeded())
+      if (compositional && family->seeded()) {
         report_settings["basis"] =
             "per trial seed, trained by basis_learner and written to basis/seed-<seed>.json (a controller file: "
             "fit:<NAME> with {\"pretrained\": that file} is the same problem)";
-      const nlohmann::json report = {{"command", "compare"},
-                                     {"build", build_info()},
-                                     {"settings", report_settings},
-                                     {"summary", summary},
-                                     {"runs", runs}};
+      }
+      nlohmann::json report = {{"command", "compare"},
+                               {"build", build_info()},
+                               {"settings", report_settings},
+                               {"summary", summary},
+                               {"runs", runs}};
+      if (!bases.empty()) report["bases"] = bases;
       write_output(out, "compare.json", report.dump(1) + "\n");
       write_output(out, "compare.csv", summary_csv.str());
       write_output(out, "trials.csv", trials_csv.str());
@@ -521,15 +541,19 @@ struct CompareCommand {
     }
     if (compositional) {
       const nlohmann::json d = family->describe();
+      const std::string basis_summary = basis_tasks && measure.kind == ProblemMeasure::error
+                                            ? "; " + std::to_string(basis_reached) + "/" + std::to_string(basis_tasks) +
+                                                  " basis tasks reached their threshold"
+                                            : std::string();
       std::string basis;
       for (const auto& b : d["basis"]) basis += (basis.empty() ? "" : ",") + b.get<std::string>();
       std::printf(
           "compare on %s (dimension %lld), %d trials; measure: %s, success: %s\nbudget %llu evaluations per "
-          "run for every optimiser (%s)\nbasis per trial seed: %s, trained by %s\n\n%s",
+          "run for every optimiser (%s)\nbasis per trial seed: %s, trained by %s%s\n\n%s",
           family->name().c_str(), static_cast<long long>(space.lower.size()), trials, measure_name(measure.kind),
           measure.success_rule().c_str(), static_cast<unsigned long long>(budget.max_evaluations), budget_rule.c_str(),
           basis.empty() ? "none" : basis.c_str(), d["basis_learner"]["optimizer"].get<std::string>().c_str(),
-          table.c_str());
+          basis_summary.c_str(), table.c_str());
     } else {
       std::printf("%s on %s (dimension %lld), %d trials, target %s, budget %llu evaluations\n\n%s", "compare",
                   family->name().c_str(), static_cast<long long>(space.lower.size()), trials,

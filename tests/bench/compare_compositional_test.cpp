@@ -105,6 +105,14 @@ TEST(CompareCompositional, FitIsTheSameBitForBitForOneAndTwoThreads) {
     EXPECT_EQ(read_json(basis)["tasks"].size(), 6u);  // the controller's rows B1..T3
   }
   EXPECT_NE(read_text(a / "basis" / "seed-1.json"), read_text(a / "basis" / "seed-2.json"));
+  ASSERT_EQ(ja["bases"].size(), 3u);
+  for (const auto& basis : ja["bases"]) {
+    const auto file = read_json(a / basis["file"].get<std::string>());
+    ASSERT_EQ(basis["tasks"].size(), 6u);
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_EQ(basis["tasks"][i]["reached_threshold"], file["basis"]["tasks"][i]["reached_threshold"]);
+  }
+  EXPECT_NE(oa.output.find("basis tasks reached their threshold"), std::string::npos) << oa.output;
   for (const auto& run : ja["runs"]) {
     EXPECT_EQ(run["best_fitness"].get<double>() <= 0.9, run["success"].get<bool>());
     if (run["success"].get<bool>()) {
