@@ -96,6 +96,20 @@ std::vector<TaskResult> train_basis(CompositionalController& controller, const C
 
 }  // namespace
 
+FamilyBudget fitting_budget(Eigen::Index dimension) {
+  const auto population = static_cast<std::uint64_t>(4 + std::floor(3.0 * std::log(static_cast<double>(dimension))));
+  const std::uint64_t epochs = LearnerSettings{}.max_epochs;
+  std::string rule = std::to_string(epochs) + " epochs (the paper's limit) x " + std::to_string(population);
+  rule += " (the CMA-ES default population 4 + floor(3 ln d) for dimension " + std::to_string(dimension) + ")";
+  return FamilyBudget{epochs * population, rule};
+}
+
+double fitting_threshold() { return *LearnerSettings{}.threshold; }
+
+FamilyBudget snake_budget() {
+  return FamilyBudget{600, "600 episodes (the paper's per style; one evaluation is one episode)"};
+}
+
 std::vector<std::string> fit_basis_of(const std::string& target) {
   fitting_target(target);
   std::vector<std::string> order = basis_names();
@@ -133,7 +147,7 @@ FitFamily::FitFamily(const std::string& target, const nlohmann::json& settings) 
   }
   if (!std::isfinite(tau_) || tau_ < 0.0)
     throw ConfigError(owner + ".tau", settings["tau"].dump(), "must be finite and >= 0");
-  threshold_ = *LearnerSettings{}.threshold;
+  threshold_ = fitting_threshold();
   basis_learner_ = read_basis_learner(owner, settings, LearnerSettings{}, search_space());
 }
 
@@ -141,15 +155,7 @@ SearchSpace FitFamily::search_space() const {
   return row_space(RecurrentNetwork(network_).parameter_count(), basis_.size(), row_learner_);
 }
 
-std::optional<FamilyBudget> FitFamily::default_budget() const {
-  const double d = static_cast<double>(dimension());
-  const auto population = static_cast<std::uint64_t>(4 + std::floor(3.0 * std::log(d)));
-  const std::uint64_t epochs = LearnerSettings{}.max_epochs;
-  return FamilyBudget{epochs * population, std::to_string(epochs) + " epochs (the paper's limit) x " +
-                                               std::to_string(population) +
-                                               " (the CMA-ES default population 4 + floor(3 ln d) for dimension " +
-                                               std::to_string(dimension()) + ")"};
-}
+std::optional<FamilyBudget> FitFamily::default_budget() const { return fitting_budget(dimension()); }
 
 nlohmann::json FitFamily::describe() const {
   nlohmann::json j = {
@@ -225,9 +231,7 @@ SearchSpace SnakeFamily::search_space() const {
   return row_space(locomotion_.prototype().parameter_count(), locomotion_.styles.size() - 1, row_learner_);
 }
 
-std::optional<FamilyBudget> SnakeFamily::default_budget() const {
-  return FamilyBudget{600, "600 episodes (the paper's per style; one evaluation is one episode)"};
-}
+std::optional<FamilyBudget> SnakeFamily::default_budget() const { return snake_budget(); }
 
 nlohmann::json SnakeFamily::describe() const {
   std::vector<std::string> basis;

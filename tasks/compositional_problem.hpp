@@ -86,6 +86,14 @@ class SnakeFamily final : public TaskFamily {
   LearnerSettings row_learner_;
 };
 
+/// The fitting budget of a comparison: the paper's 20000 epochs times the CMA-ES default population of the
+/// dimension, 4 + floor(3 ln d), in evaluations (320000 for fit:T4's 63 genes).
+FamilyBudget fitting_budget(Eigen::Index dimension);
+/// The paper's error threshold, 0.9.
+double fitting_threshold();
+/// The paper's 600 episodes per style.
+FamilyBudget snake_budget();
+
 /// The basis of "fit:<NAME>": every function before it in the paper's order. Throws ConfigError ("task") for an
 /// unknown target.
 std::vector<std::string> fit_basis_of(const std::string& target);

@@ -21,6 +21,8 @@ const char* measure_name(ProblemMeasure measure) {
 }
 
 std::optional<double> PlainTaskFamily::threshold() const {
+  if (threshold_) return threshold_;
+  if (measure_ == ProblemMeasure::reward) return std::nullopt;
   if (const std::optional<double> optimum = task_->known_optimum()) return *optimum + 1e-8;
   return std::nullopt;
 }
@@ -45,12 +47,18 @@ std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nloh
       rest.erase("basis");
       return std::make_unique<FitFamily>(target, rest);
     }
-    if (known && s.contains("basis")) {
+    if (known) {
       nlohmann::json rest = s;
       rest.erase("basis");
-      return std::make_unique<PlainTaskFamily>(make_task(name, rest));
+      // The family's objective on a basis fixed for every seed: the same measure, threshold and budget rule.
+      std::unique_ptr<Task> task = make_task(name, rest);
+      const FamilyBudget budget = fitting_budget(task->dimension());
+      return std::make_unique<PlainTaskFamily>(std::move(task), ProblemMeasure::error, fitting_threshold(), budget);
     }
   }
+  if (name.rfind("snake-table:", 0) == 0)
+    return std::make_unique<PlainTaskFamily>(make_task(name, settings), ProblemMeasure::reward, std::nullopt,
+                                             snake_budget());
   return std::make_unique<PlainTaskFamily>(make_task(name, settings));
 }
 

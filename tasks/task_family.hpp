@@ -85,13 +85,19 @@ class TaskFamily {
 /// A registered task, the same for every seed.
 class PlainTaskFamily final : public TaskFamily {
  public:
-  explicit PlainTaskFamily(std::unique_ptr<Task> task) : task_(std::move(task)) {}
+  /// measure: what a comparison reports (fit:<NAME> on a fixed basis: error; snake-table:<style>: reward);
+  /// threshold: the default success threshold (none: the task's known optimum + 1e-8, if any); budget: the
+  /// experiment's own.
+  explicit PlainTaskFamily(std::unique_ptr<Task> task, ProblemMeasure measure = ProblemMeasure::fitness,
+                           std::optional<double> threshold = std::nullopt,
+                           std::optional<FamilyBudget> budget = std::nullopt)
+      : task_(std::move(task)), measure_(measure), threshold_(threshold), budget_(std::move(budget)) {}
   std::string name() const override { return task_->name(); }
   nlohmann::json describe() const override { return task_->describe(); }
   SearchSpace search_space() const override { return task_->search_space(); }
-  ProblemMeasure measure() const override { return ProblemMeasure::fitness; }
+  ProblemMeasure measure() const override { return measure_; }
   std::optional<double> threshold() const override;
-  std::optional<FamilyBudget> default_budget() const override { return std::nullopt; }
+  std::optional<FamilyBudget> default_budget() const override { return budget_; }
   bool seeded() const override { return false; }
   SeededProblem problem(std::uint64_t, Evaluator&, const BasisCallback& = {}) const override {
     return {task_, nullptr};
@@ -99,11 +105,15 @@ class PlainTaskFamily final : public TaskFamily {
 
  private:
   std::shared_ptr<const Task> task_;
+  ProblemMeasure measure_;
+  std::optional<double> threshold_;
+  std::optional<FamilyBudget> budget_;
 };
 
 /// "fit:<NAME>" (unless settings hold "pretrained" or "basis": "none") and "snake:<style>" make compositional
-/// families; any other name is a registered task, as make_task() builds it. Throws ConfigError naming the field and
-/// value of a bad name or setting.
+/// families; any other name is a registered task, as make_task() builds it, the same for every seed (fit:<NAME>
+/// measured by its error, threshold 0.9, and snake-table:<style> by its reward, each with its experiment's budget).
+/// Throws ConfigError naming the field and value of a bad name or setting.
 std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings);
 
 /// A family name and what it is, for `compctl list`.

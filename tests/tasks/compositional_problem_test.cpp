@@ -69,6 +69,14 @@ TEST(CompositionalProblem, FamiliesHaveTheRowsGenotypeAndTheirMeasure) {
   const auto scratch = make_task_family("fit:T4", {{"basis", "none"}});
   EXPECT_FALSE(scratch->seeded());
   EXPECT_EQ(scratch->dimension(), 57);
+  EXPECT_EQ(scratch->measure(), ProblemMeasure::error);  // the same objective, on a fixed (empty) basis
+  EXPECT_EQ(scratch->threshold(), 0.9);
+  EXPECT_EQ(scratch->default_budget()->evaluations, 20000u * 16u);  // 4 + floor(3 ln 57) = 16
+  const auto table = make_task_family("snake-table:left", nlohmann::json::object());
+  EXPECT_EQ(table->measure(), ProblemMeasure::reward);
+  EXPECT_FALSE(table->threshold());
+  EXPECT_EQ(table->default_budget()->evaluations, 600u);
+  EXPECT_EQ(fitting_budget(10).evaluations, 20000u * 10u);  // 4 + floor(3 ln 10) = 10
 }
 
 TEST(CompositionalProblem, TheBasisIsAFunctionOfTheSeedWhateverTheThreads) {
