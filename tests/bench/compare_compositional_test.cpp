@@ -15,44 +15,20 @@
 #include <string>
 #include <thread>
 
+#include "cli_test_support.hpp"
+
 extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using compctl_cli_test::compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
+using compctl_cli_test::read_text;
 
-Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_compare_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_compare_test", name); }
 
 // trials.csv without its 9th column, the wall time.
 std::string without_seconds(const std::string& csv) {
