@@ -82,8 +82,7 @@ struct FitCommand {
   CheckpointFlags checkpoint;
   bool quiet = false;
 
-  void run() const {
-    Settings given = flags.settings();
+  static nlohmann::json run(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
     given.reject_unknown({"trials", "seed", "optimizer", "optimizer_params", "threshold", "max_epochs", "threads",
                           "scenarios", "baselines", "fitting", "out"});
     // Trials give the same bits on any thread count, so the threads may change on resume.
@@ -176,13 +175,15 @@ struct FitCommand {
     if (session.resuming())
       std::printf("resumed with %zu finished tasks and %llu epochs of tasks under way\n", resumed_tasks,
                   static_cast<unsigned long long>(resumed_epochs));
+    return report;
   }
 
   // The monolithic baselines on the first `count` seeds, against the pretrained compositional controller of
   // the same seed: the forgetting table.
-  nlohmann::json run_baselines(const FittingExperiment& experiment, const FunctionFitting& objective,
-                               const std::vector<ScenarioResult>& results, const std::vector<std::uint64_t>& seeds,
-                               std::int64_t count, int threads, Progress& progress) const {
+  static nlohmann::json run_baselines(const FittingExperiment& experiment, const FunctionFitting& objective,
+                                      const std::vector<ScenarioResult>& results,
+                                      const std::vector<std::uint64_t>& seeds, std::int64_t count, int threads,
+                                      Progress& progress) {
     MonolithicSettings settings;
     settings.learner = experiment.learner;
     nlohmann::json tables = nlohmann::json::array();
@@ -264,6 +265,10 @@ struct FitCommand {
 
 }  // namespace
 
+nlohmann::json run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+  return FitCommand::run(given, checkpoint, quiet);
+}
+
 void add_fit_command(CLI::App& app) {
   auto state = std::make_shared<FitCommand>();
   CLI::App* command = app.add_subcommand("fit", "the paper's experiment 1: incremental learning of periodic functions; writes DIR/fit.json, CSV, figures");
@@ -282,7 +287,7 @@ void add_fit_command(CLI::App& app) {
   add_config_flag(*command, f);
   add_checkpoint_flags(*command, state->checkpoint, 1000, "epochs of each trial's task under way");
   command->add_flag("--quiet", state->quiet, "no progress line");
-  command->callback([state] { state->run(); });
+  command->callback([state] { run_fit(state->flags.settings(), state->checkpoint, state->quiet); });
 }
 
 }  // namespace compctl::cli

@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
 #include "output.hpp"
@@ -50,8 +51,8 @@ struct SnakeCommand {
   Flags flags;
   bool quiet = false;
 
-  void run() const {
-    const Settings settings = flags.settings();
+  // The results JSON training wrote (snake.json); null for --play.
+  nlohmann::json run(const Settings& settings) const {
     settings.reject_unknown({"optimizer",    "optimizer_params",
                              "episodes",     "threads",
                              "seed",         "styles",
@@ -63,13 +64,16 @@ struct SnakeCommand {
                              "turn_on",      "turn_off",
                              "decide_every", "max_turn",
                              "escape_time",  "html"});
-    if (settings.has("play")) return play(settings);
+    if (settings.has("play")) {
+      play(settings);
+      return nullptr;
+    }
     for (const char* play_only : {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on",
                                   "turn_off", "decide_every", "max_turn", "escape_time"})
       if (settings.has(play_only))
         throw ConfigError(settings.source(play_only), settings.values().at(play_only).dump(),
                           "is for --play; training takes --styles");
-    train(settings);
+    return train(settings);
   }
 
   // The reward mode flag, checked against the flag's own name, then written into the episode settings.
@@ -87,7 +91,7 @@ struct SnakeCommand {
     locomotion["episode"]["reward_mode"] = mode;
   }
 
-  void train(const Settings& settings) const {
+  nlohmann::json train(const Settings& settings) const {
     // The experiment: the defaults, then the --snake object, then the flags.
     nlohmann::json experiment_json = settings.object("snake");
     nlohmann::json learner = nlohmann::json::object();
@@ -156,6 +160,7 @@ struct SnakeCommand {
     }
     std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
                 table.c_str(), seconds, threads, out.c_str());
+    return report;
   }
 
   static std::string summary_table(const SnakeTrainingResult& result) {
@@ -469,6 +474,18 @@ struct SnakeCommand {
 
 }  // namespace
 
+nlohmann::json run_snake(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+  if (!checkpoint.checkpoint.empty() || !checkpoint.resume.empty()) {
+    const bool resume = checkpoint.checkpoint.empty();
+    throw ConfigError(resume ? "--resume" : "--checkpoint",
+                      "'" + (resume ? checkpoint.resume : checkpoint.checkpoint) + "'",
+                      "compctl snake has no checkpoints yet");
+  }
+  SnakeCommand command;
+  command.quiet = quiet;
+  return command.run(given);
+}
+
 void add_snake_command(CLI::App& app) {
   auto state = std::make_shared<SnakeCommand>();
   CLI::App* command = app.add_subcommand(
@@ -509,7 +526,7 @@ void add_snake_command(CLI::App& app) {
   f.add(*command, "html", "FILE.html: also write a self-contained browser replay of the run(s)");
   add_config_flag(*command, f);
   command->add_flag("--quiet", state->quiet, "no progress line");
-  command->callback([state] { state->run(); });
+  command->callback([state] { run_snake(state->flags.settings(), CheckpointFlags{}, state->quiet); });
 }
 
 }  // namespace compctl::cli

@@ -1,0 +1,262 @@
+// Tests of `compctl paper`: the real program at a tiny size (2 fit trials of 40 epochs, 2 snake seeds of 18
+// episodes of 20 control steps, CMA-ES), its report, its numbers against the files of both experiments,
+// reproducibility, bad input and resume.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <compctl/core/statistics.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+Outcome compctl(const std::string& arguments) {
+  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_paper_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kTiny =
+    "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake '{\"episode\": "
+    "{\"control_steps\": 20}}' --seed 3 --threads 2 --quiet";
+
+// What may differ between two runs of the same settings: wall times, the folders and the command line.
+void strip_run_specifics(nlohmann::json& j) {
+  if (j.is_object()) {
+    for (const char* key : {"seconds", "out", "command_line", "checkpoint"}) j.erase(key);
+    for (auto& [key, value] : j.items()) strip_run_specifics(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) strip_run_specifics(value);
+  }
+}
+
+nlohmann::json stripped(const fs::path& file) {
+  nlohmann::json j = read_json(file);
+  strip_run_specifics(j);
+  return j;
+}
+
+// Two runs with the same seed, shared by the tests that read their files.
+class PaperCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    a_ = new fs::path(fresh_dir("a"));
+    b_ = new fs::path(fresh_dir("b"));
+    const Outcome oa = compctl(kTiny + " --out " + a_->string());
+    const Outcome ob = compctl(kTiny + " --out " + b_->string());
+    output_ = new std::string(oa.output + "\n---\n" + ob.output);
+    exit_a_ = oa.exit_code;
+    exit_b_ = ob.exit_code;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*a_);
+    fs::remove_all(*b_);
+    delete a_;
+    delete b_;
+    delete output_;
+  }
+  void SetUp() override {
+    ASSERT_EQ(exit_a_, 0) << *output_;
+    ASSERT_EQ(exit_b_, 0) << *output_;
+  }
+  static fs::path* a_;
+  static fs::path* b_;
+  static std::string* output_;
+  static int exit_a_;
+  static int exit_b_;
+};
+fs::path* PaperCommand::a_ = nullptr;
+fs::path* PaperCommand::b_ = nullptr;
+std::string* PaperCommand::output_ = nullptr;
+int PaperCommand::exit_a_ = -1;
+int PaperCommand::exit_b_ = -1;
+
+TEST_F(PaperCommand, WritesOneFolderWithBothExperiments) {
+  for (const char* file :
+       {"paper.json", "report.md", "fit/fit.json", "fit/fit.csv", "fit/summary.txt", "snake/summary.json",
+        "snake/summary.csv", "snake/seed-3/snake.json", "snake/seed-3/controller.json", "snake/seed-4/snake.json"})
+    EXPECT_TRUE(fs::is_regular_file(*a_ / file)) << file;
+  EXPECT_FALSE(fs::exists(*a_ / "snake/seed-5")) << "two seeds asked for";
+  const nlohmann::json fit = read_json(*a_ / "fit/fit.json");
+  EXPECT_EQ(fit["settings"]["trials"], 2);
+  EXPECT_EQ(fit["settings"]["first_seed"], 3);
+  EXPECT_EQ(fit["experiment"]["learner"]["max_epochs"], 40);
+  EXPECT_EQ(fit["experiment"]["learner"]["optimizer"], "cma-es");
+  const nlohmann::json snake = read_json(*a_ / "snake/seed-4/snake.json");
+  EXPECT_EQ(snake["settings"]["seed"], 4);
+  EXPECT_EQ(snake["experiment"]["learner"]["max_evaluations"], 18);
+  EXPECT_EQ(snake["experiment"]["learner"]["optimizer"], "cma-es");
+}
+
+TEST_F(PaperCommand, ReportNamesEverySettingAndTheSeed) {
+  const std::string report = read_text(*a_ / "report.md");
+  const nlohmann::json paper = read_json(*a_ / "paper.json");
+  ASSERT_FALSE(paper["settings"].empty());
+  for (const auto& [key, value] : paper["settings"].items()) {
+    const std::string text = value.is_string() ? value.get<std::string>() : value.dump();
+    EXPECT_NE(report.find("| `" + key + "` | " + text + " |"), std::string::npos) << key << " = " << text;
+  }
+  EXPECT_EQ(paper["settings"]["seed"], 3);
+  EXPECT_NE(report.find("seed 3 + i - 1"), std::string::npos);
+  EXPECT_NE(report.find("--seed 3"), std::string::npos) << "the command line";
+  // What is smaller than the paper is said, with the paper's value.
+  EXPECT_NE(report.find("`fit_trials`: 2 instead of 25"), std::string::npos);
+  EXPECT_NE(report.find("`episodes`: 18 instead of 600"), std::string::npos);
+  EXPECT_NE(report.find("## Does it reproduce?"), std::string::npos);
+}
+
+TEST_F(PaperCommand, EmbeddedFiguresExistOnDisk) {
+  const std::string report = read_text(*a_ / "report.md");
+  const std::regex image(R"(!\[[^\]]*\]\(([^)]+)\))");
+  int embedded = 0;
+  for (std::sregex_iterator it(report.begin(), report.end(), image), end; it != end; ++it) {
+    const std::string path = (*it)[1];
+    EXPECT_FALSE(fs::path(path).is_absolute()) << path;
+    EXPECT_TRUE(fs::is_regular_file(*a_ / path)) << path;
+    ++embedded;
+  }
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    EXPECT_GE(embedded, 7) << "fig4-6, the rewards and the first seed's three figures";
+  } else {
+    EXPECT_EQ(embedded, 0);
+    EXPECT_NE(report.find("Figure not rendered"), std::string::npos);
+  }
+}
+
+TEST_F(PaperCommand, PaperJsonHoldsTheNumbersOfBothExperiments) {
+  const nlohmann::json paper = read_json(*a_ / "paper.json");
+  const nlohmann::json fit = read_json(*a_ / "fit/fit.json");
+  EXPECT_EQ(paper["fit"]["summary"], fit["summary"]);
+  EXPECT_EQ(paper["fit"]["experiment"], fit["experiment"]);
+  // The table's medians are fitting_summary()'s, computed separately.
+  int rows = 0;
+  for (const auto& row : paper["fit"]["table"]) {
+    const auto& s = fit["summary"][row["scenario"].get<std::string>()]["functions"][row["function"].get<std::string>()];
+    EXPECT_EQ(row["epochs"]["median"].get<double>(), s["epochs"]["median"].get<double>()) << row.dump();
+    EXPECT_EQ(row["reached"], s["reached"]);
+    EXPECT_EQ(row["trials"], 2);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4 + 7) << "scratch T1-T4, pretrained B1-B3 and T1-T4";
+
+  const nlohmann::json summary = read_json(*a_ / "snake/summary.json");
+  EXPECT_EQ(paper["snake"]["summary"], summary);
+  // Against the two runs' own files.
+  const nlohmann::json s3 = read_json(*a_ / "snake/seed-3/snake.json");
+  const nlohmann::json s4 = read_json(*a_ / "snake/seed-4/snake.json");
+  int left_positive = 0, right_negative = 0;
+  for (std::size_t k = 0; k < s3["styles"].size(); ++k) {
+    const std::string style = s3["styles"][k]["style"];
+    const auto& p = summary["per_style"][style];
+    for (const char* field : {"reward", "distance", "side", "heading_degrees"}) {
+      const double a = s3["styles"][k][field].get<double>(), b = s4["styles"][k][field].get<double>();
+      EXPECT_EQ(p[field]["median"].get<double>(), compctl::median({a, b})) << style << " " << field;
+      EXPECT_EQ(p[field]["all"], nlohmann::json({a, b}));
+    }
+    for (const auto* run : {&s3, &s4}) {
+      const double side = (*run)["styles"][k]["side"].get<double>();
+      if (style == "left" && side > 0) ++left_positive;
+      if (style == "right" && side < 0) ++right_negative;
+    }
+  }
+  EXPECT_EQ(summary["left_turns"], 2);
+  EXPECT_EQ(summary["left_turns_with_s_positive"], left_positive);
+  EXPECT_EQ(summary["right_turns_with_s_negative"], right_negative);
+  EXPECT_EQ(summary["seeds"], nlohmann::json({3, 4}));
+}
+
+TEST_F(PaperCommand, SameSeedGivesTheSameResults) {
+  for (const char* file : {"paper.json", "fit/fit.json", "snake/summary.json", "snake/seed-3/snake.json",
+                           "snake/seed-4/snake.json", "snake/seed-4/controller.json"})
+    EXPECT_EQ(stripped(*a_ / file), stripped(*b_ / file)) << file;
+  EXPECT_EQ(read_text(*a_ / "fit/fit.csv"), read_text(*b_ / "fit/fit.csv"));
+  EXPECT_EQ(read_text(*a_ / "snake/summary.csv"), read_text(*b_ / "snake/summary.csv"));
+}
+
+TEST(PaperCommandInput, BadValueExits2NamingItAndLeavesTheFolderAlone) {
+  const fs::path dir = fresh_dir("bad");
+  fs::create_directories(dir);
+  { std::ofstream(dir / "paper.json") << "earlier results\n"; }
+  for (const std::string& bad :
+       {std::string("--episodes 0"), std::string("--seed -3"), std::string("--optimizer no-such-optimizer"),
+        std::string("--fit-trials 2.5"), std::string("--optimizer-params '{\"no_such_parameter\": 1}'")}) {
+    const Outcome o = compctl("paper --quiet --out " + dir.string() + " " + bad);
+    EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
+    EXPECT_NE(o.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << o.output;
+    EXPECT_EQ(read_text(dir / "paper.json"), "earlier results\n") << bad;
+    EXPECT_FALSE(fs::exists(dir / "fit")) << bad;
+    EXPECT_FALSE(fs::exists(dir / "snake")) << bad;
+  }
+  // A bad value inside the snake's settings is found before the fit runs, and nothing is created.
+  const fs::path fresh = fresh_dir("bad_fresh");
+  const Outcome o =
+      compctl("paper --quiet --out " + fresh.string() + " --snake '{\"episode\": {\"control_steps\": -1}}'");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("control_steps"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(fresh));
+  fs::remove_all(dir);
+}
+
+TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed) {
+  const fs::path ck = fresh_dir("ck"), out = fresh_dir("ck_out");
+  const std::string tiny =
+      "paper --fit-trials 1 --max-epochs 30 --snake-trials 2 --episodes 9 --optimizer cma-es "
+      "--snake '{\"episode\": {\"control_steps\": 10}}' --seed 7 --quiet";
+  const Outcome first = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_TRUE(fs::is_regular_file(ck / "checkpoint.json"));
+  EXPECT_TRUE(fs::is_regular_file(ck / "fit" / "checkpoint.json"));
+  const nlohmann::json before = stripped(out / "paper.json");
+  // A checkpoint folder is never started over.
+  const Outcome again = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  // Seed 8's results gone: the resume runs it again, reads seed 7 back, and ends with the same numbers.
+  fs::remove(out / "snake" / "seed-8" / "snake.json");
+  const Outcome resumed = compctl("paper --quiet --resume " + ck.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(stripped(out / "paper.json"), before);
+  EXPECT_TRUE(fs::is_regular_file(out / "snake" / "seed-8" / "snake.json"));
+  // A resume with a setting that decides the results changed is refused.
+  const Outcome changed = compctl("paper --quiet --resume " + ck.string() + " --episodes 10");
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("--episodes"), std::string::npos) << changed.output;
+  fs::remove_all(ck);
+  fs::remove_all(out);
+}
+
+}  // namespace
