@@ -311,7 +311,8 @@ std::string paper_report_markdown(const nlohmann::json& paper, const std::string
      << ": median [q1, q3] over the trials, and how many trials reached the threshold (a trial that missed it "
         "counts with the whole limit). The paper gives no numbers for Fig. 5, only bars; its claim: "
         "\"pre-training the controller results in faster learning for all target functions\".\n\n"
-     << "| function | scratch | reached | pretrained on the basis | reached | scratch / pretrained (medians) |\n"
+     << "| function | scratch | reached | pretrained on the basis | reached | scratch / pretrained (medians; > 1: "
+        "pretrained faster) |\n"
      << "|---|---|---|---|---|---|\n";
   std::vector<std::string> faster, slower, same;
   std::vector<std::string> names;

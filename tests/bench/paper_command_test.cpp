@@ -1,6 +1,6 @@
 // Tests of `compctl paper`: the real program at a tiny size (2 fit trials of 40 epochs, 2 snake seeds of 18
 // episodes of 20 control steps, CMA-ES), its report, its numbers against the files of both experiments,
-// reproducibility, bad input and resume.
+// reproducibility, the report without gnuplot, bad input and resume.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -23,8 +23,9 @@ struct Outcome {
   std::string output;  // stdout and stderr
 };
 
-Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+// environment: assignments put before the program, e.g. "PATH=/nonexistent" (no gnuplot: no figures, faster).
+Outcome compctl(const std::string& arguments, const std::string& environment = "") {
+  const std::string command = environment + " " + std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
   char buffer[4096];
@@ -55,6 +56,9 @@ const std::string kTiny =
     "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake '{\"episode\": "
     "{\"control_steps\": 20}}' --seed 3 --threads 2 --quiet";
 
+// The program is given by its full path; gnuplot is not on this PATH.
+const std::string kNoGnuplot = "PATH=/nonexistent";
+
 // What may differ between two runs of the same settings: wall times, the folders and the command line.
 void strip_run_specifics(nlohmann::json& j) {
   if (j.is_object()) {
@@ -78,7 +82,7 @@ class PaperCommand : public ::testing::Test {
     a_ = new fs::path(fresh_dir("a"));
     b_ = new fs::path(fresh_dir("b"));
     const Outcome oa = compctl(kTiny + " --out " + a_->string());
-    const Outcome ob = compctl(kTiny + " --out " + b_->string());
+    const Outcome ob = compctl(kTiny + " --out " + b_->string(), kNoGnuplot);
     output_ = new std::string(oa.output + "\n---\n" + ob.output);
     exit_a_ = oa.exit_code;
     exit_b_ = ob.exit_code;
@@ -156,6 +160,19 @@ TEST_F(PaperCommand, EmbeddedFiguresExistOnDisk) {
     EXPECT_EQ(embedded, 0);
     EXPECT_NE(report.find("Figure not rendered"), std::string::npos);
   }
+}
+
+TEST_F(PaperCommand, WithoutGnuplotTheReportNamesEveryMissingFigure) {
+  const std::string report = read_text(*b_ / "report.md");
+  EXPECT_EQ(report.find("!["), std::string::npos) << "nothing embedded that does not exist";
+  for (const char* figure :
+       {"fit/fig4_learned_vs_target.png", "fit/fig5_epochs.png", "fit/fig6_gating.png", "snake/rewards.png",
+        "snake/seed-3/fig8_trajectories.png", "snake/seed-3/fig9_gating.png", "snake/seed-3/learning_curves.png"}) {
+    EXPECT_NE(report.find(std::string("`") + figure + "` is missing"), std::string::npos) << figure;
+    EXPECT_FALSE(fs::exists(*b_ / figure)) << figure;
+  }
+  EXPECT_TRUE(fs::is_regular_file(*b_ / "fit/fig5_epochs.gp")) << "the scripts are written";
+  EXPECT_NE(report.find("Figures missing"), std::string::npos);
 }
 
 TEST_F(PaperCommand, PaperJsonHoldsTheNumbersOfBothExperiments) {
@@ -237,7 +254,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   const std::string tiny =
       "paper --fit-trials 1 --max-epochs 30 --snake-trials 2 --episodes 9 --optimizer cma-es "
       "--snake '{\"episode\": {\"control_steps\": 10}}' --seed 7 --quiet";
-  const Outcome first = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
+  const Outcome first = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string(), kNoGnuplot);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_TRUE(fs::is_regular_file(ck / "checkpoint.json"));
   EXPECT_TRUE(fs::is_regular_file(ck / "fit" / "checkpoint.json"));
@@ -247,7 +264,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   EXPECT_EQ(again.exit_code, 2) << again.output;
   // Seed 8's results gone: the resume runs it again, reads seed 7 back, and ends with the same numbers.
   fs::remove(out / "snake" / "seed-8" / "snake.json");
-  const Outcome resumed = compctl("paper --quiet --resume " + ck.string());
+  const Outcome resumed = compctl("paper --quiet --resume " + ck.string(), kNoGnuplot);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_EQ(stripped(out / "paper.json"), before);
   EXPECT_TRUE(fs::is_regular_file(out / "snake" / "seed-8" / "snake.json"));
