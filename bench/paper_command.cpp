@@ -179,6 +179,13 @@ nlohmann::json differences(const Plan& plan) {
                     {"this_run", fit.threshold ? double_to_json(*fit.threshold) : nlohmann::json("none")},
                     {"paper", 0.9},
                     {"why", "a different error threshold (set through --fitting)"}});
+  if (plan.snake_trials < kFullSnakeSeeds)
+    list.push_back({{"setting", "snake_trials"},
+                    {"this_run", plan.snake_trials},
+                    {"paper", "1 example run (--full: 25)"},
+                    {"why",
+                     "fewer snake seeds than --full, so that the default run takes minutes; the distribution over "
+                     "seeds is coarse"}});
   const std::uint64_t episodes = plan.snake_experiment.learner.max_evaluations;
   if (episodes != static_cast<std::uint64_t>(kPaperEpisodes))
     list.push_back({{"setting", "episodes"},
