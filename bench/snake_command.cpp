@@ -53,8 +53,8 @@ struct SnakeCommand {
   CheckpointFlags checkpoint;
   bool quiet = false;
 
-  void run() const {
-    const Settings settings = flags.settings();
+  // The results JSON training wrote (snake.json); null for --play.
+  nlohmann::json run(const Settings& settings) const {
     settings.reject_unknown({"optimizer",    "optimizer_params",
                              "episodes",     "threads",
                              "seed",         "styles",
@@ -66,14 +66,17 @@ struct SnakeCommand {
                              "turn_on",      "turn_off",
                              "decide_every", "max_turn",
                              "escape_time",  "html"});
-    if (settings.has("play")) reject_checkpoint_flags_for_play(checkpoint);
-    if (settings.has("play")) return play(settings);
+    if (settings.has("play")) {
+      reject_checkpoint_flags_for_play(checkpoint);
+      play(settings);
+      return nullptr;
+    }
     for (const char* play_only : {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on",
                                   "turn_off", "decide_every", "max_turn", "escape_time"})
       if (settings.has(play_only))
         throw ConfigError(settings.source(play_only), settings.values().at(play_only).dump(),
                           "is for --play; training takes --styles");
-    train(settings);
+    return train(settings);
   }
 
   // The reward mode flag, checked against the flag's own name, then written into the episode settings.
@@ -91,7 +94,7 @@ struct SnakeCommand {
     locomotion["episode"]["reward_mode"] = mode;
   }
 
-  void train(const Settings& given) const {
+  nlohmann::json train(const Settings& given) const {
     CheckpointSession session = snake_checkpoint_session(checkpoint, given);
     const Settings& settings = session.settings();
     // The experiment: the defaults, then the --snake object, then the flags.
@@ -164,6 +167,7 @@ struct SnakeCommand {
     std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
                 table.c_str(), seconds, threads, out.c_str());
     std::printf("%s", checkpointing.summary().c_str());
+    return report;
   }
 
   static std::string summary_table(const SnakeTrainingResult& result) {
@@ -477,6 +481,13 @@ struct SnakeCommand {
 
 }  // namespace
 
+nlohmann::json run_snake(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+  SnakeCommand command;
+  command.checkpoint = checkpoint;
+  command.quiet = quiet;
+  return command.run(given);
+}
+
 void add_snake_command(CLI::App& app) {
   auto state = std::make_shared<SnakeCommand>();
   CLI::App* command = app.add_subcommand(
@@ -518,7 +529,7 @@ void add_snake_command(CLI::App& app) {
   add_config_flag(*command, f);
   add_checkpoint_flags(*command, state->checkpoint, kSnakeCheckpointEvery, "generations of the style under way");
   command->add_flag("--quiet", state->quiet, "no progress line");
-  command->callback([state] { state->run(); });
+  command->callback([state] { run_snake(state->flags.settings(), state->checkpoint, state->quiet); });
 }
 
 }  // namespace compctl::cli
