@@ -13,6 +13,11 @@ option(COMPCTL_BUILD_BENCH "Build the compctl program and the Google Benchmarks"
 option(COMPCTL_BUILD_EXAMPLES "Build the examples" ${compctl_top_level})
 option(COMPCTL_NATIVE "Compile with -march=native (faster, but bytes differ from a portable build)" OFF)
 option(COMPCTL_WERROR "Treat warnings as errors" OFF)
+option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benchmarks too (ctest runs none)" ON)
+# Sanitizers for CI and debugging, e.g. -DCOMPCTL_SANITIZE=address,undefined or =thread: every target of this
+# project (libraries, tests, examples, the compctl program) is compiled and linked with them, and any report
+# ends the program (no recovery), so a test with a finding fails.
+set(COMPCTL_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (address,undefined or thread); empty for none")
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -33,6 +38,11 @@ find_package(MPI COMPONENTS CXX QUIET)
 option(COMPCTL_WITH_MPI "Build the MPI evaluator (needs an MPI, e.g. Debian's libopenmpi-dev)" ${MPI_CXX_FOUND})
 if(COMPCTL_WITH_MPI AND NOT MPI_CXX_FOUND)
   find_package(MPI COMPONENTS CXX REQUIRED)
+endif()
+
+if(COMPCTL_SANITIZE)
+  add_compile_options(-fsanitize=${COMPCTL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${COMPCTL_SANITIZE})
 endif()
 
 include(GNUInstallDirs)
