@@ -43,6 +43,10 @@ endif()
 if(COMPCTL_SANITIZE)
   add_compile_options(-fsanitize=${COMPCTL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${COMPCTL_SANITIZE})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND COMPCTL_SANITIZE MATCHES "address")
+    # GCC 12 to 14 with -fsanitize=address warn falsely inside libstdc++'s <regex> (GCC bug 105616).
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 
 include(GNUInstallDirs)
