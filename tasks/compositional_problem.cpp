@@ -17,22 +17,6 @@ namespace {
 constexpr const char* kRegion[] = {"init_lower", "init_upper", "gating_init_lower", "gating_init_upper",
                                    "lower",      "upper",      "gating_lower",      "gating_upper"};
 
-// The genotype of row `row` (row + 1 gating coefficients) after a sub-controller of p parameters, as
-// IncrementalTask lays it out.
-SearchSpace row_space(Eigen::Index p, std::size_t row, const LearnerSettings& s) {
-  const auto g = static_cast<Eigen::Index>(row + 1);
-  SearchSpace space;
-  space.lower.resize(p + g);
-  space.upper.resize(p + g);
-  space.init_lower.resize(p + g);
-  space.init_upper.resize(p + g);
-  space.lower << Eigen::VectorXd::Constant(p, s.lower), Eigen::VectorXd::Constant(g, s.gating_lower);
-  space.upper << Eigen::VectorXd::Constant(p, s.upper), Eigen::VectorXd::Constant(g, s.gating_upper);
-  space.init_lower << Eigen::VectorXd::Constant(p, s.init_lower), Eigen::VectorXd::Constant(g, s.gating_init_lower);
-  space.init_upper << Eigen::VectorXd::Constant(p, s.init_upper), Eigen::VectorXd::Constant(g, s.gating_init_upper);
-  return space;
-}
-
 nlohmann::json region_fields(const nlohmann::json& settings) {
   nlohmann::json region = nlohmann::json::object();
   for (const char* key : kRegion)
@@ -152,7 +136,7 @@ FitFamily::FitFamily(const std::string& target, const nlohmann::json& settings) 
 }
 
 SearchSpace FitFamily::search_space() const {
-  return row_space(RecurrentNetwork(network_).parameter_count(), basis_.size(), row_learner_);
+  return row_search_space(RecurrentNetwork(network_).parameter_count(), basis_.size(), row_learner_);
 }
 
 std::optional<FamilyBudget> FitFamily::default_budget() const { return fitting_budget(dimension()); }
@@ -228,7 +212,7 @@ SnakeFamily::SnakeFamily(const std::string& style, const nlohmann::json& setting
 }
 
 SearchSpace SnakeFamily::search_space() const {
-  return row_space(locomotion_.prototype().parameter_count(), locomotion_.styles.size() - 1, row_learner_);
+  return row_search_space(locomotion_.prototype().parameter_count(), locomotion_.styles.size() - 1, row_learner_);
 }
 
 std::optional<FamilyBudget> SnakeFamily::default_budget() const { return snake_budget(); }

@@ -164,21 +164,23 @@ IncrementalTask::IncrementalTask(const CompositionalController& frozen, const Co
 
 std::string IncrementalTask::name() const { return "incremental:" + objective_->task_name(task_); }
 
-SearchSpace IncrementalTask::search_space() const {
-  const Eigen::Index p = prototype_->parameter_count();
-  const auto g = static_cast<Eigen::Index>(row_ + 1);
+SearchSpace row_search_space(Eigen::Index parameters, std::size_t row, const LearnerSettings& s) {
+  const Eigen::Index p = parameters;
+  const auto g = static_cast<Eigen::Index>(row + 1);
   SearchSpace space;
   space.lower.resize(p + g);
   space.upper.resize(p + g);
   space.init_lower.resize(p + g);
   space.init_upper.resize(p + g);
-  space.lower << Eigen::VectorXd::Constant(p, settings_.lower), Eigen::VectorXd::Constant(g, settings_.gating_lower);
-  space.upper << Eigen::VectorXd::Constant(p, settings_.upper), Eigen::VectorXd::Constant(g, settings_.gating_upper);
-  space.init_lower << Eigen::VectorXd::Constant(p, settings_.init_lower),
-      Eigen::VectorXd::Constant(g, settings_.gating_init_lower);
-  space.init_upper << Eigen::VectorXd::Constant(p, settings_.init_upper),
-      Eigen::VectorXd::Constant(g, settings_.gating_init_upper);
+  space.lower << Eigen::VectorXd::Constant(p, s.lower), Eigen::VectorXd::Constant(g, s.gating_lower);
+  space.upper << Eigen::VectorXd::Constant(p, s.upper), Eigen::VectorXd::Constant(g, s.gating_upper);
+  space.init_lower << Eigen::VectorXd::Constant(p, s.init_lower), Eigen::VectorXd::Constant(g, s.gating_init_lower);
+  space.init_upper << Eigen::VectorXd::Constant(p, s.init_upper), Eigen::VectorXd::Constant(g, s.gating_init_upper);
   return space;
+}
+
+SearchSpace IncrementalTask::search_space() const {
+  return row_search_space(prototype_->parameter_count(), row_, settings_);
 }
 
 double IncrementalTask::evaluate(const Genotype& x, const EvalContext&) const {

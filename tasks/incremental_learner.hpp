@@ -40,7 +40,7 @@ struct LearnerSettings {
   /// last generation may overshoot by less than one population. A task needs some limit: max_epochs,
   /// max_evaluations or a threshold.
   std::uint64_t max_evaluations = 0;
-  double init_lower = -0.5;               ///< initial region of the sub-controller's genes
+  double init_lower = -0.5;  ///< initial region of the sub-controller's genes
   double init_upper = 0.5;
   double gating_init_lower = -0.5;  ///< initial region of the gating coefficients
   double gating_init_upper = 0.5;
@@ -57,6 +57,11 @@ struct LearnerSettings {
   /// Throws ConfigError naming an unknown, ill-typed or invalid field.
   static LearnerSettings from_json(const nlohmann::json& overrides, const std::string& owner = "learner");
 };
+
+/// The search space of row `row` of a controller whose sub-controllers have `parameters` parameters: the
+/// parameters, then the row + 1 gating coefficients (IncrementalTask's genotype), with settings' hard bounds
+/// and initial regions.
+SearchSpace row_search_space(Eigen::Index parameters, std::size_t row, const LearnerSettings& settings);
 
 /// The optimisation problem of training one new row: a Task whose genotype is the new sub-controller's
 /// parameters followed by the row's gating coefficients (layout above). evaluate() is

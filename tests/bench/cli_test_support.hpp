@@ -19,9 +19,10 @@ struct Outcome {
   std::string output;  ///< stdout and stderr
 };
 
-/// Runs `COMPCTL_BINARY arguments` through the shell (arguments may hold quotes) and waits for it.
-inline Outcome compctl(const std::string& arguments) {
-  const std::string command = std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
+/// Runs `COMPCTL_BINARY arguments` through the shell (arguments may hold quotes) and waits for it. environment:
+/// assignments put before the program, e.g. "PATH=/nonexistent" (no gnuplot on the PATH).
+inline Outcome compctl(const std::string& arguments, const std::string& environment = "") {
+  const std::string command = environment + " " + std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
   char buffer[4096];

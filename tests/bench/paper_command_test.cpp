@@ -14,43 +14,18 @@
 #include <sstream>
 #include <string>
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using compctl_cli_test::compctl;
+using compctl_cli_test::Outcome;
+using compctl_cli_test::read_json;
+using compctl_cli_test::read_text;
 
-// environment: assignments put before the program, e.g. "PATH=/nonexistent" (no gnuplot: no figures, faster).
-Outcome compctl(const std::string& arguments, const std::string& environment = "") {
-  const std::string command = environment + " " + std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("compctl_paper_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_paper_test", name); }
 
 const std::string kTiny =
     "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake '{\"episode\": "
