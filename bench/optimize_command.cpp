@@ -25,7 +25,8 @@ constexpr const char* kProblemFlags[][2] = {
     {"evaluator", "serial, openmp or mpi (under mpiexec), default openmp"},
     {"max-evals", "evaluation budget (default 10000 x dimension when no other budget is set)"},
     {"max-generations", "generation budget"},
-    {"target", "stop once the best fitness is <= this"},
+    {"target", "stop once the best fitness (minimised; a snake-table task's is minus its reward) is <= this; "
+               "with compare --task snake:*, the final reward a trial must reach to succeed (no stop)"},
     {"max-seconds", "wall-time budget"},
     {"out", "results folder (run.json); nothing is written without it"},
 };

@@ -34,10 +34,9 @@ constexpr std::int64_t kPaperFitTrials = 25;
 constexpr std::int64_t kPaperMaxEpochs = 20000;
 constexpr std::int64_t kPaperEpisodes = 600;
 constexpr std::int64_t kFullSnakeSeeds = 25;
-// The reduced default: a few minutes on 2 cores (measured: README, "Reproducing the paper").
+// The reduced default: fewer trials and snake seeds, at the paper's epoch limit and episode budget; a few
+// minutes on 2 cores (measured: README, "Reproducing the paper").
 constexpr std::int64_t kReducedFitTrials = 5;
-constexpr std::int64_t kReducedMaxEpochs = 20000;
-constexpr std::int64_t kReducedEpisodes = 600;
 constexpr std::int64_t kReducedSnakeSeeds = 3;
 
 // The genotype sizes of each experiment's first task with the default networks (56 weights + 1 gating
@@ -140,9 +139,8 @@ Plan resolve(const Settings& settings) {
   nlohmann::json& fit_learner = learner_of(plan.fitting, settings, "fitting");
   fit_learner["optimizer"] = optimizer;
   if (parameters) fit_learner["optimizer_parameters"] = *parameters;
-  const std::int64_t max_epochs = plan.full ? kPaperMaxEpochs : kReducedMaxEpochs;
   if (settings.has("max_epochs") || !fit_learner.contains("max_epochs"))
-    fit_learner["max_epochs"] = settings.integer("max_epochs", max_epochs, 1, 100000000);
+    fit_learner["max_epochs"] = settings.integer("max_epochs", kPaperMaxEpochs, 1, 100000000);
   plan.fit_experiment = FittingExperiment::from_json(plan.fitting);
   check_optimizer(settings, plan.fit_experiment.learner, kFitDimension, "fitting");
 
@@ -151,9 +149,8 @@ Plan resolve(const Settings& settings) {
   nlohmann::json& snake_learner = learner_of(plan.snake, settings, "snake");
   snake_learner["optimizer"] = optimizer;
   if (parameters) snake_learner["optimizer_parameters"] = *parameters;
-  const std::int64_t episodes = plan.full ? kPaperEpisodes : kReducedEpisodes;
   if (settings.has("episodes") || !snake_learner.contains("max_evaluations"))
-    snake_learner["max_evaluations"] = settings.integer("episodes", episodes, 1, 100000000);
+    snake_learner["max_evaluations"] = settings.integer("episodes", kPaperEpisodes, 1, 100000000);
   plan.snake_experiment = SnakeExperiment::from_json(plan.snake);
   check_optimizer(settings, plan.snake_experiment.learner, kSnakeDimension, "snake");
   return plan;
@@ -377,11 +374,11 @@ void add_paper_command(CLI::App& app) {
       "both experiments of the paper (fit, then snake over several seeds) into one folder with report.md; "
       "a reduced size by default, --full for the paper's");
   command->add_flag("--full", state->full,
-                    "the paper's sizes: 25 fit trials per scenario, 20000 epochs, 25 snake seeds of 600 episodes per "
-                    "style (default: " +
-                        std::to_string(kReducedFitTrials) + " fit trials, " + std::to_string(kReducedMaxEpochs) +
-                        " epochs, " + std::to_string(kReducedSnakeSeeds) + " snake seeds of " +
-                        std::to_string(kReducedEpisodes) + " episodes)");
+                    "the paper's sizes: " + std::to_string(kPaperFitTrials) + " fit trials per scenario, " +
+                        std::to_string(kFullSnakeSeeds) + " snake seeds (default: " +
+                        std::to_string(kReducedFitTrials) + " and " + std::to_string(kReducedSnakeSeeds) +
+                        "); both sizes train " + std::to_string(kPaperMaxEpochs) + " epochs per target and " +
+                        std::to_string(kPaperEpisodes) + " episodes per style, as in the paper");
   Flags& f = state->flags;
   f.add(*command, "out", "results folder (default results/paper)");
   f.add(*command, "seed", "first seed (default 1): fit trial i and snake run i use seed + i - 1");

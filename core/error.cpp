@@ -1,6 +1,15 @@
 #include "error.hpp"
 
+#include <sstream>
+
 namespace compctl {
+
+std::string value_text(double value) {
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
 
 ConfigError::ConfigError(std::string field, std::string value, const std::string& why)
     : std::invalid_argument("'" + field + "' = " + value + ": " + why), field_(std::move(field)),

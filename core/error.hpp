@@ -6,6 +6,10 @@
 
 namespace compctl {
 
+/// A number as an error message shows it: 17 significant digits, so the text reads back as exactly the value
+/// given (a bound missed by 1e-17 is not shown as equal to it).
+std::string value_text(double value);
+
 /// A bad setting: an out-of-range parameter, an unknown name, a malformed file. The command line maps
 /// it to exit code 2.
 class ConfigError : public std::invalid_argument {

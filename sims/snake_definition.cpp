@@ -1,7 +1,6 @@
 #include "snake_definition.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include <compctl/core/error.hpp>
@@ -9,15 +8,8 @@
 namespace compctl {
 namespace {
 
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 void require(bool ok, const char* field, double value, const std::string& rule) {
-  if (!ok) throw ConfigError(std::string("snake.") + field, text(value), rule);
+  if (!ok) throw ConfigError(std::string("snake.") + field, value_text(value), rule);
 }
 
 void require_positive(const char* field, double value) {

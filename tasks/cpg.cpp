@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -12,16 +11,9 @@
 namespace compctl {
 namespace {
 
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 void require_positive(const char* field, double value) {
   if (!(std::isfinite(value) && value > 0.0))
-    throw ConfigError(std::string("cpg.") + field, text(value), "must be finite and > 0");
+    throw ConfigError(std::string("cpg.") + field, value_text(value), "must be finite and > 0");
 }
 
 void check_table(const char* what, std::span<const double> values, std::size_t n, bool non_negative) {
@@ -42,7 +34,7 @@ void check_table(const char* what, std::span<const double> values, std::size_t n
       message += "[";
       message += std::to_string(i);
       message += "] = ";
-      message += text(values[i]);
+      message += value_text(values[i]);
       message += non_negative ? " must be finite and >= 0" : " must be finite";
       throw std::invalid_argument(message);
     }
@@ -53,11 +45,11 @@ void check_table(const char* what, std::span<const double> values, std::size_t n
 
 void CpgSettings::validate() const {
   if (!(std::isfinite(frequency) && frequency >= 0.0))
-    throw ConfigError("cpg.frequency", text(frequency), "must be finite and >= 0");
+    throw ConfigError("cpg.frequency", value_text(frequency), "must be finite and >= 0");
   if (!(std::isfinite(coupling) && coupling >= 0.0))
-    throw ConfigError("cpg.coupling", text(coupling), "must be finite and >= 0");
+    throw ConfigError("cpg.coupling", value_text(coupling), "must be finite and >= 0");
   require_positive("amplitude_gain", amplitude_gain);
-  if (!std::isfinite(body_waves)) throw ConfigError("cpg.body_waves", text(body_waves), "must be finite");
+  if (!std::isfinite(body_waves)) throw ConfigError("cpg.body_waves", value_text(body_waves), "must be finite");
 }
 
 Cpg::Cpg(int oscillators, const CpgSettings& settings) : settings_(settings) {

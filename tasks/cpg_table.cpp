@@ -1,29 +1,18 @@
 #include "cpg_table.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <compctl/core/error.hpp>
 
 namespace compctl {
-namespace {
-
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
-}  // namespace
 
 void CpgTableRange::validate() const {
   if (!(std::isfinite(amplitude_max) && amplitude_max > 0.0))
-    throw ConfigError("table.amplitude_max", text(amplitude_max), "must be finite and > 0");
+    throw ConfigError("table.amplitude_max", value_text(amplitude_max), "must be finite and > 0");
   if (!(std::isfinite(offset_max) && offset_max >= 0.0))
-    throw ConfigError("table.offset_max", text(offset_max), "must be finite and >= 0");
+    throw ConfigError("table.offset_max", value_text(offset_max), "must be finite and >= 0");
 }
 
 CpgTable decode_cpg_table(const Eigen::Ref<const Eigen::VectorXd>& genes, const CpgTableRange& range) {

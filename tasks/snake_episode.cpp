@@ -3,20 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 
 #include <compctl/core/error.hpp>
 #include <compctl/sims/snake_simulation.hpp>
 
 namespace compctl {
 namespace {
-
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 // A point in the initial frame: origin, axes along and to the left of the initial heading.
 struct Frame {
@@ -73,10 +65,10 @@ void SnakeEpisodeSettings::validate() const {
   if (control_steps < 1 || control_steps > 1000000)
     throw ConfigError("episode.control_steps", std::to_string(control_steps), "must be between 1 and 1000000");
   if (!std::isfinite(distance_reward))
-    throw ConfigError("episode.distance_reward", text(distance_reward), "must be finite");
-  if (!std::isfinite(side_reward)) throw ConfigError("episode.side_reward", text(side_reward), "must be finite");
+    throw ConfigError("episode.distance_reward", value_text(distance_reward), "must be finite");
+  if (!std::isfinite(side_reward)) throw ConfigError("episode.side_reward", value_text(side_reward), "must be finite");
   if (!(std::isfinite(turn_limit) && turn_limit > 0.0))
-    throw ConfigError("episode.turn_limit", text(turn_limit), "must be finite and > 0 (radians)");
+    throw ConfigError("episode.turn_limit", value_text(turn_limit), "must be finite and > 0 (radians)");
   if (reward_mode != SnakeRewardMode::paper && reward_mode != SnakeRewardMode::forward)
     throw ConfigError("episode.reward_mode", std::to_string(static_cast<int>(reward_mode)), "unknown mode");
 }

@@ -5,20 +5,12 @@
 #include <compctl/core/json.hpp>
 #include <initializer_list>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 #include "snake_settings_json.hpp"
 
 namespace compctl {
 namespace {
-
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 std::string indexed(const char* name, std::size_t i) {
   std::string s = name;
@@ -228,7 +220,7 @@ LearnerSettings SnakeExperiment::default_learner() {
 void SnakeExperiment::validate() const {
   locomotion.validate();
   learner.validate("learner");
-  if (!std::isfinite(tau) || tau < 0.0) throw ConfigError("tau", text(tau), "must be finite and >= 0");
+  if (!std::isfinite(tau) || tau < 0.0) throw ConfigError("tau", value_text(tau), "must be finite and >= 0");
 }
 
 nlohmann::json SnakeExperiment::to_json() const {
@@ -351,8 +343,8 @@ void SnakeTrainingState::check(const SnakeExperiment& experiment, std::uint64_t 
     throw StateError(training + ": the saved controller has " + std::to_string(controller.task_count()) + " rows for " +
                      std::to_string(n) + " finished styles");
   if (controller.tau() != experiment.tau)
-    throw StateError(training + ": the saved controller's tau " + text(controller.tau()) + " is not " +
-                     text(experiment.tau));
+    throw StateError(training + ": the saved controller's tau " + value_text(controller.tau()) + " is not " +
+                     value_text(experiment.tau));
   for (std::size_t k = 0; k < n; ++k) {
     const std::string name = objective.task_name(k);
     if (done[k].task != k || done[k].row != k || done[k].name != name || controller.task_name(k) != name)

@@ -12,13 +12,6 @@
 namespace compctl {
 namespace {
 
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
-
 // The initial frame of snake_episode.hpp.
 struct Frame {
   Vec2 origin;
@@ -78,12 +71,12 @@ std::vector<SnakeScheduleEntry> parse_snake_schedule(const std::string& spec, co
 
 void SnakeGoalRule::validate() const {
   if (!(std::isfinite(turn_on) && turn_on > 0.0 && turn_on <= std::numbers::pi))
-    throw ConfigError("goal.turn_on", text(turn_on), "must be in (0, pi] radians");
+    throw ConfigError("goal.turn_on", value_text(turn_on), "must be in (0, pi] radians");
   if (!(std::isfinite(turn_off) && turn_off >= 0.0 && turn_off < turn_on))
-    throw ConfigError("goal.turn_off", text(turn_off), "must be >= 0 and < goal.turn_on (hysteresis)");
+    throw ConfigError("goal.turn_off", value_text(turn_off), "must be >= 0 and < goal.turn_on (hysteresis)");
   if (decision_steps < 1) throw ConfigError("goal.decision_steps", std::to_string(decision_steps), "must be >= 1");
   if (!(std::isfinite(max_turn) && max_turn >= 0.0))
-    throw ConfigError("goal.max_turn", text(max_turn), "must be >= 0 radians (0: no escape)");
+    throw ConfigError("goal.max_turn", value_text(max_turn), "must be >= 0 radians (0: no escape)");
   if (escape_steps < 1) throw ConfigError("goal.escape_steps", std::to_string(escape_steps), "must be >= 1");
 }
 
@@ -96,10 +89,10 @@ SnakeStyle SnakeGoalRule::decide(SnakeStyle current, double bearing) const {
 
 void SnakeGoal::validate() const {
   if (!(std::isfinite(position.x) && std::isfinite(position.y)))
-    throw ConfigError("goal.position", text(position.x) + "," + text(position.y), "must be finite");
-  if (!(std::isfinite(radius) && radius > 0.0)) throw ConfigError("goal.radius", text(radius), "must be > 0 (m)");
+    throw ConfigError("goal.position", value_text(position.x) + "," + value_text(position.y), "must be finite");
+  if (!(std::isfinite(radius) && radius > 0.0)) throw ConfigError("goal.radius", value_text(radius), "must be > 0 (m)");
   if (!(std::isfinite(time_limit) && time_limit > 0.0 && time_limit <= 3600.0))
-    throw ConfigError("goal.time_limit", text(time_limit), "must be in (0, 3600] seconds");
+    throw ConfigError("goal.time_limit", value_text(time_limit), "must be in (0, 3600] seconds");
   rule.validate();
 }
 
@@ -111,7 +104,7 @@ double snake_goal_bearing(Vec2 head, Vec2 centre_of_mass, Vec2 goal) {
 SnakeSteeredRun run_snake_steered(const SnakeLocomotion& objective, const CompositionalController& controller,
                                   int max_steps, double blend, const SnakeStyleChooser& choose,
                                   const SnakeStopRule& stop) {
-  if (!(std::isfinite(blend) && blend >= 0.0)) throw ConfigError("blend", text(blend), "must be >= 0 seconds");
+  if (!(std::isfinite(blend) && blend >= 0.0)) throw ConfigError("blend", value_text(blend), "must be >= 0 seconds");
   if (max_steps < 1 || max_steps > 10000000)
     throw ConfigError("steps", std::to_string(max_steps), "must be between 1 and 10000000 control steps");
   objective.check_controller(controller);
@@ -215,12 +208,12 @@ SnakeSteeredRun run_snake_schedule(const SnakeLocomotion& objective, const Compo
   double elapsed = 0.0;
   for (const SnakeScheduleEntry& e : schedule) {
     if (!(std::isfinite(e.duration) && e.duration > 0.0))
-      throw ConfigError("schedule", to_string(e.style) + ":" + text(e.duration), "durations must be > 0 seconds");
+      throw ConfigError("schedule", to_string(e.style) + ":" + value_text(e.duration), "durations must be > 0 seconds");
     starts.push_back(static_cast<int>(std::lround(elapsed / control_step)));
     elapsed += e.duration;
   }
   const int steps = static_cast<int>(std::lround(elapsed / control_step));
-  if (steps < 1) throw ConfigError("schedule", text(elapsed) + " s", "is shorter than one control step");
+  if (steps < 1) throw ConfigError("schedule", value_text(elapsed) + " s", "is shorter than one control step");
   const SnakeStyleChooser choose = [&](const SnakeSteeringRecord&, int step) {
     std::size_t i = 0;
     while (i + 1 < starts.size() && starts[i + 1] <= step) ++i;

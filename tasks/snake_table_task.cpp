@@ -1,7 +1,6 @@
 #include "snake_table_task.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <compctl/core/error.hpp>
@@ -10,13 +9,6 @@
 
 namespace compctl {
 namespace {
-
-std::string text(double value) {
-  std::ostringstream out;
-  out.precision(17);
-  out << value;
-  return out.str();
-}
 
 double read_number(const nlohmann::json& s, const std::string& owner, const char* field, double fallback) {
   const auto it = s.find(field);
@@ -33,8 +25,8 @@ void SnakeTableSettings::validate() const {
   episode.validate();
   table.validate();
   if (!(std::isfinite(init_lower) && std::isfinite(init_upper) && init_lower < init_upper))
-    throw ConfigError("init_lower", text(init_lower),
-                      "the initial region must be finite with init_lower < init_upper (" + text(init_upper) + ")");
+    throw ConfigError("init_lower", value_text(init_lower),
+                      "the initial region must be finite with init_lower < init_upper (" + value_text(init_upper) + ")");
 }
 
 SnakeTableTask::SnakeTableTask(SnakeStyle style, SnakeTableSettings settings)

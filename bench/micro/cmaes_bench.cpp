@@ -26,8 +26,6 @@ double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(
 
 constexpr int kGenerations = 10;
 
-int default_lambda(int n) { return 4 + static_cast<int>(std::floor(3.0 * std::log(static_cast<double>(n)))); }
-
 std::unique_ptr<compctl::Cmaes> make_cmaes(int n, bool separable, std::uint64_t seed) {
   compctl::CmaesParameters p = compctl::CmaesParameters::preset("cma-es-plain");
   p.separable = separable;
@@ -68,6 +66,9 @@ void BM_CompctlCmaes(benchmark::State& state) {
 }
 
 #ifdef COMPCTL_HAVE_PAGMO
+// pagmo::cmaes takes its population from the caller: the CMA-ES default 4 + floor(3 ln n), as compctl uses.
+int default_lambda(int n) { return 4 + static_cast<int>(std::floor(3.0 * std::log(static_cast<double>(n)))); }
+
 struct PagmoSphere {
   unsigned n = 10;
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
