@@ -238,13 +238,27 @@ TEST(CompctlMpi, ThrowingTaskEndsTheRunWithItsIndexAndEveryRankNonZero) {
       << o.output;
 }
 
-// The pid of rank `rank` of this test's compctl job, once it has used `cpu_seconds` of CPU time (it is
-// then evaluating), or -1 after `wait` seconds.
-pid_t busy_rank(int rank, double cpu_seconds, double wait) {
+// A long snake run (minutes serially) that the tests interrupt. It checkpoints every generation, so that a test
+// can tell when rank 0 has finished one: then every rank is past MPI_Init and serving evaluations. (Its CPU time
+// does not tell: under AddressSanitizer a rank spends seconds of it inside MPI_Init, and a rank stopped there
+// stops the whole job before any evaluation, timeout included.)
+std::string long_snake_run(const fs::path& checkpoint) {
+  return "optimize --task snake-table:left --optimizer cma-es --max-evals 100000 --evaluator mpi --quiet "
+         "--checkpoint-every 1 --checkpoint " +
+         checkpoint.string();
+}
+
+// The pid of rank `rank` of this test's compctl job once the job has written its first checkpoint, or -1 after
+// `wait` seconds.
+pid_t serving_rank(int rank, const fs::path& checkpoint, double wait) {
   const std::string tag_entry = "COMPCTL_TEST_TAG=" + tag();
   const std::string ompi = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank), pmi = "PMI_RANK=" + std::to_string(rank);
   const auto start = Clock::now();
   while (std::chrono::duration<double>(Clock::now() - start).count() < wait) {
+    if (!fs::exists(checkpoint / "checkpoint.json")) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
     for (const auto& entry : fs::directory_iterator("/proc")) {
       const std::string name = entry.path().filename();
       if (name.find_first_not_of("0123456789") != std::string::npos) continue;
@@ -254,30 +268,18 @@ pid_t busy_rank(int rank, double cpu_seconds, double wait) {
       std::stringstream split(environment);
       for (std::string v; std::getline(split, v, '\0');) vars.push_back(v);
       auto has = [&](const std::string& v) { return std::find(vars.begin(), vars.end(), v) != vars.end(); };
-      if (!has(tag_entry) || !(has(ompi) || has(pmi))) continue;
-      // utime and stime, fields 14 and 15 of /proc/PID/stat, counted after the command name's ')'.
-      const std::string stat = read_text(entry.path() / "stat");
-      std::stringstream fields(stat.substr(stat.rfind(')') + 2));
-      std::string field;
-      double ticks = 0.0;
-      for (int i = 3; i <= 15 && fields >> field; ++i)
-        if (i >= 14) ticks += std::stod(field);
-      if (ticks / static_cast<double>(::sysconf(_SC_CLK_TCK)) >= cpu_seconds)
-        return static_cast<pid_t>(std::stol(name));
+      if (has(tag_entry) && (has(ompi) || has(pmi))) return static_cast<pid_t>(std::stol(name));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return -1;  // the job has checkpointed, so its ranks exist: not finding one is a failure
   }
   return -1;
 }
 
-// A long snake run (minutes serially) that the tests interrupt.
-const std::string kLongSnakeRun =
-    "optimize --task snake-table:left --optimizer cma-es --max-evals 100000 --evaluator mpi --quiet";
-
 TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
-  Job job(compctl_under_mpi(3, kLongSnakeRun));
-  const pid_t worker = busy_rank(2, 0.5, 60.0);
-  ASSERT_GT(worker, 0) << "rank 2 never got busy: " << job.output_so_far();
+  const fs::path checkpoint = fresh_dir("killed_worker");
+  Job job(compctl_under_mpi(3, long_snake_run(checkpoint)));
+  const pid_t worker = serving_rank(2, checkpoint, 60.0);
+  ASSERT_GT(worker, 0) << "rank 2 never served: " << job.output_so_far();
   ::kill(worker, SIGKILL);
   const auto killed = Clock::now();
   const Outcome o = job.finish(120.0);
@@ -287,12 +289,14 @@ TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
   EXPECT_NE(o.exit_code, 0) << o.output;
   // Open MPI's mpiexec names the rank and the signal.
   EXPECT_TRUE(std::regex_search(o.output, std::regex("rank 2 .*signal 9"))) << o.output;
+  fs::remove_all(checkpoint);
 }
 
 TEST(CompctlMpi, HungWorkerEndsTheRunAfterTheTimeout) {
-  Job job("COMPCTL_MPI_TIMEOUT=2 " + compctl_under_mpi(3, kLongSnakeRun));
-  const pid_t worker = busy_rank(1, 0.5, 60.0);
-  ASSERT_GT(worker, 0) << "rank 1 never got busy: " << job.output_so_far();
+  const fs::path checkpoint = fresh_dir("hung_worker");
+  Job job("COMPCTL_MPI_TIMEOUT=2 " + compctl_under_mpi(3, long_snake_run(checkpoint)));
+  const pid_t worker = serving_rank(1, checkpoint, 60.0);
+  ASSERT_GT(worker, 0) << "rank 1 never served: " << job.output_so_far();
   ::kill(worker, SIGSTOP);
   const auto stopped = Clock::now();
   const Outcome o = job.finish(120.0);
@@ -303,6 +307,7 @@ TEST(CompctlMpi, HungWorkerEndsTheRunAfterTheTimeout) {
   EXPECT_NE(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("compctl: error: MPI rank 1 sent no result for"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("(timeout 2 s)"), std::string::npos) << o.output;
+  fs::remove_all(checkpoint);
 }
 
 TEST(CompctlMpi, BadTimeoutIsAClearError) {
