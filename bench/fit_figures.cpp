@@ -51,8 +51,10 @@ void learned_vs_target(const std::string& out, const FunctionFitting& objective,
   render_figure(out, "fig4_learned_vs_target", script.str(), 300 * columns, 260 * rows);
 }
 
-// Fig. 5: epochs per function and scenario, bars at the median, error bars from q1 to q3.
-void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& results, const std::vector<std::string>& names) {
+// Fig. 5: epochs per function and scenario, bars at the median, error bars from q1 to q3, and the epoch limit
+// drawn across: a bar that ends on it is a median trial that never reached the threshold.
+void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& results, const std::vector<std::string>& names,
+                 const nlohmann::json& epoch_limit) {
   std::ostringstream data;
   data << "# function scratch_median q1 q3 pretrained_median q1 q3 (epochs; NaN where the scenario lacks it)\n";
   for (const auto& name : names) {
@@ -69,12 +71,23 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
     data << '\n';
   }
   write_output(out, "fig5_epochs.dat", data.str());
-  const std::string script =
-      "set title 'epochs to reach the threshold: median, bars from q1 to q3'\nset style data histogram\n"
-      "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.6 border -1\nset logscale y\n"
-      "set ylabel 'epochs'\nset grid ytics\nset key top left\n"
-      "plot 'fig5_epochs.dat' using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4', '' using 5:6:7 title 'pretrained on B1-B3' lc rgb '#2ca02c'\n";
-  render_figure(out, "fig5_epochs", script);
+  std::ostringstream script;
+  script << "set title 'epochs to reach the threshold: median, bars from q1 to q3'\nset style data histogram\n"
+            "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.6 border -1\nset logscale y\n"
+            "set ylabel 'epochs'\nset grid ytics\nset key top left\n";
+  if (epoch_limit.is_number() && epoch_limit.get<double>() > 0.0) {
+    const std::string limit = number(epoch_limit.get<double>());
+    // Up to the next power of ten with room for the label, so that the log axis keeps its decade labels.
+    const double top = std::pow(10.0, std::ceil(std::log10(epoch_limit.get<double>() * 1.5)));
+    script << "set yrange [*:" << number(top) << "]\n"
+           << "set arrow from graph 0, first " << limit << " to graph 1, first " << limit
+           << " nohead dt 2 lw 2 lc rgb '#d62728' front\n"
+           << "set label 'epoch limit " << limit << ": a bar up to it did not reach the threshold' at graph 0.99, first "
+           << limit << " * 1.25 right tc rgb '#d62728' front\n";
+  }
+  script << "plot 'fig5_epochs.dat' using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4', '' using 5:6:7 title "
+            "'pretrained on B1-B3' lc rgb '#2ca02c'\n";
+  render_figure(out, "fig5_epochs", script.str());
 }
 
 // Fig. 6: the mean gating table of the pretrained scenario, one group per function, log scale.
@@ -137,7 +150,8 @@ void write_fit_figures(const std::string& out, const FunctionFitting& objective,
   std::vector<std::string> names;
   for (std::size_t j = 0; j < objective.task_count(); ++j) names.push_back(objective.task_name(j));
   learned_vs_target(out, objective, results);
-  epochs_bars(out, results, names);
+  const nlohmann::json::json_pointer limit("/experiment/learner/max_epochs");
+  epochs_bars(out, results, names, report.contains(limit) ? report.at(limit) : nlohmann::json());
   gating_table(out, report);
   forgetting(out, report);
 }
