@@ -184,7 +184,8 @@ std::string summary_table(const std::vector<Summary>& rows, const Measure& measu
 // Box plots per optimiser of the measure that matters: for a plain task the best fitness of every trial and the
 // evaluations to target of the successful ones; for a fitting target the final error and the epochs and
 // evaluations to the threshold; for a snake style the final reward.
-void write_distribution_figure(const std::string& out, const std::vector<std::string>& names,
+// Returns whether the PNG was made (gnuplot may be missing).
+bool write_distribution_figure(const std::string& out, const std::vector<std::string>& names,
                                const std::vector<TrialRecord>& records, const std::string& task,
                                const Measure& measure) {
   std::ostringstream data;
@@ -222,9 +223,11 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
   std::string all;
   for (std::size_t i = 0; i < names.size(); ++i) all += (i ? " " : "") + std::to_string(i);
   auto reached_panel = [&](const std::string& column) {
+    // An empty panel with a range that suits a linear and a log axis alike (a log axis refuses 0).
     return reached.empty() ? std::string(
                                  "set label 1 'no trial reached the target' at graph 0.5, graph 0.5 center\n"
-                                 "set yrange [0:1]\nplot NaN notitle\nunset label 1\nset yrange [*:*]\n")
+                                 "set yrange [1:10]\nunset ytics\nplot NaN notitle\nunset label 1\nset ytics\n"
+                                 "set yrange [*:*]\n")
                            : panel(column, reached);
   };
   std::string script;
@@ -235,8 +238,7 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
                        : std::string();
     script = "set title 'compare on " + task + ": final reward per trial (higher is better)'\n" + common + target_line +
              "set ylabel 'reward'\n" + panel("5", all);
-    render_figure(out, "compare", script, 700, 500);
-    return;
+    return render_figure(out, "compare", script, 700, 500);
   }
   if (measure.kind == ProblemMeasure::error) {
     script = "set multiplot layout 1,3 title 'compare on " + task +
@@ -244,14 +246,13 @@ void write_distribution_figure(const std::string& out, const std::vector<std::st
              "set logscale y\nset format y '%g'\nset title 'final error per trial'\n" + panel("2", all) +
              "set title 'epochs to threshold (successful trials)'\n" + reached_panel("4") +
              "set title 'evaluations to threshold (successful trials)'\n" + reached_panel("3") + "unset multiplot\n";
-    render_figure(out, "compare", script, 1500, 500);
-    return;
+    return render_figure(out, "compare", script, 1500, 500);
   }
   script = "set multiplot layout 1,2 title 'compare on " + task + "'\n" + common +
            "set logscale y\nset format y '%g'\nset title 'best fitness per trial'\n" + panel("2", all) +
            "unset logscale y\nset format y '%g'\nset title 'evaluations to target (successful trials)'\n" +
            reached_panel("3") + "unset multiplot\n";
-  render_figure(out, "compare", script, 1100, 500);
+  return render_figure(out, "compare", script, 1100, 500);
 }
 
 struct CompareCommand {
@@ -444,6 +445,7 @@ struct CompareCommand {
     const bool error_measure = measure.kind == ProblemMeasure::error;
     const bool reward_measure = measure.kind == ProblemMeasure::reward;
 
+    bool figure = false;
     if (!out.empty()) {
       nlohmann::json runs = nlohmann::json::array(), summary = nlohmann::json::array();
       std::ostringstream trials_csv, summary_csv;
@@ -537,7 +539,7 @@ struct CompareCommand {
       write_output(out, "compare.json", report.dump(1) + "\n");
       write_output(out, "compare.csv", summary_csv.str());
       write_output(out, "trials.csv", trials_csv.str());
-      write_distribution_figure(out, names, records, family->name(), measure);
+      figure = write_distribution_figure(out, names, records, family->name(), measure);
     }
     if (compositional) {
       const nlohmann::json d = family->describe();
@@ -560,7 +562,9 @@ struct CompareCommand {
                   has_target ? short_number(*measure.target).c_str() : "none",
                   static_cast<unsigned long long>(budget.max_evaluations), table.c_str());
     }
-    if (!out.empty()) std::printf("\nwritten %s/compare.json, compare.csv, trials.csv\n", out.c_str());
+    if (!out.empty())
+      std::printf("\nwritten %s/compare.json, compare.csv, trials.csv%s%s\n", out.c_str(), figure ? ", compare.png" : "",
+                  bases.empty() ? "" : ", basis/ (one controller file per seed)");
     if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
     if (session.resuming())
       std::printf("resumed after %zu finished runs, at generation %llu of the run under way\n", resumed_runs,

@@ -126,6 +126,20 @@ TEST(CompareCompositional, SnakeMeasuresTheRewardAgainstATargetInRewardUnits) {
   fs::remove_all(dir);
 }
 
+// With no trial at the threshold the two "to threshold" panels are empty: the figure is still drawn (gnuplot
+// refused the empty panel's range on the log axis once, and the figure was missing).
+TEST(CompareCompositional, FigureIsDrawnWhenNoTrialReachesTheThreshold) {
+  const fs::path dir = fresh_dir("unreached");
+  const Outcome o = compctl("compare " + kTinyFit + " --optimizers cma-es --trials 2 --max-evals 40 --target 1e-300 "
+                            "--quiet --out " + dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_EQ(read_json(dir / "compare.json")["summary"][0]["successes"], 0);
+  EXPECT_TRUE(fs::exists(dir / "compare.png")) << read_text(dir / "compare.gp.log");
+  EXPECT_NE(o.output.find("trials.csv, compare.png, basis/"), std::string::npos) << o.output;
+  EXPECT_EQ(o.output.find("gnuplot failed"), std::string::npos) << o.output;
+  fs::remove_all(dir);
+}
+
 TEST(CompareCompositional, DefaultBudgetsAreThePapers) {
   // snake:straight has no basis; 600 episodes of 3 control steps are quick.
   const fs::path dir = fresh_dir("budget");
