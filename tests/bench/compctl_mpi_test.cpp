@@ -239,9 +239,9 @@ TEST(CompctlMpi, ThrowingTaskEndsTheRunWithItsIndexAndEveryRankNonZero) {
 }
 
 // A long snake run (minutes serially) that the tests interrupt. It checkpoints every generation, so that a test
-// can tell when rank 0 has finished one: then every rank is past MPI_Init and serving evaluations. (Its CPU time
-// does not tell: under AddressSanitizer a rank spends seconds of it inside MPI_Init, and a rank stopped there
-// stops the whole job before any evaluation, timeout included.)
+// can tell when rank 0 is past MPI_Init and sending work. (A rank's CPU time does not tell: under AddressSanitizer
+// on a loaded machine a rank can spend the 0.5 s these tests once waited for inside MPI_Init, and a rank stopped
+// there hangs the whole job inside MPI_Init, before compctl's timeout can start.)
 std::string long_snake_run(const fs::path& checkpoint) {
   return "optimize --task snake-table:left --optimizer cma-es --max-evals 100000 --evaluator mpi --quiet "
          "--checkpoint-every 1 --checkpoint " +
