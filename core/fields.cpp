@@ -1,0 +1,51 @@
+#include "fields.hpp"
+
+#include <cmath>
+
+namespace compctl {
+
+Rule positive() {
+  return {[](double x) { return std::isfinite(x) && x > 0.0; }, "must be finite and > 0"};
+}
+
+Rule non_negative() {
+  return {[](double x) { return std::isfinite(x) && x >= 0.0; }, "must be finite and >= 0"};
+}
+
+Rule finite() {
+  return {[](double x) { return std::isfinite(x); }, "must be finite"};
+}
+
+Rule between(double lo, double hi) {
+  return {[lo, hi](double x) { return x >= lo && x <= hi; },
+          "must be between " + value_text(lo) + " and " + value_text(hi)};
+}
+
+Rule at_least(double lo, std::string text) {
+  if (text.empty()) text = "must be >= " + value_text(lo);
+  return {[lo](double x) { return x >= lo; }, std::move(text)};
+}
+
+Rule open_interval(double lo, double hi, std::string text) {
+  return {[lo, hi](double x) { return std::isfinite(x) && x > lo && x < hi; }, std::move(text)};
+}
+
+std::string setting_text(const nlohmann::json& value) {
+  return value.is_number_float() ? value_text(value.get<double>()) : value.dump();
+}
+
+namespace detail {
+
+void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, const std::vector<std::string>& known) {
+  for (const auto& [key, value] : j.items()) {
+    bool found = false;
+    for (const std::string& k : known) found = found || k == key;
+    if (found) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw ConfigError(owner + "." + key, value.dump(), "unknown setting; known: " + list);
+  }
+}
+
+}  // namespace detail
+}  // namespace compctl
