@@ -60,6 +60,9 @@ add_subdirectory(tasks)
 add_library(compctl INTERFACE)
 add_library(compctl::compctl ALIAS compctl)
 target_link_libraries(compctl INTERFACE compctl_core compctl_optimizers compctl_sims compctl_tasks)
+if(COMPCTL_WITH_MPI)
+  target_link_libraries(compctl INTERFACE compctl_mpi)
+endif()
 set_target_properties(compctl PROPERTIES EXPORT_NAME compctl)
 
 if(COMPCTL_BUILD_BENCH)
@@ -76,14 +79,11 @@ if(COMPCTL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# The installed package: find_package(compctl) then target_link_libraries(app compctl::compctl).
+# The installed package: find_package(compctl [COMPONENTS core optimizers sims tasks mpi]) then
+# target_link_libraries(app compctl::optimizers) (or compctl::compctl for all). Each component has its own
+# targets file and finds only its own dependencies (cmake/compctlConfig.cmake.in).
 include(CMakePackageConfigHelpers)
-install(TARGETS compctl compctl_core compctl_optimizers compctl_sims compctl_tasks
-        EXPORT compctlTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT compctlTargets NAMESPACE compctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)
+compctl_install_component(compctl all)
 configure_package_config_file(cmake/compctlConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/compctlConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/compctlConfigVersion.cmake COMPATIBILITY SameMinorVersion)

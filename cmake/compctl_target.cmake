@@ -1,15 +1,35 @@
 # compctl_library(NAME folder): one library per top-level folder, sources found by glob so that adding a
-# concept means adding its .hpp/.cpp pair and nothing else. Headers install under include/compctl/<folder>/.
+# concept means adding its .hpp/.cpp pair and nothing else. Headers install under include/compctl/<folder>/,
+# except those under <folder>/detail/ (internal: the sources include them, users never need to).
+
+# The flags of compctl's own code (libraries, tests, examples, the program), never of a project that uses the
+# installed package: warnings, and the same build gives the same bytes (no FMA contraction, never -ffast-math).
 function(compctl_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off)
   if(COMPCTL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(COMPCTL_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+  # Eigen must not start threads of its own inside our OpenMP regions.
+  target_compile_definitions(${target} PRIVATE EIGEN_DONT_PARALLELIZE)
+  if(COMPCTL_WITH_MPI)
+    target_compile_definitions(${target} PRIVATE COMPCTL_HAVE_MPI=1)
+  endif()
 endfunction()
 
+include(${CMAKE_CURRENT_LIST_DIR}/compctl_dependencies.cmake)
+
+# compctl_library(name folder [USES folders its sources may include...] [INTERNAL headers not installed...])
 function(compctl_library name folder)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "USES;INTERNAL")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+  file(GLOB detail_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/detail/*.hpp)
+  foreach(internal ${arg_INTERNAL})
+    list(REMOVE_ITEM headers ${CMAKE_CURRENT_SOURCE_DIR}/${internal})
+  endforeach()
   add_library(${name} ${sources})
   add_library(compctl::${folder} ALIAS ${name})
   # Our headers use C++20, so every user of them compiles as C++20 too.
@@ -20,11 +40,21 @@ function(compctl_library name folder)
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/compctl)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/compctl/${folder} SYMBOLIC)
-  # Same build, same bytes: no FMA contraction, never -ffast-math.
-  target_compile_options(${name} PUBLIC -ffp-contract=off)
-  if(COMPCTL_NATIVE)
-    target_compile_options(${name} PUBLIC -march=native)
-  endif()
   compctl_warnings(${name})
   install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/compctl/${folder})
+  if(detail_headers)
+    install(FILES ${detail_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/compctl/${folder}/detail)
+  endif()
+  compctl_install_component(${name} ${folder})
+  compctl_check_includes(${folder} ${arg_USES})
+endfunction()
+
+# compctl_install_component(target component): the target and its own targets file, which the package's
+# config loads only when the component is asked for (so that a user of core never needs Box2D).
+function(compctl_install_component target component)
+  install(TARGETS ${target} EXPORT compctl_${component}_targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT compctl_${component}_targets NAMESPACE compctl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/compctl)
 endfunction()

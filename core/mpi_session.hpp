@@ -1,9 +1,7 @@
 #pragma once
 /// MpiSession: MPI for the lifetime of one object (MPI_Init_thread to MPI_Finalize) and the communicator
-/// that compctl's MPI evaluator talks over. Part of compctl only when it is built with COMPCTL_WITH_MPI.
-#ifndef COMPCTL_HAVE_MPI
-#error "compctl was built without MPI: reconfigure it with -DCOMPCTL_WITH_MPI=ON (needs an MPI, e.g. libopenmpi-dev)"
-#endif
+/// that compctl's MPI evaluator talks over. In the library compctl::mpi, built when compctl is configured with
+/// COMPCTL_WITH_MPI.
 #include <mpi.h>
 
 namespace compctl {

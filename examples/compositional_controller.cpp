@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include <compctl/core/evaluator.hpp>
+#include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/compositional_controller.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
 #include <compctl/tasks/recurrent_network.hpp>
@@ -41,6 +42,7 @@ class Rhythms : public compctl::OpenLoopObjective {
 };
 
 int main(int argc, char** argv) {
+  compctl::register_builtin_optimizers();
   const std::string path = argc > 1 ? argv[1] : "rhythms_controller.json";
   const Rhythms objective;
   compctl::LearnerSettings settings;  // CMA-ES, error threshold 0.9, at most 20000 generations per task

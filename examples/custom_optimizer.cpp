@@ -32,7 +32,9 @@ class OnePlusOne : public compctl::Optimizer {
     sigma_ *= success ? std::exp(0.8) : std::exp(-0.2);  // neutral at a 1/5 success rate
   }
   nlohmann::json do_save_state() const override {
-    return {{"sigma", sigma_}, {"parent", compctl::vector_to_json(parent_)}, {"parent_fitness", compctl::double_to_json(parent_fitness_)}};
+    return {{"sigma", sigma_},
+            {"parent", compctl::vector_to_json(parent_)},
+            {"parent_fitness", compctl::double_to_json(parent_fitness_)}};
   }
   void do_load_state(const nlohmann::json& s) override {
     sigma_ = s.at("sigma").get<double>();
@@ -47,6 +49,7 @@ class OnePlusOne : public compctl::Optimizer {
 };
 
 int main() {
+  compctl::register_builtin_optimizers();
   compctl::register_optimizer({"one-plus-one", "(1+1)-ES with the 1/5th rule (example)",
                                [](const compctl::SearchSpace& space, const nlohmann::json& p, std::uint64_t seed) {
                                  return std::make_unique<OnePlusOne>(space, p.value("sigma0", 1.0), seed);

@@ -28,6 +28,7 @@ class StyblinskiTang : public compctl::Task {
 };
 
 int main() {
+  compctl::register_builtin_optimizers();
   const StyblinskiTang task(5);
   const std::uint64_t seed = 7;
   auto optimizer = compctl::make_optimizer("cma-es", task.search_space(), {}, seed);
@@ -38,7 +39,8 @@ int main() {
   options.budget.target = -39.16599 * 5;
   const compctl::RunResult result = compctl::run(*optimizer, task, evaluator, options);
   std::printf("best %.6f after %llu evaluations (%s)\nx =", result.best.fitness,
-              static_cast<unsigned long long>(result.evaluations), std::string(compctl::stop_message(result.stop_reason)).c_str());
+              static_cast<unsigned long long>(result.evaluations),
+              std::string(compctl::stop_message(result.stop_reason)).c_str());
   for (double xi : result.best.x) std::printf(" %.4f", xi);
   std::printf("\n");
   return result.best.fitness < -39.16 * 5 ? 0 : 1;

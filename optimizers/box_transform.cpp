@@ -1,4 +1,4 @@
-#include "box_transform.hpp"
+#include "detail/box_transform.hpp"
 
 #include <algorithm>
 #include <cmath>

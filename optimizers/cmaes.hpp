@@ -27,9 +27,9 @@
 #include <string>
 #include <vector>
 
-#include "box_transform.hpp"
+#include <compctl/core/optimizer_registry.hpp>
 #include "cmaes_parameters.hpp"
-#include "registry.hpp"
+#include "detail/box_transform.hpp"
 
 namespace compctl {
 

@@ -1,11 +1,9 @@
 #include "cmaes_parameters.hpp"
 
 #include <cmath>
-#include <cstdint>
-#include <limits>
 #include <stdexcept>
 
-#include "parameters.hpp"
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 namespace {
@@ -13,48 +11,31 @@ namespace {
 // Far beyond any useful population, but small enough that n * popsize samples stay allocatable.
 constexpr int kMaxPopsize = 1000000;
 
-// nlohmann converts 2.5 to the int 2 and 1e10 to garbage without complaint; a parameter file with
-// either is a mistake worth naming.
-void read_int(const std::string& owner, const nlohmann::json& overrides, const char* field, int& target) {
-  const auto it = overrides.find(field);
-  if (it == overrides.end()) return;
-  if (!it->is_number_integer()) throw ConfigError(owner + "." + field, it->dump(), "must be an integer");
-  const auto value = it->get<std::int64_t>();
-  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
-    throw ConfigError(owner + "." + field, it->dump(), "is out of range");
-  target = static_cast<int>(value);
+const EnumNames<CmaesRestarts>& restarts_names() {
+  static const EnumNames<CmaesRestarts> names{
+      {"none", CmaesRestarts::none}, {"ipop", CmaesRestarts::ipop}, {"bipop", CmaesRestarts::bipop}};
+  return names;
 }
-
-void read_optional_int(const std::string& owner, const nlohmann::json& overrides, const char* field,
-                       std::optional<int>& target) {
-  const auto it = overrides.find(field);
-  if (it == overrides.end()) return;
-  if (it->is_null()) {
-    target.reset();
-    return;
-  }
-  int value = 0;
-  read_int(owner, overrides, field, value);
-  target = value;
-}
-
-void read_optional_double(const std::string& owner, const nlohmann::json& overrides, const char* field,
-                          std::optional<double>& target) {
-  const auto it = overrides.find(field);
-  if (it == overrides.end()) return;
-  if (it->is_null()) {
-    target.reset();
-    return;
-  }
-  double value = 0.0;
-  read_field(owner, overrides, field, value);
-  target = value;
-}
-
-nlohmann::json optional_json(const std::optional<int>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
-nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 }  // namespace
+
+// The parameters' one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
+template <typename V>
+void visit(CmaesParameters& p, V&& v) {
+  v("popsize", p.popsize, between(2, kMaxPopsize));
+  v("mu", p.mu, at_least(1));
+  v("sigma0", p.sigma0, positive());
+  v("active", p.active);
+  v("separable", p.separable);
+  v("restarts", p.restarts, restarts_names());
+  v("max_restarts", p.max_restarts, between(0, 1000));
+  v("incpopsize", p.incpopsize, between(1, 100));
+  v("tolfun", p.tolfun, non_negative());
+  v("tolx", p.tolx, non_negative());
+  v("tolconditioncov", p.tolconditioncov, Rule{[](double x) { return x > 1.0; }, "must be > 1"});
+  v("tolstagnation", p.tolstagnation, at_least(2));
+  v("tolflatfitness", p.tolflatfitness, at_least(0));
+}
 
 std::string_view restarts_name(CmaesRestarts restarts) {
   switch (restarts) {
@@ -87,22 +68,9 @@ CmaesParameters CmaesParameters::preset(std::string_view variant) {
 }
 
 void CmaesParameters::validate(const std::string& owner) const {
-  if (popsize)
-    require(*popsize >= 2 && *popsize <= kMaxPopsize, owner, "popsize", *popsize,
-            "must be between 2 and " + std::to_string(kMaxPopsize));
-  if (mu) {
-    require(*mu >= 1, owner, "mu", *mu, "must be >= 1");
-    if (popsize) require(*mu <= *popsize, owner, "mu", *mu, "must be <= popsize (" + std::to_string(*popsize) + ")");
-  }
-  if (sigma0) require(std::isfinite(*sigma0) && *sigma0 > 0.0, owner, "sigma0", *sigma0, "must be finite and > 0");
-  require(max_restarts >= 0 && max_restarts <= 1000, owner, "max_restarts", max_restarts, "must be between 0 and 1000");
-  require(std::isfinite(incpopsize) && incpopsize >= 1.0 && incpopsize <= 100.0, owner, "incpopsize", incpopsize,
-          "must be between 1 and 100");
-  require(std::isfinite(tolfun) && tolfun >= 0.0, owner, "tolfun", tolfun, "must be finite and >= 0");
-  require(std::isfinite(tolx) && tolx >= 0.0, owner, "tolx", tolx, "must be finite and >= 0");
-  require(tolconditioncov > 1.0, owner, "tolconditioncov", tolconditioncov, "must be > 1");
-  if (tolstagnation) require(*tolstagnation >= 2, owner, "tolstagnation", *tolstagnation, "must be >= 2");
-  require(tolflatfitness >= 0, owner, "tolflatfitness", tolflatfitness, "must be >= 0");
+  check_fields(*this, owner);
+  if (mu && popsize)
+    require(*mu <= *popsize, owner + ".mu", *mu, "must be <= popsize (" + std::to_string(*popsize) + ")");
 }
 
 CmaesParameters CmaesParameters::resolved(const SearchSpace& space, const std::string& owner) const {
@@ -123,51 +91,12 @@ CmaesParameters CmaesParameters::resolved(const SearchSpace& space, const std::s
 CmaesParameters CmaesParameters::from_json(const std::string& owner, const nlohmann::json& overrides,
                                            const CmaesParameters& defaults) {
   if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "parameters must be a JSON object");
-  reject_unknown_fields(owner, overrides,
-                        {"popsize", "mu", "sigma0", "active", "separable", "restarts", "max_restarts", "incpopsize",
-                         "tolfun", "tolx", "tolconditioncov", "tolstagnation", "tolflatfitness"});
   CmaesParameters p = defaults;
-  read_optional_int(owner, overrides, "popsize", p.popsize);
-  read_optional_int(owner, overrides, "mu", p.mu);
-  read_optional_double(owner, overrides, "sigma0", p.sigma0);
-  read_field(owner, overrides, "active", p.active);
-  read_field(owner, overrides, "separable", p.separable);
-  if (const auto it = overrides.find("restarts"); it != overrides.end()) {
-    const std::string name = it->is_string() ? it->get<std::string>() : "";
-    if (name == "none")
-      p.restarts = CmaesRestarts::none;
-    else if (name == "ipop")
-      p.restarts = CmaesRestarts::ipop;
-    else if (name == "bipop")
-      p.restarts = CmaesRestarts::bipop;
-    else
-      throw ConfigError(owner + ".restarts", it->dump(), "must be \"none\", \"ipop\" or \"bipop\"");
-  }
-  read_int(owner, overrides, "max_restarts", p.max_restarts);
-  read_field(owner, overrides, "incpopsize", p.incpopsize);
-  read_field(owner, overrides, "tolfun", p.tolfun);
-  read_field(owner, overrides, "tolx", p.tolx);
-  read_field(owner, overrides, "tolconditioncov", p.tolconditioncov);
-  read_optional_int(owner, overrides, "tolstagnation", p.tolstagnation);
-  read_int(owner, overrides, "tolflatfitness", p.tolflatfitness);
+  read_fields(overrides, owner, p);
   p.validate(owner);
   return p;
 }
 
-nlohmann::json CmaesParameters::to_json() const {
-  return {{"popsize", optional_json(popsize)},
-          {"mu", optional_json(mu)},
-          {"sigma0", optional_json(sigma0)},
-          {"active", active},
-          {"separable", separable},
-          {"restarts", std::string(restarts_name(restarts))},
-          {"max_restarts", max_restarts},
-          {"incpopsize", incpopsize},
-          {"tolfun", tolfun},
-          {"tolx", tolx},
-          {"tolconditioncov", tolconditioncov},
-          {"tolstagnation", optional_json(tolstagnation)},
-          {"tolflatfitness", tolflatfitness}};
-}
+nlohmann::json CmaesParameters::to_json() const { return fields_to_json(*this); }
 
 }  // namespace compctl

@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "parameters.hpp"
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 namespace {
@@ -216,67 +216,52 @@ void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) {
 
 // ---- config ----
 
+// The config's one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
+template <typename V>
+void visit(GaussianBernoulliRbmConfig& c, V&& v) {
+  v("visible", c.visible, at_least(1));
+  v("hidden", c.hidden, at_least(1));
+  v("per_unit_variance", c.per_unit_variance);
+  v("variance", c.variance, positive());
+  v("learn_variance", c.learn_variance);
+  v("min_variance", c.min_variance, positive());
+  v("max_variance", c.max_variance);
+  v("hidden_bias", c.hidden_bias,
+    EnumNames<HiddenBiasConvention>{{"plain", HiddenBiasConvention::plain},
+                                    {"over-variance", HiddenBiasConvention::over_variance}});
+}
+
 void GaussianBernoulliRbmConfig::validate() const {
-  require(visible >= 1, kOwner, "visible", visible, "must be >= 1");
-  require(hidden >= 1, kOwner, "hidden", hidden, "must be >= 1");
-  require(std::isfinite(variance) && variance > 0.0, kOwner, "variance", double_to_json(variance),
-          "must be finite and > 0");
-  require(std::isfinite(min_variance) && min_variance > 0.0, kOwner, "min_variance", double_to_json(min_variance),
-          "must be finite and > 0");
-  require(std::isfinite(max_variance) && max_variance >= min_variance, kOwner, "max_variance",
-          double_to_json(max_variance), "must be finite and >= min_variance");
+  const std::string owner = kOwner;
+  check_fields(*this, owner);
+  require(std::isfinite(max_variance) && max_variance >= min_variance, owner + ".max_variance", max_variance,
+          "must be finite and >= min_variance");
   if (learn_variance)
-    require(variance >= min_variance && variance <= max_variance, kOwner, "variance", variance,
+    require(variance >= min_variance && variance <= max_variance, owner + ".variance", variance,
             "must lie in [min_variance, max_variance] when the variance is learned");
-  require(!(per_unit_variance && hidden_bias == HiddenBiasConvention::over_variance), kOwner, "hidden_bias",
+  require(!(per_unit_variance && hidden_bias == HiddenBiasConvention::over_variance), owner + ".hidden_bias",
           std::string(convention_name(hidden_bias)), "over-variance needs a shared variance (per_unit_variance false)");
 }
 
 GaussianBernoulliRbmConfig GaussianBernoulliRbmConfig::from_json(const nlohmann::json& j) {
-  reject_unknown_fields(kOwner, j,
-                        {"visible", "hidden", "per_unit_variance", "variance", "learn_variance", "min_variance",
-                         "max_variance", "hidden_bias"});
   GaussianBernoulliRbmConfig c;
-  read_field(kOwner, j, "visible", c.visible);
-  read_field(kOwner, j, "hidden", c.hidden);
-  read_field(kOwner, j, "per_unit_variance", c.per_unit_variance);
-  read_field(kOwner, j, "variance", c.variance);
-  read_field(kOwner, j, "learn_variance", c.learn_variance);
-  read_field(kOwner, j, "min_variance", c.min_variance);
-  read_field(kOwner, j, "max_variance", c.max_variance);
-  std::string convention = convention_name(c.hidden_bias);
-  read_field(kOwner, j, "hidden_bias", convention);
-  if (convention == "plain")
-    c.hidden_bias = HiddenBiasConvention::plain;
-  else if (convention == "over-variance")
-    c.hidden_bias = HiddenBiasConvention::over_variance;
-  else
-    throw ConfigError(std::string(kOwner) + ".hidden_bias", "\"" + convention + "\"", "must be plain or over-variance");
+  read_fields(j, kOwner, c);
   c.validate();
   return c;
 }
 
-nlohmann::json GaussianBernoulliRbmConfig::to_json() const {
-  return {{"visible", visible},
-          {"hidden", hidden},
-          {"per_unit_variance", per_unit_variance},
-          {"variance", variance},
-          {"learn_variance", learn_variance},
-          {"min_variance", min_variance},
-          {"max_variance", max_variance},
-          {"hidden_bias", convention_name(hidden_bias)}};
-}
+nlohmann::json GaussianBernoulliRbmConfig::to_json() const { return fields_to_json(*this); }
 
 void CdSettings::validate() const {
-  require(steps >= 1, "cd", "steps", steps, "must be >= 1");
-  require(std::isfinite(learning_rate) && learning_rate > 0.0, "cd", "learning_rate", double_to_json(learning_rate),
+  require(steps >= 1, "cd.steps", steps, "must be >= 1");
+  require(std::isfinite(learning_rate) && learning_rate > 0.0, "cd.learning_rate", learning_rate,
           "must be finite and > 0");
-  require(momentum >= 0.0 && momentum < 1.0, "cd", "momentum", double_to_json(momentum), "must be in [0, 1)");
-  require(std::isfinite(weight_decay) && weight_decay >= 0.0, "cd", "weight_decay", double_to_json(weight_decay),
+  require(momentum >= 0.0 && momentum < 1.0, "cd.momentum", momentum, "must be in [0, 1)");
+  require(std::isfinite(weight_decay) && weight_decay >= 0.0, "cd.weight_decay", weight_decay,
           "must be finite and >= 0");
-  require(std::isfinite(max_gradient_norm) && max_gradient_norm >= 0.0, "cd", "max_gradient_norm",
-          double_to_json(max_gradient_norm), "must be finite and >= 0 (0: no clipping)");
-  require(std::isfinite(gradient_scale) && gradient_scale > 0.0, "cd", "gradient_scale", double_to_json(gradient_scale),
+  require(std::isfinite(max_gradient_norm) && max_gradient_norm >= 0.0, "cd.max_gradient_norm", max_gradient_norm,
+          "must be finite and >= 0 (0: no clipping)");
+  require(std::isfinite(gradient_scale) && gradient_scale > 0.0, "cd.gradient_scale", gradient_scale,
           "must be finite and > 0");
 }
 

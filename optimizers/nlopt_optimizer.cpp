@@ -10,8 +10,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <compctl/core/fields.hpp>
 #include "nlopt_run.hpp"
-#include "parameters.hpp"
 
 namespace compctl {
 namespace {
@@ -114,54 +114,42 @@ StopReason stop_for(int result) {
   }
 }
 
-void require_finite_nonnegative(double v, const std::string& owner, const char* field) {
-  require(std::isfinite(v) && v >= 0.0, owner, field, v, "must be a finite number >= 0");
-}
-
 }  // namespace
 
+// The parameters' one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
+template <typename V>
+void visit(NloptParameters& p, V&& v) {
+  const Rule tolerance{[](double x) { return std::isfinite(x) && x >= 0.0; }, "must be a finite number >= 0"};
+  v("xtol_rel", p.xtol_rel, tolerance);
+  v("xtol_abs", p.xtol_abs, tolerance);
+  v("ftol_rel", p.ftol_rel, tolerance);
+  v("ftol_abs", p.ftol_abs, tolerance);
+  v("maxeval", p.maxeval, at_least(0, "must be >= 0 (0: no limit of NLopt's own)"));
+  v("initial_step", p.initial_step,
+    Rule{[](double x) { return std::isfinite(x) && x > 0.0; },
+         "must be > 0 (a fraction of the initial region's width)"});
+  v("population", p.population, at_least(0, "must be >= 0 (0: NLopt's default)"));
+  v("local_algorithm", p.local_algorithm);
+  v("start", p.start);
+  v("global_box", p.global_box, Rule{[](double x) { return std::isfinite(x) && x >= 1.0; }, "must be >= 1"});
+}
+
 void NloptParameters::validate(const std::string& owner) const {
-  require_finite_nonnegative(xtol_rel, owner, "xtol_rel");
-  require_finite_nonnegative(xtol_abs, owner, "xtol_abs");
-  require_finite_nonnegative(ftol_rel, owner, "ftol_rel");
-  require_finite_nonnegative(ftol_abs, owner, "ftol_abs");
-  require(maxeval >= 0, owner, "maxeval", maxeval, "must be >= 0 (0: no limit of NLopt's own)");
-  require(std::isfinite(initial_step) && initial_step > 0.0, owner, "initial_step", initial_step,
-          "must be > 0 (a fraction of the initial region's width)");
-  require(population >= 0, owner, "population", population, "must be >= 0 (0: NLopt's default)");
+  check_fields(*this, owner);
   const std::vector<std::string> all = NloptOptimizer::algorithms();
   require(local_algorithm.rfind("LN_", 0) == 0 && std::find(all.begin(), all.end(), local_algorithm) != all.end(),
-          owner, "local_algorithm", local_algorithm, "must be a derivative-free local NLopt algorithm (LN_*)");
-  require(start == "uniform" || start == "center", owner, "start", start, "must be \"uniform\" or \"center\"");
-  require(std::isfinite(global_box) && global_box >= 1.0, owner, "global_box", global_box, "must be >= 1");
+          owner + ".local_algorithm", local_algorithm, "must be a derivative-free local NLopt algorithm (LN_*)");
+  require(start == "uniform" || start == "center", owner + ".start", start, "must be \"uniform\" or \"center\"");
 }
 
 NloptParameters NloptParameters::from_json(const std::string& owner, const nlohmann::json& overrides) {
-  reject_unknown_fields(owner, overrides,
-                        {"xtol_rel", "xtol_abs", "ftol_rel", "ftol_abs", "maxeval", "initial_step", "population",
-                         "local_algorithm", "start", "global_box"});
   NloptParameters p;
-  read_field(owner, overrides, "xtol_rel", p.xtol_rel);
-  read_field(owner, overrides, "xtol_abs", p.xtol_abs);
-  read_field(owner, overrides, "ftol_rel", p.ftol_rel);
-  read_field(owner, overrides, "ftol_abs", p.ftol_abs);
-  read_field(owner, overrides, "maxeval", p.maxeval);
-  read_field(owner, overrides, "initial_step", p.initial_step);
-  read_field(owner, overrides, "population", p.population);
-  read_field(owner, overrides, "local_algorithm", p.local_algorithm);
-  read_field(owner, overrides, "start", p.start);
-  read_field(owner, overrides, "global_box", p.global_box);
+  read_fields(overrides, owner, p);
   p.validate(owner);
   return p;
 }
 
-nlohmann::json NloptParameters::to_json() const {
-  return {{"xtol_rel", xtol_rel},     {"xtol_abs", xtol_abs},
-          {"ftol_rel", ftol_rel},     {"ftol_abs", ftol_abs},
-          {"maxeval", maxeval},       {"initial_step", initial_step},
-          {"population", population}, {"local_algorithm", local_algorithm},
-          {"start", start},           {"global_box", global_box}};
-}
+nlohmann::json NloptParameters::to_json() const { return fields_to_json(*this); }
 
 std::vector<std::string> NloptOptimizer::algorithms() {
   static const std::vector<std::string> available = [] {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "registry.hpp"
+#include <compctl/core/optimizer_registry.hpp>
 
 namespace compctl {
 

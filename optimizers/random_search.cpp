@@ -1,20 +1,24 @@
 #include "random_search.hpp"
 
-#include "parameters.hpp"
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 
-void RandomSearchParameters::validate() const { require(batch >= 1, "random-search", "batch", batch, "must be >= 1"); }
+template <typename V>
+void visit(RandomSearchParameters& p, V&& v) {
+  v("batch", p.batch, at_least(1));
+}
+
+void RandomSearchParameters::validate() const { check_fields(*this, "random-search"); }
 
 RandomSearchParameters RandomSearchParameters::from_json(const nlohmann::json& overrides) {
-  reject_unknown_fields("random-search", overrides, {"batch"});
   RandomSearchParameters p;
-  read_field("random-search", overrides, "batch", p.batch);
+  read_fields(overrides, "random-search", p);
   p.validate();
   return p;
 }
 
-nlohmann::json RandomSearchParameters::to_json() const { return {{"batch", batch}}; }
+nlohmann::json RandomSearchParameters::to_json() const { return fields_to_json(*this); }
 
 RandomSearch::RandomSearch(SearchSpace space, RandomSearchParameters parameters, std::uint64_t seed)
     : Optimizer(std::move(space), seed), parameters_(parameters) {

@@ -2,7 +2,7 @@
 /// Random search: uniform samples of the initial region, a floor every other optimiser must beat.
 #include <compctl/core/optimizer.hpp>
 
-#include "registry.hpp"
+#include <compctl/core/optimizer_registry.hpp>
 
 namespace compctl {
 

@@ -6,7 +6,7 @@
 #include <compctl/core/json.hpp>
 #include <numeric>
 
-#include "parameters.hpp"
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 namespace {
@@ -34,85 +34,49 @@ double reflect(double x, double lo, double hi) {
 
 // ---- parameters ----
 
+// The parameters' one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
+template <typename V>
+void visit(RbmEsParameters& p, V&& v) {
+  v("parents", p.parents, at_least(1));
+  v("offspring", p.offspring);
+  v("hidden", p.hidden, Rule{[](double x) { return x >= 1 && x <= 100000; }, "must be in [1, 100000]"});
+  v("gibbs_steps", p.gibbs_steps, at_least(1));
+  v("variance", p.variance, positive());
+  v("learning_rate", p.learning_rate, positive());
+  v("momentum", p.momentum, Rule{[](double x) { return x >= 0.0 && x < 1.0; }, "must be in [0, 1)"});
+  v("noise_decay", p.noise_decay, Rule{[](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]"});
+  v("initial_noise", p.initial_noise,
+    Rule{[](double x) { return std::isfinite(x) && x >= 0.0; },
+         "must be finite and >= 0 (or null: the initial region's variance)"});
+  v("weight_init_sd", p.weight_init_sd, non_negative());
+  v("chain_start", p.chain_start);
+  v("cd_updates", p.cd_updates, at_least(0));
+  v("cd_steps", p.cd_steps, at_least(1));
+  v("visible_bias_init", p.visible_bias_init);
+  v("bounds", p.bounds);
+  v("weight_decay", p.weight_decay, non_negative());
+  v("max_gradient_norm", p.max_gradient_norm,
+    Rule{[](double x) { return std::isfinite(x) && x >= 0.0; }, "must be finite and >= 0 (0: off)"});
+}
+
 void RbmEsParameters::validate(const std::string& owner) const {
-  const char* o = owner.c_str();
-  require(parents >= 1, o, "parents", parents, "must be >= 1");
-  require(offspring >= parents, o, "offspring", offspring, "must be >= parents (comma selection)");
-  require(hidden >= 1 && hidden <= 100000, o, "hidden", hidden, "must be in [1, 100000]");
-  require(gibbs_steps >= 1, o, "gibbs_steps", gibbs_steps, "must be >= 1");
-  require(std::isfinite(variance) && variance > 0.0, o, "variance", double_to_json(variance), "must be finite and > 0");
-  require(std::isfinite(learning_rate) && learning_rate > 0.0, o, "learning_rate", double_to_json(learning_rate),
-          "must be finite and > 0");
-  require(momentum >= 0.0 && momentum < 1.0, o, "momentum", double_to_json(momentum), "must be in [0, 1)");
-  require(noise_decay > 0.0 && noise_decay <= 1.0, o, "noise_decay", double_to_json(noise_decay), "must be in (0, 1]");
-  if (initial_noise)
-    require(std::isfinite(*initial_noise) && *initial_noise >= 0.0, o, "initial_noise", double_to_json(*initial_noise),
-            "must be finite and >= 0 (or null: the initial region's variance)");
-  require(std::isfinite(weight_init_sd) && weight_init_sd >= 0.0, o, "weight_init_sd", double_to_json(weight_init_sd),
-          "must be finite and >= 0");
-  require(one_of(chain_start, {"random-parent", "cyclic-parent"}), o, "chain_start", chain_start,
+  check_fields(*this, owner);
+  require(offspring >= parents, owner + ".offspring", offspring, "must be >= parents (comma selection)");
+  require(one_of(chain_start, {"random-parent", "cyclic-parent"}), owner + ".chain_start", chain_start,
           "must be random-parent or cyclic-parent");
-  require(cd_updates >= 0, o, "cd_updates", cd_updates, "must be >= 0");
-  require(cd_steps >= 1, o, "cd_steps", cd_steps, "must be >= 1");
-  require(one_of(visible_bias_init, {"centre", "zero"}), o, "visible_bias_init", visible_bias_init,
+  require(one_of(visible_bias_init, {"centre", "zero"}), owner + ".visible_bias_init", visible_bias_init,
           "must be centre or zero");
-  require(one_of(bounds, {"clip", "reflect"}), o, "bounds", bounds, "must be clip or reflect");
-  require(std::isfinite(weight_decay) && weight_decay >= 0.0, o, "weight_decay", double_to_json(weight_decay),
-          "must be finite and >= 0");
-  require(std::isfinite(max_gradient_norm) && max_gradient_norm >= 0.0, o, "max_gradient_norm",
-          double_to_json(max_gradient_norm), "must be finite and >= 0 (0: off)");
+  require(one_of(bounds, {"clip", "reflect"}), owner + ".bounds", bounds, "must be clip or reflect");
 }
 
 RbmEsParameters RbmEsParameters::from_json(const std::string& owner, const nlohmann::json& j) {
-  reject_unknown_fields(owner, j,
-                        {"parents", "offspring", "hidden", "gibbs_steps", "variance", "learning_rate", "momentum",
-                         "noise_decay", "initial_noise", "weight_init_sd", "chain_start", "cd_updates", "cd_steps",
-                         "visible_bias_init", "bounds", "weight_decay", "max_gradient_norm"});
   RbmEsParameters p;
-  read_field(owner, j, "parents", p.parents);
-  read_field(owner, j, "offspring", p.offspring);
-  read_field(owner, j, "hidden", p.hidden);
-  read_field(owner, j, "gibbs_steps", p.gibbs_steps);
-  read_field(owner, j, "variance", p.variance);
-  read_field(owner, j, "learning_rate", p.learning_rate);
-  read_field(owner, j, "momentum", p.momentum);
-  read_field(owner, j, "noise_decay", p.noise_decay);
-  if (const auto it = j.find("initial_noise"); it != j.end() && !it->is_null()) {
-    double t0 = 0.0;
-    read_field(owner, j, "initial_noise", t0);
-    p.initial_noise = t0;
-  }
-  read_field(owner, j, "weight_init_sd", p.weight_init_sd);
-  read_field(owner, j, "chain_start", p.chain_start);
-  read_field(owner, j, "cd_updates", p.cd_updates);
-  read_field(owner, j, "cd_steps", p.cd_steps);
-  read_field(owner, j, "visible_bias_init", p.visible_bias_init);
-  read_field(owner, j, "bounds", p.bounds);
-  read_field(owner, j, "weight_decay", p.weight_decay);
-  read_field(owner, j, "max_gradient_norm", p.max_gradient_norm);
+  read_fields(j, owner, p);
   p.validate(owner);
   return p;
 }
 
-nlohmann::json RbmEsParameters::to_json() const {
-  return {{"parents", parents},
-          {"offspring", offspring},
-          {"hidden", hidden},
-          {"gibbs_steps", gibbs_steps},
-          {"variance", variance},
-          {"learning_rate", learning_rate},
-          {"momentum", momentum},
-          {"noise_decay", noise_decay},
-          {"initial_noise", initial_noise ? nlohmann::json(*initial_noise) : nlohmann::json()},
-          {"weight_init_sd", weight_init_sd},
-          {"chain_start", chain_start},
-          {"cd_updates", cd_updates},
-          {"cd_steps", cd_steps},
-          {"visible_bias_init", visible_bias_init},
-          {"bounds", bounds},
-          {"weight_decay", weight_decay},
-          {"max_gradient_norm", max_gradient_norm}};
-}
+nlohmann::json RbmEsParameters::to_json() const { return fields_to_json(*this); }
 
 // ---- the optimiser ----
 

@@ -13,8 +13,8 @@
 #include <optional>
 #include <string>
 
+#include <compctl/core/optimizer_registry.hpp>
 #include "gaussian_bernoulli_rbm.hpp"
-#include "registry.hpp"
 
 namespace compctl {
 

@@ -1,6 +1,6 @@
-compctl_library(compctl_sims sims)
-# Box2D stays private: no header of sims/ includes it, so users of compctl never see it.
-target_link_libraries(compctl_sims PUBLIC compctl_core PRIVATE box2d::box2d)
+compctl_library(compctl_sims sims INTERNAL wheel_friction.hpp)
+# Nothing else of ours. Box2D stays private: no header of sims/ includes it, so users of compctl never see it.
+target_link_libraries(compctl_sims PRIVATE box2d::box2d)
 file(GLOB sims_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
 foreach(header ${sims_headers})
   file(STRINGS ${header} box2d_includes REGEX "#[ \t]*include[ \t]*[<\"]box2d/")

@@ -1,15 +1,19 @@
 #include "snake_definition.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <string>
-
-#include <compctl/core/error.hpp>
 
 namespace compctl {
 namespace {
 
+// sims depends on nothing of ours, so it cannot use core's value_text(); the same 17 significant digits.
 void require(bool ok, const char* field, double value, const std::string& rule) {
-  if (!ok) throw ConfigError(std::string("snake.") + field, value_text(value), rule);
+  if (ok) return;
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  throw SnakeDefinitionError(std::string("snake.") + field, text.str(), rule);
 }
 
 void require_positive(const char* field, double value) {
@@ -21,6 +25,12 @@ void require_non_negative(const char* field, double value) {
 }
 
 }  // namespace
+
+SnakeDefinitionError::SnakeDefinitionError(std::string field, std::string value, const std::string& rule)
+    : std::invalid_argument("'" + field + "' = " + value + ": " + rule),
+      field_(std::move(field)),
+      value_(std::move(value)),
+      rule_(rule) {}
 
 void SnakeDefinition::validate() const {
   require(segment_count >= 2 && segment_count <= 64, "segment_count", segment_count, "must be between 2 and 64");

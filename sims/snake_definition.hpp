@@ -7,6 +7,8 @@
 /// the head-side segment's angle minus the tail-side segment's angle, so a positive joint angle bends the
 /// body to the left (counter-clockwise) going towards the head, and positive offsets turn the snake left.
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace compctl {
 
@@ -46,8 +48,20 @@ struct SnakeDefinition {
   int joint_count() const { return segment_count - 1; }
   /// control_step / substeps (s).
   double substep_duration() const { return control_step / substeps; }
-  /// Throws ConfigError naming the first bad field ("snake.segment_length") and its value.
+  /// Throws SnakeDefinitionError naming the first bad field ("snake.segment_length") and its value.
   void validate() const;
+};
+
+/// A field of a SnakeDefinition out of its range: "'snake.<field>' = <value>: <rule>".
+class SnakeDefinitionError : public std::invalid_argument {
+ public:
+  SnakeDefinitionError(std::string field, std::string value, const std::string& rule);
+  const std::string& field() const { return field_; }  ///< "snake.segment_length"
+  const std::string& value() const { return value_; }  ///< the value, as text that reads back exactly
+  const std::string& rule() const { return rule_; }    ///< "must be finite and > 0"
+
+ private:
+  std::string field_, value_, rule_;
 };
 
 }  // namespace compctl

@@ -29,7 +29,7 @@ struct SegmentPose {
 class SnakeSimulation {
  public:
   /// Builds the world with the snake straight at its initial pose, at rest, all targets 0.
-  /// Throws ConfigError (from SnakeDefinition::validate) naming the bad field.
+  /// Throws SnakeDefinitionError (from SnakeDefinition::validate) naming the bad field.
   explicit SnakeSimulation(const SnakeDefinition& definition);
   ~SnakeSimulation();
   SnakeSimulation(SnakeSimulation&&) noexcept;

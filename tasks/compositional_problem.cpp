@@ -5,8 +5,8 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/optimizers/parameters.hpp>
-#include <compctl/optimizers/registry.hpp>
+#include <compctl/core/optimizer_registry.hpp>
+#include <compctl/core/parameters.hpp>
 
 #include "recurrent_network.hpp"
 #include "table_sub_controller.hpp"

@@ -11,11 +11,6 @@
 namespace compctl {
 namespace {
 
-void require_positive(const char* field, double value) {
-  if (!(std::isfinite(value) && value > 0.0))
-    throw ConfigError(std::string("cpg.") + field, value_text(value), "must be finite and > 0");
-}
-
 void check_table(const char* what, std::span<const double> values, std::size_t n, bool non_negative) {
   if (values.size() != n) {
     std::string message = "Cpg: ";
@@ -42,15 +37,6 @@ void check_table(const char* what, std::span<const double> values, std::size_t n
 }
 
 }  // namespace
-
-void CpgSettings::validate() const {
-  if (!(std::isfinite(frequency) && frequency >= 0.0))
-    throw ConfigError("cpg.frequency", value_text(frequency), "must be finite and >= 0");
-  if (!(std::isfinite(coupling) && coupling >= 0.0))
-    throw ConfigError("cpg.coupling", value_text(coupling), "must be finite and >= 0");
-  require_positive("amplitude_gain", amplitude_gain);
-  if (!std::isfinite(body_waves)) throw ConfigError("cpg.body_waves", value_text(body_waves), "must be finite");
-}
 
 Cpg::Cpg(int oscillators, const CpgSettings& settings) : settings_(settings) {
   settings_.validate();

@@ -8,13 +8,6 @@
 
 namespace compctl {
 
-void CpgTableRange::validate() const {
-  if (!(std::isfinite(amplitude_max) && amplitude_max > 0.0))
-    throw ConfigError("table.amplitude_max", value_text(amplitude_max), "must be finite and > 0");
-  if (!(std::isfinite(offset_max) && offset_max >= 0.0))
-    throw ConfigError("table.offset_max", value_text(offset_max), "must be finite and >= 0");
-}
-
 CpgTable decode_cpg_table(const Eigen::Ref<const Eigen::VectorXd>& genes, const CpgTableRange& range) {
   const Eigen::Index size = genes.size();
   if (size == 0 || size % 2 != 0) {

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/optimizers/parameters.hpp>
+#include <compctl/core/parameters.hpp>
+#include <compctl/core/statistics.hpp>
 #include <exception>
 #include <map>
 #include <numbers>
@@ -65,27 +67,29 @@ std::vector<std::string> target_names() { return {"T1", "T2", "T3", "T4"}; }
 // ---------------------------------------------------------------------------------------------------------
 // FittingSamples
 
-void FittingSamples::validate() const {
-  require(steps >= 1 && steps <= 1000000, "samples", "steps", steps, "must be between 1 and 1000000");
-  require(period >= 1 && period <= 1000000, "samples", "period", period, "must be between 1 and 1000000");
+// The samples' one field list (core/fields.hpp).
+template <typename V>
+void visit(FittingSamples& s, V&& v) {
+  v("steps", s.steps, between(1, 1000000));
+  v("period", s.period, between(1, 1000000));
 }
 
+void FittingSamples::validate() const { check_fields(*this, "samples"); }
+
 nlohmann::json FittingSamples::to_json() const {
-  return {{"steps", steps},
-          {"period", period},
-          {"phase", "x_t = t * 2 pi / period, t = 0 .. steps - 1"},
-          {"input", "cos(x_t)"},
-          {"loss", "sum over t of (out_t - f(x_t))^2"},
-          {"initial_state", 0}};
+  nlohmann::json j = fields_to_json(*this);
+  j["phase"] = "x_t = t * 2 pi / period, t = 0 .. steps - 1";
+  j["input"] = "cos(x_t)";
+  j["loss"] = "sum over t of (out_t - f(x_t))^2";
+  j["initial_state"] = 0;
+  return j;
 }
 
 FittingSamples FittingSamples::from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw ConfigError("samples", j.dump(), "must be a JSON object");
-  // The descriptive fields of to_json() are accepted back but carry no setting.
-  reject_unknown_fields("samples", j, {"steps", "period", "phase", "input", "loss", "initial_state"});
   FittingSamples s;
-  read_field("samples", j, "steps", s.steps);
-  read_field("samples", j, "period", s.period);
+  // The descriptive fields of to_json() are accepted back but carry no setting.
+  read_fields(j, "samples", s, {"phase", "input", "loss", "initial_state"});
   s.validate();
   return s;
 }
@@ -222,7 +226,8 @@ ScenarioResult ScenarioResult::from_json(const nlohmann::json& j) {
 }
 
 nlohmann::json TrialState::to_json() const {
-  return {{"done", done.to_json()}, {"current", current ? current->to_json() : nlohmann::json()}, {"finished", finished}};
+  return {
+      {"done", done.to_json()}, {"current", current ? current->to_json() : nlohmann::json()}, {"finished", finished}};
 }
 
 TrialState TrialState::from_json(const nlohmann::json& j) {
@@ -246,7 +251,8 @@ ScenarioResult fit_trial(const FittingExperiment& experiment, const std::string&
 
   // scratch: each target on a fresh controller (the basis too with scratch_basis); pretrained: all, in order.
   std::vector<std::size_t> order;
-  for (std::size_t j = scratch && !experiment.scratch_basis ? experiment.basis.size() : 0; j < objective.task_count(); ++j)
+  for (std::size_t j = scratch && !experiment.scratch_basis ? experiment.basis.size() : 0; j < objective.task_count();
+       ++j)
     order.push_back(j);
 
   TrialState state;
@@ -387,14 +393,13 @@ nlohmann::json fitting_summary(const std::vector<ScenarioResult>& trials) {
       std::vector<double> sorted = epochs;
       std::sort(sorted.begin(), sorted.end());
       const std::size_t m = sorted.size();
-      const double median = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
       double sum = 0.0;
       for (double e : epochs) sum += e;
       functions[name] = {{"trials", m},
                          {"reached", reached},
                          {"epochs",
                           {{"mean", sum / static_cast<double>(m)},
-                           {"median", median},
+                           {"median", compctl::median(epochs)},  // whole numbers: exact either way
                            {"min", sorted.front()},
                            {"max", sorted.back()},
                            {"all", epochs}}},

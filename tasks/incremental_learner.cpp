@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/optimizer_registry.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/optimizers/parameters.hpp>
-#include <compctl/optimizers/registry.hpp>
 #include <stdexcept>
 
 #include "sub_controller_registry.hpp"
@@ -16,21 +16,6 @@ namespace {
 
 // The purpose constant of the per-task seed streams (any fixed value; it only has to stay fixed).
 constexpr std::uint64_t kTaskSeedPurpose = 0x1ea57a5c;
-
-// A number, or "inf"/"-inf" for bounds.
-void read_number(const std::string& owner, const nlohmann::json& j, const char* field, double& target) {
-  const auto it = j.find(field);
-  if (it == j.end()) return;
-  if (it->is_number()) {
-    target = it->get<double>();
-    return;
-  }
-  if (it->is_string() && (*it == "inf" || *it == "-inf")) {
-    target = *it == "inf" ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
-    return;
-  }
-  throw ConfigError(owner + "." + field, it->dump(), "must be a number (or \"inf\", \"-inf\")");
-}
 
 void check_region(const std::string& owner, const char* lo_name, double lo, double hi, double lower, double upper) {
   if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
@@ -68,64 +53,32 @@ void LearnerSettings::validate(const std::string& owner) const {
   check_region(owner, "gating_init_lower", gating_init_lower, gating_init_upper, gating_lower, gating_upper);
 }
 
-nlohmann::json LearnerSettings::to_json() const {
-  return {{"optimizer", optimizer},
-          {"optimizer_parameters", optimizer_parameters},
-          {"threshold", threshold ? double_to_json(*threshold) : nlohmann::json()},
-          {"max_epochs", max_epochs},
-          {"max_evaluations", max_evaluations},
-          {"init_lower", double_to_json(init_lower)},
-          {"init_upper", double_to_json(init_upper)},
-          {"gating_init_lower", double_to_json(gating_init_lower)},
-          {"gating_init_upper", double_to_json(gating_init_upper)},
-          {"lower", double_to_json(lower)},
-          {"upper", double_to_json(upper)},
-          {"gating_lower", double_to_json(gating_lower)},
-          {"gating_upper", double_to_json(gating_upper)},
-          {"record_history", record_history}};
+// The settings' one field list (core/fields.hpp): JSON both ways (infinities as "inf"/"-inf"), unknown keys.
+template <typename V>
+void visit(LearnerSettings& s, V&& v) {
+  v("optimizer", s.optimizer);
+  v("optimizer_parameters", s.optimizer_parameters);
+  v("threshold", s.threshold);
+  v("max_epochs", s.max_epochs);
+  v("max_evaluations", s.max_evaluations);
+  v("init_lower", s.init_lower);
+  v("init_upper", s.init_upper);
+  v("gating_init_lower", s.gating_init_lower);
+  v("gating_init_upper", s.gating_init_upper);
+  v("lower", s.lower);
+  v("upper", s.upper);
+  v("gating_lower", s.gating_lower);
+  v("gating_upper", s.gating_upper);
+  v("record_history", s.record_history);
 }
 
+nlohmann::json LearnerSettings::to_json() const { return fields_to_json(*this); }
+
 LearnerSettings LearnerSettings::from_json(const nlohmann::json& overrides, const std::string& owner) {
-  if (overrides.is_null()) return from_json(nlohmann::json::object(), owner);
-  if (!overrides.is_object()) throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
-  reject_unknown_fields(
-      owner, overrides,
-      {"optimizer", "optimizer_parameters", "threshold", "max_epochs", "max_evaluations", "init_lower", "init_upper",
-       "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper", "record_history"});
+  if (!overrides.is_null() && !overrides.is_object())
+    throw ConfigError(owner, overrides.dump(), "learner settings must be a JSON object");
   LearnerSettings s;
-  read_field(owner, overrides, "optimizer", s.optimizer);
-  if (overrides.contains("optimizer_parameters")) s.optimizer_parameters = overrides["optimizer_parameters"];
-  if (overrides.contains("threshold")) {
-    const nlohmann::json& t = overrides["threshold"];
-    if (t.is_null())
-      s.threshold.reset();
-    else if (t.is_number())
-      s.threshold = t.get<double>();
-    else
-      throw ConfigError(owner + ".threshold", t.dump(), "must be a number or null");
-  }
-  if (overrides.contains("max_epochs")) {
-    const nlohmann::json& m = overrides["max_epochs"];
-    if (!m.is_number_integer() || m.get<std::int64_t>() < 0)
-      throw ConfigError(owner + ".max_epochs", m.dump(), "must be a non-negative integer");
-    s.max_epochs = m.get<std::uint64_t>();
-  }
-  if (overrides.contains("max_evaluations")) {
-    const nlohmann::json& m = overrides["max_evaluations"];
-    if (!m.is_number_integer() || m.get<std::int64_t>() < 0)
-      throw ConfigError(owner + ".max_evaluations", m.dump(), "must be a non-negative integer");
-    s.max_evaluations = m.get<std::uint64_t>();
-  }
-  for (auto [field, target] : {std::pair{"init_lower", &s.init_lower},
-                               {"init_upper", &s.init_upper},
-                               {"gating_init_lower", &s.gating_init_lower},
-                               {"gating_init_upper", &s.gating_init_upper},
-                               {"lower", &s.lower},
-                               {"upper", &s.upper},
-                               {"gating_lower", &s.gating_lower},
-                               {"gating_upper", &s.gating_upper}})
-    read_number(owner, overrides, field, *target);
-  read_field(owner, overrides, "record_history", s.record_history);
+  read_fields(overrides, owner, s);
   s.validate(owner);
   return s;
 }

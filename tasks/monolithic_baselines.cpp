@@ -4,10 +4,10 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/optimizer_registry.hpp>
+#include <compctl/core/parameters.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
-#include <compctl/optimizers/parameters.hpp>
-#include <compctl/optimizers/registry.hpp>
 #include <stdexcept>
 
 namespace compctl {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <compctl/core/error.hpp>
-#include <compctl/optimizers/parameters.hpp>
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 namespace {
@@ -23,27 +23,29 @@ inline void update(const double* u, const double* v, int n, int inputs, const do
 
 }  // namespace
 
+// The settings' one field list (core/fields.hpp).
+template <typename V>
+void visit(RecurrentNetworkSettings& s, V&& v) {
+  v("neurons", s.neurons, between(1, 4096));
+  v("inputs", s.inputs, between(0, 4096));
+  v("outputs", s.outputs);
+}
+
 void RecurrentNetworkSettings::validate(const std::string& owner) const {
-  require(neurons >= 1 && neurons <= 4096, owner, "neurons", neurons, "must be between 1 and 4096");
-  require(inputs >= 0 && inputs <= 4096, owner, "inputs", inputs, "must be between 0 and 4096");
-  require(outputs >= 1 && outputs <= neurons, owner, "outputs", outputs,
+  check_fields(*this, owner);
+  require(outputs >= 1 && outputs <= neurons, owner + ".outputs", outputs,
           "must be between 1 and the number of neurons (" + std::to_string(neurons) + ")");
 }
 
 RecurrentNetworkSettings RecurrentNetworkSettings::from_json(const nlohmann::json& j, const std::string& owner) {
   if (!j.is_object()) throw ConfigError(owner, j.dump(), "network settings must be a JSON object");
-  reject_unknown_fields(owner, j, {"neurons", "inputs", "outputs"});
   RecurrentNetworkSettings s;
-  read_field(owner, j, "neurons", s.neurons);
-  read_field(owner, j, "inputs", s.inputs);
-  read_field(owner, j, "outputs", s.outputs);
+  read_fields(j, owner, s);
   s.validate(owner);
   return s;
 }
 
-nlohmann::json RecurrentNetworkSettings::to_json() const {
-  return {{"neurons", neurons}, {"inputs", inputs}, {"outputs", outputs}};
-}
+nlohmann::json RecurrentNetworkSettings::to_json() const { return fields_to_json(*this); }
 
 Eigen::Index RecurrentNetworkSettings::parameter_count() const {
   const Eigen::Index n = neurons;

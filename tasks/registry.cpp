@@ -1,10 +1,7 @@
 #include "registry.hpp"
 
-#include <map>
-#include <mutex>
-#include <stdexcept>
-
 #include <compctl/core/error.hpp>
+#include <compctl/core/registry.hpp>
 
 #include "function_fitting.hpp"
 #include "snake_table_task.hpp"
@@ -22,50 +19,24 @@ std::vector<TaskInfo> builtin_tasks() {
   return all;
 }
 
-struct Registry {
-  std::mutex mutex;
-  std::map<std::string, TaskInfo> by_name;
-};
-
-Registry& registry() {
-  static Registry* instance = [] {
-    auto* r = new Registry;
-    for (auto& info : builtin_tasks()) r->by_name.emplace(info.name, std::move(info));
-    return r;
-  }();
+Registry<TaskInfo>& registry() {
+  // Never destroyed: tasks may be looked up while other static objects are torn down.
+  static auto* instance = new Registry<TaskInfo>(&TaskInfo::name, "register_task", "a task", builtin_tasks());
   return *instance;
 }
 
 }  // namespace
 
-void register_task(TaskInfo info) {
-  if (info.name.empty() || !info.make) throw std::invalid_argument("register_task: a name and a factory are required");
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  const std::string name = info.name;
-  if (!r.by_name.emplace(name, std::move(info)).second)
-    throw std::invalid_argument("register_task: a task named '" + name + "' exists already");
-}
+void register_task(TaskInfo info) { registry().add(std::move(info)); }
 
-std::vector<TaskInfo> registered_tasks() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<TaskInfo> all;
-  for (const auto& [name, info] : r.by_name) all.push_back(info);
-  return all;
-}
+std::vector<TaskInfo> registered_tasks() { return registry().all(); }
 
 std::unique_ptr<Task> make_task(const std::string& name, const nlohmann::json& settings) {
-  TaskFactory make;
-  {
-    Registry& r = registry();
-    std::lock_guard lock(r.mutex);
-    const auto it = r.by_name.find(name);
-    if (it == r.by_name.end()) throw ConfigError("task", "'" + name + "'", "unknown task; `compctl list` shows them all");
-    make = it->second.make;
-  }
-  if (!settings.is_null() && !settings.is_object()) throw ConfigError(name, settings.dump(), "task settings must be a JSON object");
-  return make(settings.is_null() ? nlohmann::json::object() : settings);
+  const std::optional<TaskInfo> info = registry().find(name);
+  if (!info) throw ConfigError("task", "'" + name + "'", "unknown task; `compctl list` shows them all");
+  if (!settings.is_null() && !settings.is_object())
+    throw ConfigError(name, settings.dump(), "task settings must be a JSON object");
+  return info->make(settings.is_null() ? nlohmann::json::object() : settings);
 }
 
 std::unique_ptr<Task> task_from_description(const nlohmann::json& description) {

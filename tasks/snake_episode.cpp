@@ -61,18 +61,6 @@ double side_sign(SnakeStyle style) {
   return 0.0;
 }
 
-void SnakeEpisodeSettings::validate() const {
-  if (control_steps < 1 || control_steps > 1000000)
-    throw ConfigError("episode.control_steps", std::to_string(control_steps), "must be between 1 and 1000000");
-  if (!std::isfinite(distance_reward))
-    throw ConfigError("episode.distance_reward", value_text(distance_reward), "must be finite");
-  if (!std::isfinite(side_reward)) throw ConfigError("episode.side_reward", value_text(side_reward), "must be finite");
-  if (!(std::isfinite(turn_limit) && turn_limit > 0.0))
-    throw ConfigError("episode.turn_limit", value_text(turn_limit), "must be finite and > 0 (radians)");
-  if (reward_mode != SnakeRewardMode::paper && reward_mode != SnakeRewardMode::forward)
-    throw ConfigError("episode.reward_mode", std::to_string(static_cast<int>(reward_mode)), "unknown mode");
-}
-
 double snake_reward(SnakeStyle style, double distance, double forward, double side,
                     const SnakeEpisodeSettings& settings) {
   const double progress = settings.reward_mode == SnakeRewardMode::forward ? std::max(forward, 0.0) : distance;

@@ -69,7 +69,7 @@ std::vector<SnakeStyle> parse_snake_styles(const std::vector<std::string>& names
 }
 
 void SnakeLocomotionSettings::validate() const {
-  snake.validate();
+  validate_snake_definition(snake);
   cpg.validate();
   episode.validate();
   table.validate();

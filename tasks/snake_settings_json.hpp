@@ -21,6 +21,8 @@ nlohmann::json to_json(const CpgTableRange& range);
 /// Each reads an object over the defaults and validates the result. Throws ConfigError naming
 /// "snake.<field>" (resp. "cpg.", "episode.", "table.") for an unknown field, a wrong type or a bad value.
 SnakeDefinition snake_definition_from_json(const nlohmann::json& j);
+/// SnakeDefinition::validate(), its error as a ConfigError (sims/ throws standard exceptions only).
+void validate_snake_definition(const SnakeDefinition& definition);
 CpgSettings cpg_settings_from_json(const nlohmann::json& j);
 SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j);
 CpgTableRange cpg_table_range_from_json(const nlohmann::json& j);

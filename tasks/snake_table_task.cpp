@@ -4,29 +4,27 @@
 #include <stdexcept>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 
 #include "snake_settings_json.hpp"
 
 namespace compctl {
-namespace {
-
-double read_number(const nlohmann::json& s, const std::string& owner, const char* field, double fallback) {
-  const auto it = s.find(field);
-  if (it == s.end()) return fallback;
-  if (!it->is_number()) throw ConfigError(owner + "." + field, it->dump(), "must be a number");
-  return it->get<double>();
+// The settings' own fields (core/fields.hpp); the parts have their own lists (snake_settings_json.hpp).
+template <typename V>
+void visit(SnakeTableSettings& s, V&& v) {
+  v("init_lower", s.init_lower);
+  v("init_upper", s.init_upper);
 }
 
-}  // namespace
-
 void SnakeTableSettings::validate() const {
-  snake.validate();
+  validate_snake_definition(snake);
   cpg.validate();
   episode.validate();
   table.validate();
   if (!(std::isfinite(init_lower) && std::isfinite(init_upper) && init_lower < init_upper))
-    throw ConfigError("init_lower", value_text(init_lower),
-                      "the initial region must be finite with init_lower < init_upper (" + value_text(init_upper) + ")");
+    throw ConfigError(
+        "init_lower", value_text(init_lower),
+        "the initial region must be finite with init_lower < init_upper (" + value_text(init_upper) + ")");
 }
 
 SnakeTableTask::SnakeTableTask(SnakeStyle style, SnakeTableSettings settings)
@@ -64,13 +62,13 @@ double SnakeTableTask::evaluate(const Genotype& x, const EvalContext&) const {
 }
 
 nlohmann::json SnakeTableTask::describe() const {
-  return {{"name", name()},
-          {"snake", to_json(settings_.snake)},
-          {"cpg", to_json(settings_.cpg)},
-          {"episode", to_json(settings_.episode)},
-          {"table", to_json(settings_.table)},
-          {"init_lower", settings_.init_lower},
-          {"init_upper", settings_.init_upper}};
+  nlohmann::json j = fields_to_json(settings_);
+  j["name"] = name();
+  j["snake"] = to_json(settings_.snake);
+  j["cpg"] = to_json(settings_.cpg);
+  j["episode"] = to_json(settings_.episode);
+  j["table"] = to_json(settings_.table);
+  return j;
 }
 
 std::vector<TaskInfo> snake_table_task_infos() {
@@ -81,19 +79,12 @@ std::vector<TaskInfo> snake_table_task_infos() {
     summary += to_string(style);
     summary += ", fitness = -reward of one 6 s episode";
     all.push_back({name, summary, [style, name](const nlohmann::json& s) -> std::unique_ptr<Task> {
-                     for (const auto& [key, value] : s.items())
-                       if (key != "snake" && key != "cpg" && key != "episode" && key != "table" &&
-                           key != "init_lower" && key != "init_upper")
-                         throw ConfigError(
-                             name + "." + key, value.dump(),
-                             "unknown setting; known: snake, cpg, episode, table, init_lower, init_upper");
                      SnakeTableSettings settings;
+                     read_fields(s, name, settings, {"snake", "cpg", "episode", "table"});
                      if (s.contains("snake")) settings.snake = snake_definition_from_json(s["snake"]);
                      if (s.contains("cpg")) settings.cpg = cpg_settings_from_json(s["cpg"]);
                      if (s.contains("episode")) settings.episode = snake_episode_settings_from_json(s["episode"]);
                      if (s.contains("table")) settings.table = cpg_table_range_from_json(s["table"]);
-                     settings.init_lower = read_number(s, name, "init_lower", settings.init_lower);
-                     settings.init_upper = read_number(s, name, "init_upper", settings.init_upper);
                      return std::make_unique<SnakeTableTask>(style, settings);
                    }});
   }

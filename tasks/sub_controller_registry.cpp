@@ -2,9 +2,7 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
-#include <map>
-#include <mutex>
-#include <stdexcept>
+#include <compctl/core/registry.hpp>
 
 #include "recurrent_network.hpp"
 #include "table_sub_controller.hpp"
@@ -25,51 +23,23 @@ std::vector<SubControllerInfo> builtin_sub_controllers() {
   return all;
 }
 
-struct Registry {
-  std::mutex mutex;
-  std::map<std::string, SubControllerInfo> by_kind;
-};
-
-Registry& registry() {
-  static Registry* instance = [] {
-    auto* r = new Registry;
-    for (auto& info : builtin_sub_controllers()) r->by_kind.emplace(info.kind, std::move(info));
-    return r;
-  }();
+Registry<SubControllerInfo>& registry() {
+  // Never destroyed: controllers may be loaded while other static objects are torn down.
+  static auto* instance = new Registry<SubControllerInfo>(&SubControllerInfo::kind, "register_sub_controller", "a kind",
+                                                          builtin_sub_controllers());
   return *instance;
 }
 
 }  // namespace
 
-void register_sub_controller(SubControllerInfo info) {
-  if (info.kind.empty() || !info.make)
-    throw std::invalid_argument("register_sub_controller: a kind and a factory are required");
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  const std::string kind = info.kind;
-  if (!r.by_kind.emplace(kind, std::move(info)).second)
-    throw std::invalid_argument("register_sub_controller: a kind named '" + kind + "' exists already");
-}
+void register_sub_controller(SubControllerInfo info) { registry().add(std::move(info)); }
 
-std::vector<SubControllerInfo> registered_sub_controllers() {
-  Registry& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<SubControllerInfo> all;
-  for (const auto& [kind, info] : r.by_kind) all.push_back(info);
-  return all;
-}
+std::vector<SubControllerInfo> registered_sub_controllers() { return registry().all(); }
 
 std::unique_ptr<SubController> make_sub_controller(const std::string& kind, const nlohmann::json& settings) {
-  SubControllerFactory make;
-  {
-    Registry& r = registry();
-    std::lock_guard lock(r.mutex);
-    const auto it = r.by_kind.find(kind);
-    if (it == r.by_kind.end())
-      throw ConfigError("sub_controller.kind", "'" + kind + "'", "unknown sub-controller kind");
-    make = it->second.make;
-  }
-  return make(settings.is_null() ? nlohmann::json::object() : settings);
+  const std::optional<SubControllerInfo> info = registry().find(kind);
+  if (!info) throw ConfigError("sub_controller.kind", "'" + kind + "'", "unknown sub-controller kind");
+  return info->make(settings.is_null() ? nlohmann::json::object() : settings);
 }
 
 nlohmann::json sub_controller_to_json(const SubController& sub) {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/optimizers/parameters.hpp>
+#include <compctl/core/parameters.hpp>
 
 namespace compctl {
 namespace {

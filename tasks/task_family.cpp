@@ -1,6 +1,7 @@
 #include "task_family.hpp"
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/registry.hpp>
 
 #include "compositional_problem.hpp"
 #include "function_fitting.hpp"
@@ -27,38 +28,61 @@ std::optional<double> PlainTaskFamily::threshold() const {
   return std::nullopt;
 }
 
-std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings) {
-  const nlohmann::json s = settings.is_null() ? nlohmann::json::object() : settings;
-  if (name.rfind("snake:", 0) == 0) return std::make_unique<SnakeFamily>(name.substr(6), s);
-  if (name.rfind("fit:", 0) == 0 && s.is_object()) {
-    const std::string target = name.substr(4);
-    bool known = false;
-    for (const auto& t : fitting_targets()) known = known || t.name == target;
-    // A fixed basis from a file, or none: the same problem for every seed, the registered FitTask.
-    const bool fixed = s.contains("pretrained");
-    if (known && s.contains("basis")) {
-      if (s["basis"] != "none" && s["basis"] != "trained")
-        throw ConfigError(name + ".basis", s["basis"].dump(),
-                          "must be \"trained\" (per trial seed, the default) or \"none\" (scratch)");
-      if (fixed) throw ConfigError(name + ".basis", s["basis"].dump(), "leave it out with \"pretrained\"");
-    }
-    if (known && !fixed && s.value("basis", std::string("trained")) == "trained") {
-      nlohmann::json rest = s;
-      rest.erase("basis");
-      return std::make_unique<FitFamily>(target, rest);
-    }
-    if (known) {
-      nlohmann::json rest = s;
-      rest.erase("basis");
-      // The family's objective on a basis fixed for every seed: the same measure, threshold and budget rule.
-      std::unique_ptr<Task> task = make_task(name, rest);
-      const FamilyBudget budget = fitting_budget(task->dimension());
-      return std::make_unique<PlainTaskFamily>(std::move(task), ProblemMeasure::error, fitting_threshold(), budget);
-    }
+namespace {
+
+// "fit:<NAME>": the compositional family, or with "pretrained" or "basis": "none" the fixed task's.
+std::unique_ptr<TaskFamily> make_fit_family(const std::string& name, const nlohmann::json& s) {
+  const std::string target = name.substr(4);
+  bool known = false;
+  for (const auto& t : fitting_targets()) known = known || t.name == target;
+  if (!known || !s.is_object()) return std::make_unique<PlainTaskFamily>(make_task(name, s));
+  // A fixed basis from a file, or none: the same problem for every seed, the registered FitTask.
+  const bool fixed = s.contains("pretrained");
+  if (s.contains("basis")) {
+    if (s["basis"] != "none" && s["basis"] != "trained")
+      throw ConfigError(name + ".basis", s["basis"].dump(),
+                        "must be \"trained\" (per trial seed, the default) or \"none\" (scratch)");
+    if (fixed) throw ConfigError(name + ".basis", s["basis"].dump(), "leave it out with \"pretrained\"");
   }
-  if (name.rfind("snake-table:", 0) == 0)
-    return std::make_unique<PlainTaskFamily>(make_task(name, settings), ProblemMeasure::reward, std::nullopt,
-                                             snake_budget());
+  nlohmann::json rest = s;
+  rest.erase("basis");
+  if (!fixed && s.value("basis", std::string("trained")) == "trained") return std::make_unique<FitFamily>(target, rest);
+  // The family's objective on a basis fixed for every seed: the same measure, threshold and budget rule.
+  std::unique_ptr<Task> task = make_task(name, rest);
+  const FamilyBudget budget = fitting_budget(task->dimension());
+  return std::make_unique<PlainTaskFamily>(std::move(task), ProblemMeasure::error, fitting_threshold(), budget);
+}
+
+std::vector<TaskFamilyKind> builtin_family_kinds() {
+  std::vector<TaskFamilyKind> all;
+  all.push_back({"fit", make_fit_family});
+  all.push_back({"snake", [](const std::string& name, const nlohmann::json& s) -> std::unique_ptr<TaskFamily> {
+                   return std::make_unique<SnakeFamily>(name.substr(6), s);
+                 }});
+  all.push_back({"snake-table", [](const std::string& name, const nlohmann::json& s) -> std::unique_ptr<TaskFamily> {
+                   return std::make_unique<PlainTaskFamily>(make_task(name, s), ProblemMeasure::reward, std::nullopt,
+                                                            snake_budget());
+                 }});
+  return all;
+}
+
+Registry<TaskFamilyKind>& family_kinds() {
+  // Never destroyed: families may be made while other static objects are torn down.
+  static auto* instance = new Registry<TaskFamilyKind>(&TaskFamilyKind::prefix, "register_task_family_kind",
+                                                       "a family kind", builtin_family_kinds());
+  return *instance;
+}
+
+}  // namespace
+
+void register_task_family_kind(TaskFamilyKind kind) { family_kinds().add(std::move(kind)); }
+
+std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings) {
+  const std::size_t colon = name.find(':');
+  if (colon != std::string::npos) {
+    if (const std::optional<TaskFamilyKind> kind = family_kinds().find(name.substr(0, colon)))
+      return kind->make(name, settings.is_null() ? nlohmann::json::object() : settings);
+  }
   return std::make_unique<PlainTaskFamily>(make_task(name, settings));
 }
 

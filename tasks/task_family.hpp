@@ -116,6 +116,17 @@ class PlainTaskFamily final : public TaskFamily {
 /// Throws ConfigError naming the field and value of a bad name or setting.
 std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings);
 
+/// Builds the family of a name with the kind's prefix ("fit:T4") from its settings (an object).
+using TaskFamilyFactory =
+    std::function<std::unique_ptr<TaskFamily>(const std::string& name, const nlohmann::json& settings)>;
+/// A kind of family: the names "<prefix>:..." (built in: "fit", "snake", "snake-table").
+struct TaskFamilyKind {
+  std::string prefix;
+  TaskFamilyFactory make;
+};
+/// Throws std::invalid_argument when the prefix is taken or empty, or the factory missing.
+void register_task_family_kind(TaskFamilyKind kind);
+
 /// A family name and what it is, for `compctl list`.
 struct TaskFamilyInfo {
   std::string name;

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 namespace {
@@ -28,22 +29,15 @@ const KindInfo& info_of(TestFunctionKind kind) {
   return kKinds[0];
 }
 
-double read_double(const nlohmann::json& s, const std::string& owner, const char* field, double fallback) {
-  const auto it = s.find(field);
-  if (it == s.end()) return fallback;
-  if (it->is_number()) return it->get<double>();
-  if (it->is_string() && (*it == "inf" || *it == "-inf")) return *it == "inf" ? INFINITY : -INFINITY;
-  throw ConfigError(owner + "." + field, it->dump(), "must be a number");
-}
-
 }  // namespace
 
 void TestFunctionSettings::validate(const std::string& owner) const {
   if (dimension < 1 || dimension > 100000)
     throw ConfigError(owner + ".dimension", std::to_string(dimension), "must be between 1 and 100000");
   if (!(init_lower < init_upper) || !std::isfinite(init_lower) || !std::isfinite(init_upper))
-    throw ConfigError(owner + ".init_lower", std::to_string(init_lower),
-                      "the initial region must be finite with init_lower < init_upper (" + std::to_string(init_upper) + ")");
+    throw ConfigError(
+        owner + ".init_lower", std::to_string(init_lower),
+        "the initial region must be finite with init_lower < init_upper (" + std::to_string(init_upper) + ")");
   if (!(lower < upper) || init_lower < lower || init_upper > upper)
     throw ConfigError(owner + ".lower", std::to_string(lower),
                       "the bounds must contain the initial region (upper " + std::to_string(upper) + ")");
@@ -106,17 +100,20 @@ double TestFunction::value(TestFunctionKind kind, const Eigen::VectorXd& x) {
   return f;
 }
 
+// The settings' one field list (core/fields.hpp): JSON both ways (infinite bounds as "inf"/"-inf"), unknown keys.
+template <typename V>
+void visit(TestFunctionSettings& s, V&& v) {
+  v("dimension", s.dimension);
+  v("init_lower", s.init_lower);
+  v("init_upper", s.init_upper);
+  v("lower", s.lower);
+  v("upper", s.upper);
+}
+
 nlohmann::json TestFunction::describe() const {
-  auto bound = [](double b) -> nlohmann::json {
-    if (std::isinf(b)) return b > 0 ? "inf" : "-inf";
-    return b;
-  };
-  return {{"name", name()},
-          {"dimension", settings_.dimension},
-          {"init_lower", settings_.init_lower},
-          {"init_upper", settings_.init_upper},
-          {"lower", bound(settings_.lower)},
-          {"upper", bound(settings_.upper)}};
+  nlohmann::json j = fields_to_json(settings_);
+  j["name"] = name();
+  return j;
 }
 
 std::vector<TaskInfo> test_function_infos() {
@@ -125,19 +122,8 @@ std::vector<TaskInfo> test_function_infos() {
     const TestFunctionKind kind = k.kind;
     const std::string owner = k.name;
     all.push_back({k.name, k.summary, [kind, owner](const nlohmann::json& s) -> std::unique_ptr<Task> {
-                     for (const auto& [key, value] : s.items())
-                       if (key != "dimension" && key != "init_lower" && key != "init_upper" && key != "lower" && key != "upper")
-                         throw ConfigError(owner + "." + key, value.dump(),
-                                           "unknown setting; known: dimension, init_lower, init_upper, lower, upper");
                      TestFunctionSettings settings;
-                     if (const auto it = s.find("dimension"); it != s.end()) {
-                       if (!it->is_number_integer()) throw ConfigError(owner + ".dimension", it->dump(), "must be an integer");
-                       settings.dimension = it->get<int>();
-                     }
-                     settings.init_lower = read_double(s, owner, "init_lower", settings.init_lower);
-                     settings.init_upper = read_double(s, owner, "init_upper", settings.init_upper);
-                     settings.lower = read_double(s, owner, "lower", settings.lower);
-                     settings.upper = read_double(s, owner, "upper", settings.upper);
+                     read_fields(s, owner, settings);
                      return std::make_unique<TestFunction>(kind, settings);
                    }});
   }

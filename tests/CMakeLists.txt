@@ -5,7 +5,7 @@ foreach(folder core optimizers tasks sims bench)
   if(NOT sources)
     continue()
   endif()
-  add_executable(${folder}_tests ${sources})
+  add_executable(${folder}_tests ${sources} builtin_optimizers.cpp)
   target_link_libraries(${folder}_tests PRIVATE compctl::compctl GTest::gtest_main GTest::gmock)
   compctl_warnings(${folder}_tests)
   if(TARGET compctl_cli)
@@ -29,7 +29,7 @@ if(COMPCTL_WITH_MPI)
   set(mpi_test_environment OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
                            OMPI_MCA_btl_vader_single_copy_mechanism=none)
 
-  add_executable(core_mpi_tests core/mpi_evaluator_mpi.cpp)
+  add_executable(core_mpi_tests core/mpi_evaluator_mpi.cpp builtin_optimizers.cpp)
   target_link_libraries(core_mpi_tests PRIVATE compctl::compctl GTest::gtest)
   compctl_warnings(core_mpi_tests)
   add_test(NAME core_mpi_tests
@@ -49,6 +49,18 @@ add_test(NAME consumer_project
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer_test -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_project.cmake)
 set_tests_properties(consumer_project PROPERTIES LABELS install TIMEOUT 600)
+
+# Dependencies one way: the configure step checks every library folder (cmake/compctl_dependencies.cmake); this
+# test plants a wrong-way include (tasks/ including optimizers/) and sees the same check refuse it.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/wrong_way/tasks/learner.cpp "#include <compctl/optimizers/cmaes.hpp>\n")
+add_test(NAME include_directions_refused
+         COMMAND ${CMAKE_COMMAND} -DFOLDER_DIR=${CMAKE_CURRENT_BINARY_DIR}/wrong_way/tasks -DFOLDER=tasks
+                 -DALLOWED=core,sims -P ${PROJECT_SOURCE_DIR}/cmake/compctl_dependencies.cmake)
+set_tests_properties(include_directions_refused PROPERTIES LABELS install PASS_REGULAR_EXPRESSION "points the wrong way")
+add_test(NAME include_directions_accepted
+         COMMAND ${CMAKE_COMMAND} -DFOLDER_DIR=${PROJECT_SOURCE_DIR}/tasks -DFOLDER=tasks
+                 -DALLOWED=core,sims -P ${PROJECT_SOURCE_DIR}/cmake/compctl_dependencies.cmake)
+set_tests_properties(include_directions_accepted PROPERTIES LABELS install)
 
 # The examples run and reach what they promise (their exit code says so).
 foreach(example custom_task custom_optimizer)

@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <compctl/core/rng.hpp>
-#include <compctl/optimizers/box_transform.hpp>
+#include <compctl/optimizers/detail/box_transform.hpp>
 #include <limits>
 
 namespace compctl {

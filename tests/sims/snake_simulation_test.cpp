@@ -61,8 +61,8 @@ TEST(SnakeDefinition, InvalidFieldsAreNamed) {
     spoil(d);
     try {
       SnakeSimulation sim(d);
-      ADD_FAILURE() << "no ConfigError for " << field;
-    } catch (const ConfigError& e) {
+      ADD_FAILURE() << "no SnakeDefinitionError for " << field;
+    } catch (const SnakeDefinitionError& e) {
       EXPECT_EQ(e.field(), field);
     }
   };

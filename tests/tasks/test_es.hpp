@@ -11,7 +11,7 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer.hpp>
-#include <compctl/optimizers/parameters.hpp>
+#include <compctl/core/parameters.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <mutex>
 

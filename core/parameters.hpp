@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include <compctl/core/error.hpp>
+#include "error.hpp"
 
 namespace compctl {
 
