@@ -6,6 +6,7 @@
 
 #include <compctl/core/error.hpp>
 
+#include "bbob_task.hpp"
 #include "function_fitting.hpp"
 #include "snake_table_task.hpp"
 #include "test_functions.hpp"
@@ -19,6 +20,7 @@ std::vector<TaskInfo> builtin_tasks() {
   for (auto& info : test_function_infos()) all.push_back(std::move(info));
   for (auto& info : snake_table_task_infos()) all.push_back(std::move(info));
   for (auto& info : fit_task_infos()) all.push_back(std::move(info));
+  for (auto& info : bbob_task_infos()) all.push_back(std::move(info));
   return all;
 }
 
