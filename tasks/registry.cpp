@@ -3,6 +3,7 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/registry.hpp>
 
+#include "bbob_task.hpp"
 #include "function_fitting.hpp"
 #include "snake_table_task.hpp"
 #include "test_functions.hpp"
@@ -16,6 +17,7 @@ std::vector<TaskInfo> builtin_tasks() {
   for (auto& info : test_function_infos()) all.push_back(std::move(info));
   for (auto& info : snake_table_task_infos()) all.push_back(std::move(info));
   for (auto& info : fit_task_infos()) all.push_back(std::move(info));
+  for (auto& info : bbob_task_infos()) all.push_back(std::move(info));
   return all;
 }
 
