@@ -11,6 +11,7 @@
 #include "nlopt_optimizer.hpp"
 #include "random_search.hpp"
 #include "rbm_es.hpp"
+#include "rbm_es_adaptive.hpp"
 
 namespace compctl {
 namespace {
@@ -24,6 +25,7 @@ std::vector<OptimizerInfo> builtin_optimizers() {
   for (auto& info : nlopt_optimizer_infos()) all.push_back(std::move(info));
   all.push_back(rbm_es_info());
   all.push_back(rbm_es_scaled_info());
+  all.push_back(rbm_es_adaptive_info());
   return all;
 }
 
