@@ -6,6 +6,7 @@
 #include "nlopt_optimizer.hpp"
 #include "random_search.hpp"
 #include "rbm_es.hpp"
+#include "rbm_es_adaptive.hpp"
 
 namespace compctl {
 
@@ -19,6 +20,7 @@ void register_builtin_optimizers() {
     for (auto& info : nlopt_optimizer_infos()) register_optimizer(std::move(info));
     register_optimizer(rbm_es_info());
     register_optimizer(rbm_es_scaled_info());
+    register_optimizer(rbm_es_adaptive_info());
   });
 }
 
