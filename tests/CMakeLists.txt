@@ -75,3 +75,22 @@ if(COMPCTL_CHROMIUM AND Python3_Interpreter_FOUND AND TARGET compctl_cli)
                    $<TARGET_FILE:compctl_cli> ${COMPCTL_CHROMIUM} ${PROJECT_BINARY_DIR}/snake_replay_browser)
   set_tests_properties(snake_replay_browser PROPERTIES LABELS browser TIMEOUT 300)
 endif()
+
+# The Python module: its pytest files and its examples, run against the module in build/python.
+if(TARGET compctl_python)
+  set(python_test_environment "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "COMPCTL_BUILD_DIR=${PROJECT_BINARY_DIR}")
+  file(GLOB python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  foreach(test_file ${python_tests})
+    get_filename_component(stem ${test_file} NAME_WE)
+    add_test(NAME python_${stem} COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${test_file})
+    set_tests_properties(python_${stem} PROPERTIES ENVIRONMENT "${python_test_environment}" LABELS python TIMEOUT 600)
+  endforeach()
+  file(GLOB python_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/python/*.py)
+  foreach(example ${python_examples})
+    get_filename_component(stem ${example} NAME_WE)
+    add_test(NAME example_python_${stem} COMMAND ${Python3_EXECUTABLE} ${example}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(example_python_${stem} PROPERTIES ENVIRONMENT "${python_test_environment}"
+                                                           LABELS "python;examples" TIMEOUT 600)
+  endforeach()
+endif()
