@@ -14,11 +14,16 @@ python3-cmaes (CyberAgentAILab's CMA-ES), and evaluations to 1e-8 against python
 """
 import argparse
 import math
+import os
+import sys
 import time
 
 import numpy as np
 
-import compctl
+# This file sits beside the package's sources (python/compctl, without the extension): import the built
+# module from PYTHONPATH, not them.
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+import compctl  # noqa: E402
 from cmaes import CMA
 
 NO_STOP = {"tolfun": 0.0, "tolx": 0.0, "tolflatfitness": 1_000_000_000, "tolstagnation": 1_000_000_000,
