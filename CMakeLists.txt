@@ -74,6 +74,11 @@ if(COMPCTL_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 # The Python module (python/): on when Python 3's headers and Debian's pybind11 are found.
+# Debian's python3-* packages (numpy, pytest, pybind11) belong to /usr/bin/python3; another python3 first on
+# PATH (pyenv, conda) would get a module that its own interpreter cannot test. -DPython3_EXECUTABLE=... overrides.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bindings and their tests")
+endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 CONFIG QUIET)
 if(Python3_FOUND AND pybind11_FOUND)
