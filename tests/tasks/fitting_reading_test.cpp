@@ -26,7 +26,8 @@ TEST(FittingReading, StrictIsTodaysDefault) {
   // The default is not switched yet: result files stay byte-identical until the command flags say otherwise.
   const FittingSamples defaults;
   EXPECT_EQ(reading_name(defaults), "strict");
-  EXPECT_EQ(reading_name(FittingExperiment{}.samples), "strict");
+  const FittingExperiment experiment;
+  EXPECT_EQ(reading_name(experiment.samples), "strict");
 }
 
 TEST(FittingReading, SamplesNameTheirReadingAndCustomOnesNone) {
