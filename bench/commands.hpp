@@ -11,6 +11,7 @@ void add_compare_command(CLI::App& app);
 void add_fit_command(CLI::App& app);
 void add_snake_command(CLI::App& app);
 void add_paper_command(CLI::App& app);
+void add_bbob_command(CLI::App& app);
 
 class Flags;
 /// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.

@@ -24,6 +24,7 @@ int run_command(int argc, char** argv) {
   compctl::cli::add_fit_command(app);
   compctl::cli::add_snake_command(app);
   compctl::cli::add_paper_command(app);
+  compctl::cli::add_bbob_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
