@@ -6,7 +6,7 @@
 #include <compctl/core/json.hpp>
 #include <numeric>
 
-#include "parameters.hpp"
+#include <compctl/core/parameters.hpp>
 
 namespace compctl {
 

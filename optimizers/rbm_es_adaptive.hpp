@@ -8,7 +8,7 @@
 #include <string>
 
 #include "gaussian_bernoulli_rbm.hpp"
-#include "registry.hpp"
+#include <compctl/core/optimizer_registry.hpp>
 
 namespace compctl {
 
