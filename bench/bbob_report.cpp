@@ -108,8 +108,8 @@ std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResul
         const std::string data =
             "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group) + "_" + file_safe(o) + ".dat";
         write_output(figures, data, ecdf_data(runs, spec.budget_multiplier, pairs, fraction));
-        plots += std::string(plots.empty() ? "plot " : ", ") + "'" + data +
-                 "' using 1:2 with steps lw 2 noenhanced title '" + o + " (" + short_number(100.0 * fraction) + "%)'";
+        plots += std::string(plots.empty() ? "plot " : ", ") + "'" + data + "' using 1:2 with steps lw 2 title '" + o +
+                 " (" + short_number(100.0 * fraction) + "%)' noenhanced";
       }
       if (!any) continue;
       const std::string stem = "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group);
