@@ -4,6 +4,7 @@
 #include <exception>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/evaluator.hpp>
 
 #include "commands.hpp"
 
@@ -47,6 +48,7 @@ int run_command(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  compctl::run_with_passive_openmp_wait(argv);
 #ifdef COMPCTL_HAVE_MPI
   // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations
   // (--evaluator mpi) until rank 0 is done, then exit with its exit code.

@@ -1,8 +1,14 @@
 #include "evaluator.hpp"
 
-#include <exception>
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <unistd.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <exception>
+#include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
 
 #include "error.hpp"
 
@@ -19,6 +25,30 @@ std::string message_of(const std::exception_ptr& error) {
   }
 }
 
+using Clock = std::chrono::steady_clock;
+
+// A region is opened only for batches that cost more than this many times a region's overhead.
+constexpr double kRegionMargin = 4.0;
+// Less than any region costs (waking a thread and meeting it at a barrier: microseconds on an idle machine),
+// so work below a few times this never needs the overhead measured, which takes four regions.
+constexpr double kCheapestRegion = 1e-6;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// The region overhead follows the latest measurements but does not jump on one outlier.
+void remember(double& estimate, double measured) {
+  estimate = estimate < 0.0 ? measured : 0.75 * estimate + 0.25 * measured;
+}
+
+void evaluate_one(const Task& task, const Population& candidates, std::size_t k, const EvalContext& context,
+                  std::vector<double>& fitness, std::vector<std::exception_ptr>& errors) noexcept {
+  try {
+    fitness[k] = task.evaluate(candidates[k], context);
+  } catch (...) {
+    errors[k] = std::current_exception();
+  }
+}
+
 void rethrow_first(const std::vector<std::exception_ptr>& errors) {
   for (std::size_t i = 0; i < errors.size(); ++i)
     if (errors[i]) throw EvaluationError(i, message_of(errors[i]));
@@ -32,46 +62,124 @@ std::vector<double> SerialEvaluator::evaluate(const Task& task, const Population
                                               std::uint64_t generation) {
   std::vector<double> fitness(candidates.size());
   std::vector<std::exception_ptr> errors(candidates.size());
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    try {
-      fitness[i] = task.evaluate(candidates[i], {seed, generation, i});
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  }
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    evaluate_one(task, candidates, k, {seed, generation, k}, fitness, errors);
   rethrow_first(errors);
   return fitness;
 }
 
-OpenMpEvaluator::OpenMpEvaluator(int threads) : threads_(threads) {
+OpenMpEvaluator::OpenMpEvaluator(int threads, Parallelism parallelism) : threads_(threads), parallelism_(parallelism) {
   if (threads < 1) throw ConfigError("threads", std::to_string(threads), "must be at least 1");
 }
 
 nlohmann::json OpenMpEvaluator::describe() const { return {{"name", name()}, {"threads", threads_}}; }
 
+// A region pays for itself when the batch costs well above what opening one costs: with two threads the
+// batch then takes overhead + cost / 2 instead of cost, so from cost = 2 * overhead on it is faster; the
+// margin of 4 keeps noisy estimates (a loaded machine) on the safe side, at most 25 % of the gain lost.
+bool OpenMpEvaluator::worth_a_region(std::size_t candidates, double candidate_seconds) {
+  const double work = static_cast<double>(candidates) * candidate_seconds;
+  if (work < kRegionMargin * kCheapestRegion) return false;  // no need to measure: no region is that cheap
+  if (region_seconds_ < 0.0) {
+    // The first region starts the threads; the median of the next three is the overhead of a region. Each
+    // thread writes its slot, or the compiler may drop a region that does nothing.
+    std::vector<int> arrived(static_cast<std::size_t>(threads_), 0);
+    double samples[3];
+    for (int r = -1; r < 3; ++r) {
+      const auto start = Clock::now();
+#pragma omp parallel num_threads(threads_)
+      arrived[static_cast<std::size_t>(omp_get_thread_num())] += 1;
+      if (r >= 0) samples[r] = seconds_since(start);
+    }
+    std::sort(std::begin(samples), std::end(samples));
+    region_seconds_ = samples[1];
+  }
+  return work > kRegionMargin * region_seconds_;
+}
+
+// The cost of a candidate is the lower of the last two measurements: one batch during which this process
+// was descheduled does not open regions for cheap work, and a task that got dearer is followed in two.
+void OpenMpEvaluator::remember_cost(double seconds) {
+  candidate_seconds_ = last_cost_sample_ < 0.0 ? seconds : std::min(seconds, last_cost_sample_);
+  last_cost_sample_ = seconds;
+}
+
 std::vector<double> OpenMpEvaluator::evaluate(const Task& task, const Population& candidates, std::uint64_t seed,
                                               std::uint64_t generation) {
-  const auto n = static_cast<std::int64_t>(candidates.size());
-  std::vector<double> fitness(candidates.size());
-  std::vector<std::exception_ptr> errors(candidates.size());
+  const std::size_t n = candidates.size();
+  std::vector<double> fitness(n);
+  std::vector<std::exception_ptr> errors(n);
   const int threads = task.thread_safety() == ThreadSafety::none ? 1 : threads_;
+  if (&task != timed_task_) {
+    timed_task_ = &task;
+    candidate_seconds_ = -1.0;
+    last_cost_sample_ = -1.0;
+  }
+  // Timing is only needed where there is something to decide.
+  const bool measure = threads > 1 && n >= 2 && parallelism_ == Parallelism::measured;
+  std::size_t first = 0;  // candidates before this one are done
+  if (measure && candidate_seconds_ < 0.0) {
+    // No estimate for this task yet: candidates run on this thread, each timed, until what is left is worth
+    // a region (after two for a slow task; never for a cheap one, whose batch is then done serially). The
+    // fastest of them is the estimate: the first call of a task is often slow (cold caches, first-touch
+    // memory), and this thread may be descheduled during one.
+    auto last = Clock::now();
+    double cheapest = std::numeric_limits<double>::infinity();
+    do {
+      evaluate_one(task, candidates, first, {seed, generation, first}, fitness, errors);
+      ++first;
+      const auto now = Clock::now();
+      cheapest = std::min(cheapest, std::chrono::duration<double>(now - last).count());
+      last = now;
+    } while (first < n && (first < 2 || !worth_a_region(n - first, cheapest)));
+    remember_cost(cheapest);
+  }
+  const std::size_t rest = n - first;
+  const bool parallel = threads > 1 && rest >= 2 &&
+                        (parallelism_ == Parallelism::always || (measure && worth_a_region(rest, candidate_seconds_)));
+
+  if (!parallel) {
+    const auto start = Clock::now();
+    for (std::size_t k = first; k < n; ++k) evaluate_one(task, candidates, k, {seed, generation, k}, fitness, errors);
+    if (measure && rest > 0) remember_cost(seconds_since(start) / static_cast<double>(rest));
+    rethrow_first(errors);
+    return fitness;
+  }
+
+  ++parallel_batches_;
   // One copy per thread for tasks that hold mutable scratch state.
   std::vector<std::unique_ptr<Task>> copies;
   if (task.thread_safety() == ThreadSafety::basic)
     for (int t = 0; t < threads; ++t) copies.push_back(task.clone());
-
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    try {
-      const Task& mine = copies.empty() ? task : *copies[static_cast<std::size_t>(omp_get_thread_num())];
-      fitness[k] = mine.evaluate(candidates[k], {seed, generation, k});
-    } catch (...) {
-      errors[k] = std::current_exception();
+  std::vector<double> busy(static_cast<std::size_t>(threads), 0.0);  // each thread's time in the loop
+  const auto region_start = Clock::now();
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const Task& mine = copies.empty() ? task : *copies[t];
+    const auto start = Clock::now();
+#pragma omp for schedule(dynamic, 1) nowait
+    for (std::int64_t i = static_cast<std::int64_t>(first); i < static_cast<std::int64_t>(n); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      evaluate_one(mine, candidates, k, {seed, generation, k}, fitness, errors);
     }
+    busy[t] = seconds_since(start);
   }
+  const double wall = seconds_since(region_start);
+  double total_busy = 0.0;
+  for (double b : busy) total_busy += b;
+  remember_cost(total_busy / static_cast<double>(rest));
+  // What the region cost beyond perfectly shared work: starting, imbalance, waiting for a descheduled thread.
+  remember(region_seconds_, std::max(0.0, wall - total_busy / static_cast<double>(threads)));
   rethrow_first(errors);
   return fitness;
+}
+
+void run_with_passive_openmp_wait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", /*overwrite=*/0) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only on failure
+  unsetenv("OMP_WAIT_POLICY");    // this process's runtime runs with its default: say so in the environment
 }
 
 std::unique_ptr<Evaluator> make_evaluator(const std::string& name, int threads) {

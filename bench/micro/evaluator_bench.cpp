@@ -1,8 +1,8 @@
 // Evaluator overhead, serial against OpenMP with 2 threads: on a task that costs next to nothing (sphere,
-// n = 10), where only the overhead shows, and on a task of about 200 microseconds (a fixed amount of
-// dependent arithmetic, the same for every candidate, so that its cost is a property of the code and not
-// of a timer), where OpenMP should approach 2x. Populations of 16 and 64. Real time throughout: the work
-// runs on several threads.
+// n = 10), where only the overhead shows and the measured evaluator should stay serial, and on a task of
+// about 200 microseconds (BusyTask), where OpenMP should approach 2x. Populations of 1, 16 and 64; region:1
+// is Parallelism::always (a region for every batch of two or more), the cost the measurement avoids. Real
+// time throughout: the work runs on several threads.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -11,29 +11,12 @@
 #include <compctl/tasks/test_functions.hpp>
 #include <memory>
 
+#include "busy_task.hpp"
+
 namespace {
 
 // The fastest of --benchmark_repetitions: on a machine shared with other work, the least disturbed run.
 double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
-
-// 11800 passes over a 10-vector: 118000 dependent multiply-adds (no FMA: the build uses -ffp-contract=off),
-// about 200 us of CPU time per evaluation on this project's machines (measured once, 130 us for 7680
-// passes, and scaled); the benchmark reports the measured time per item as per_item.
-constexpr int kBusyRepetitions = 11800;
-
-class BusyTask final : public compctl::Task {
- public:
-  std::string name() const override { return "busy"; }
-  compctl::SearchSpace search_space() const override { return compctl::SearchSpace::unbounded(10, -4, 4); }
-  double evaluate(const compctl::Genotype& x, const compctl::EvalContext&) const override {
-    double acc = 0.0;
-    for (int r = 0; r < kBusyRepetitions; ++r)
-      for (Eigen::Index j = 0; j < x.size(); ++j) acc = acc * 0.999999 + x[j];
-    return acc;
-  }
-  std::unique_ptr<compctl::Task> clone() const override { return std::make_unique<BusyTask>(*this); }
-  nlohmann::json describe() const override { return {{"name", name()}}; }
-};
 
 compctl::Population population(int size) {
   compctl::Rng rng(7);
@@ -52,14 +35,15 @@ void BM_Evaluate(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   std::unique_ptr<compctl::Task> task;
   if constexpr (Busy)
-    task = std::make_unique<BusyTask>();
+    task = std::make_unique<compctl::bench::BusyTask>();
   else
     task = std::make_unique<compctl::TestFunction>(compctl::TestFunctionKind::sphere, compctl::TestFunctionSettings{});
+  const auto parallelism = state.range(2) == 1 ? compctl::Parallelism::always : compctl::Parallelism::measured;
   std::unique_ptr<compctl::Evaluator> evaluator;
   if (threads == 1)
     evaluator = std::make_unique<compctl::SerialEvaluator>();
   else
-    evaluator = std::make_unique<compctl::OpenMpEvaluator>(threads);
+    evaluator = std::make_unique<compctl::OpenMpEvaluator>(threads, parallelism);
   const compctl::Population pop = population(size);
   std::uint64_t generation = 0;
   for (auto _ : state) benchmark::DoNotOptimize(evaluator->evaluate(*task, pop, 1, generation++));
@@ -69,9 +53,12 @@ void BM_Evaluate(benchmark::State& state) {
 }
 
 void shapes(benchmark::internal::Benchmark* b) {
-  b->ArgNames({"pop", "threads"});
-  for (int pop : {16, 64})
-    for (int threads : {1, 2}) b->Args({pop, threads});
+  b->ArgNames({"pop", "threads", "region"});
+  for (int pop : {1, 16, 64}) {
+    b->Args({pop, 1, 0});
+    b->Args({pop, 2, 0});
+    b->Args({pop, 2, 1});
+  }
   b->UseRealTime();
   b->ComputeStatistics("min", fastest);
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <set>
@@ -49,13 +50,80 @@ TEST(Evaluator, OpenMpEqualsSerialBitForBit) {
   EXPECT_NE(a[1], serial.evaluate(task, pop, 5, 4)[1]);
 }
 
+// Whether a batch runs serially, in a region or partly both (the measured first candidate), the bits are
+// the serial evaluator's.
+TEST(Evaluator, EveryPathGivesTheSerialBits) {
+  NoisyTask task;
+  SerialEvaluator serial;
+  OpenMpEvaluator measured(2, Parallelism::measured);
+  OpenMpEvaluator always(2, Parallelism::always);
+  OpenMpEvaluator one(1);
+  for (int size : {1, 2, 3, 64}) {
+    const Population pop = make_population(size);
+    for (std::uint64_t generation = 0; generation < 3; ++generation) {
+      const auto expected = serial.evaluate(task, pop, 5, generation);
+      EXPECT_EQ(measured.evaluate(task, pop, 5, generation), expected) << size;
+      EXPECT_EQ(always.evaluate(task, pop, 5, generation), expected) << size;
+      EXPECT_EQ(one.evaluate(task, pop, 5, generation), expected) << size;
+    }
+  }
+  EXPECT_GT(always.parallel_batches(), 0u);
+  EXPECT_EQ(one.parallel_batches(), 0u);
+}
+
+class CheapTask : public Task {
+ public:
+  std::string name() const override { return "cheap"; }
+  SearchSpace search_space() const override { return SearchSpace::unbounded(3, -1, 1); }
+  double evaluate(const Genotype& x, const EvalContext&) const override { return x.squaredNorm(); }
+  std::unique_ptr<Task> clone() const override { return std::make_unique<CheapTask>(*this); }
+  nlohmann::json describe() const override { return {{"name", name()}}; }
+};
+
+// Nanoseconds of work per candidate never pay for waking a thread, nor does a single candidate.
+TEST(Evaluator, NoRegionForOneCandidateOrCheapWork) {
+  CheapTask task;
+  OpenMpEvaluator measured(2);
+  OpenMpEvaluator always(2, Parallelism::always);
+  for (std::uint64_t generation = 0; generation < 20; ++generation) {
+    measured.evaluate(task, make_population(1), 1, generation);
+    always.evaluate(task, make_population(1), 1, generation);
+    measured.evaluate(task, make_population(64), 1, generation);
+  }
+  EXPECT_EQ(always.parallel_batches(), 0u);
+  EXPECT_EQ(measured.parallel_batches(), 0u);
+  always.evaluate(task, make_population(2), 1, 0);
+  EXPECT_EQ(always.parallel_batches(), 1u);
+}
+
+class SlowTask : public CheapTask {
+ public:
+  double evaluate(const Genotype& x, const EvalContext& context) const override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return CheapTask::evaluate(x, context);
+  }
+};
+
+// Milliseconds per candidate are worth a region: the first batch runs two candidates serially to measure
+// them and shares the rest. A region costs microseconds on an idle machine; with ten times more runnable
+// threads than cores, waking a thread was measured at 70 ms, and then even this batch rightly stays serial.
+TEST(Evaluator, SlowCandidatesGetARegion) {
+  SlowTask task;
+  OpenMpEvaluator measured(2);
+  for (std::uint64_t generation = 0; generation < 3; ++generation)
+    measured.evaluate(task, make_population(8), 1, generation);
+  if (4 * measured.region_seconds() > 0.060)
+    GTEST_SKIP() << "a region costs " << measured.region_seconds() << " s on this machine now (too loaded)";
+  EXPECT_GE(measured.parallel_batches(), 1u);
+}
+
 TEST(Evaluator, ThrowingCandidateIsReportedWithItsIndexAfterTheLoop) {
   NoisyTask task;
   Population pop = make_population(16);
   pop[11][0] = 99.0;
   pop[5][0] = 99.0;
   for (int threads : {1, 2}) {
-    OpenMpEvaluator evaluator(threads);
+    OpenMpEvaluator evaluator(threads, Parallelism::always);
     try {
       evaluator.evaluate(task, pop, 1, 0);
       FAIL() << "no exception";
@@ -109,7 +177,7 @@ class CountingTask : public NoisyTask {
 
 TEST(Evaluator, HonoursDeclaredThreadSafety) {
   auto clones = std::make_shared<std::atomic<int>>(0);
-  OpenMpEvaluator evaluator(2);
+  OpenMpEvaluator evaluator(2, Parallelism::always);
   CountingTask unsafe(ThreadSafety::none, clones);
   evaluator.evaluate(unsafe, make_population(32), 1, 0);
   EXPECT_EQ(unsafe.distinct_threads(), 1u);
