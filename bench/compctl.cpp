@@ -4,6 +4,7 @@
 #include <exception>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/evaluator.hpp>
 #include <compctl/optimizers/registry.hpp>
 
 #include "commands.hpp"
@@ -49,6 +50,7 @@ int run_command(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  compctl::run_with_passive_openmp_wait(argv);
   compctl::register_builtin_optimizers();
 #ifdef COMPCTL_HAVE_MPI
   // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations
