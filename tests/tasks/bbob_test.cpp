@@ -21,7 +21,7 @@ namespace {
 
 const nlohmann::json& reference() {
   static const nlohmann::json j =
-      read_json_file((std::filesystem::path(__FILE__).parent_path() / "../data/bbob-reference-values.json").string());
+      read_json_file(std::string(COMPCTL_TEST_DATA_DIR) + "/bbob-reference-values.json");
   return j;
 }
 
