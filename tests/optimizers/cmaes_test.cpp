@@ -151,7 +151,7 @@ TEST(CmaesParameters, InvalidValuesNameTheField) {
   try {
     make_optimizer("cma-es", space, {{"sigma0", -1.0}}, 1);
   } catch (const ConfigError& e) {
-    EXPECT_EQ(e.value(), "-1.0");
+    EXPECT_EQ(e.value(), "-1");  // value_text(), the one number formatter of error messages
   }
 }
 
