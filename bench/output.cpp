@@ -30,11 +30,4 @@ nlohmann::json build_info() {
           {"build_type", COMPCTL_BUILD_TYPE}};
 }
 
-std::string short_number(double x) {
-  if (std::isnan(x)) return "-";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.3g", x);
-  return buffer;
-}
-
 }  // namespace compctl::cli

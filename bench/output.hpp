@@ -2,6 +2,7 @@
 /// Writing a command's results: the output folder, files written atomically, and the build facts that
 /// go next to every result so that a reader can tell how a figure was made.
 #include <nlohmann/json.hpp>
+#include <compctl/studies/format.hpp>
 #include <string>
 
 namespace compctl::cli {
@@ -12,7 +13,5 @@ void prepare_output_folder(const std::string& dir);
 void write_output(const std::string& dir, const std::string& name, const std::string& text);
 /// compctl version, compiler, flags that change bytes (native), Eigen version.
 nlohmann::json build_info();
-/// "%.3g"-style short number for tables.
-std::string short_number(double x);
 
 }  // namespace compctl::cli

@@ -8,6 +8,9 @@ foreach(folder core optimizers tasks sims bench)
   add_executable(${folder}_tests ${sources})
   target_link_libraries(${folder}_tests PRIVATE compctl::compctl GTest::gtest_main GTest::gmock)
   compctl_warnings(${folder}_tests)
+  if(folder STREQUAL "bench" AND TARGET compctl_studies)
+    target_link_libraries(${folder}_tests PRIVATE compctl_studies)
+  endif()
   if(TARGET compctl_cli)
     target_compile_definitions(${folder}_tests PRIVATE COMPCTL_BINARY="$<TARGET_FILE:compctl_cli>")
     add_dependencies(${folder}_tests compctl_cli)
@@ -51,7 +54,7 @@ add_test(NAME consumer_project
 set_tests_properties(consumer_project PROPERTIES LABELS install TIMEOUT 600)
 
 # The examples run and reach what they promise (their exit code says so).
-foreach(example custom_task custom_optimizer)
+foreach(example custom_task custom_optimizer compare_from_code)
   if(TARGET example_${example})
     add_test(NAME example_${example} COMMAND example_${example})
     set_tests_properties(example_${example} PROPERTIES LABELS examples)

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -30,20 +31,6 @@ using compctl_cli_test::read_text;
 
 fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_compare_test", name); }
 
-// trials.csv without its 9th column, the wall time.
-std::string without_seconds(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string field;
-    for (int i = 0; std::getline(fields, field, ','); ++i)
-      if (i != 8) out += field + ",";
-    out += "\n";
-  }
-  return out;
-}
-
 nlohmann::json runs_without_timings(nlohmann::json j) {
   for (auto& run : j["runs"]) run.erase("seconds");
   return j["runs"];
@@ -51,107 +38,50 @@ nlohmann::json runs_without_timings(nlohmann::json j) {
 
 const std::string kTinyFit =
     "--task fit:T4 --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}'";
-const std::string kTinySnake =
-    "--task snake:left --task-settings "
-    "'{\"episode\":{\"control_steps\":5},\"basis_learner\":{\"max_evaluations\":12}}'";
 
-TEST(CompareCompositional, FitIsTheSameBitForBitForOneAndTwoThreads) {
-  const fs::path a = fresh_dir("fit1"), b = fresh_dir("fit2");
-  const std::string args = "compare " + kTinyFit + " --optimizers cma-es,nlopt:GN_CRS2_LM --trials 3 --max-evals 400";
-  const Outcome oa = compctl(args + " --threads 1 --out " + a.string());
+// The logic is tested as a library call (compare_test.cpp); here the program's side: progress, files, basis files.
+TEST(CompareCompositional, FitWritesResultsBasisFilesAndProgress) {
+  const fs::path a = fresh_dir("fit1");
+  const Outcome oa =
+      compctl("compare " + kTinyFit + " --optimizers cma-es,nlopt:GN_CRS2_LM --trials 2 --max-evals 300 " +
+              "--threads 1 --out " + a.string());
   ASSERT_EQ(oa.exit_code, 0) << oa.output;
-  const Outcome ob = compctl(args + " --threads 2 --quiet --out " + b.string());
-  ASSERT_EQ(ob.exit_code, 0) << ob.output;
   EXPECT_NE(oa.output.find("basis for seed 2: B1"), std::string::npos) << oa.output;
   EXPECT_NE(oa.output.find("measure: error"), std::string::npos) << oa.output;
   EXPECT_NE(oa.output.find("epochs q1"), std::string::npos) << oa.output;
-  const auto ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
-  EXPECT_EQ(runs_without_timings(ja).dump(), runs_without_timings(jb).dump());
-  EXPECT_EQ(without_seconds(read_text(a / "trials.csv")), without_seconds(read_text(b / "trials.csv")));
-  EXPECT_EQ(ja["settings"]["measure"]["name"], "error");
-  EXPECT_EQ(ja["settings"]["measure"]["target"], 0.9);
-  EXPECT_EQ(ja["settings"]["budget"]["max_evaluations"], 400);
-  EXPECT_EQ(ja["settings"]["task"]["basis"].size(), 6u);
-  ASSERT_EQ(ja["runs"].size(), 6u);
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+  EXPECT_NE(oa.output.find("basis tasks reached their threshold"), std::string::npos) << oa.output;
+  const auto ja = read_json(a / "compare.json");
+  EXPECT_EQ(ja["command"], "compare");
+  EXPECT_TRUE(ja["build"].contains("compctl"));
+  ASSERT_EQ(ja["runs"].size(), 4u);
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     const fs::path basis = a / "basis" / ("seed-" + std::to_string(seed) + ".json");
     ASSERT_TRUE(fs::exists(basis)) << basis;
-    EXPECT_EQ(read_text(basis), read_text(b / "basis" / basis.filename()));
     EXPECT_EQ(read_json(basis)["basis"]["seed"], seed);
-    EXPECT_EQ(read_json(basis)["tasks"].size(), 6u);  // the controller's rows B1..T3
   }
-  EXPECT_NE(read_text(a / "basis" / "seed-1.json"), read_text(a / "basis" / "seed-2.json"));
-  ASSERT_EQ(ja["bases"].size(), 3u);
-  for (const auto& basis : ja["bases"]) {
-    const auto file = read_json(a / basis["file"].get<std::string>());
-    ASSERT_EQ(basis["tasks"].size(), 6u);
-    for (std::size_t i = 0; i < 6; ++i)
-      EXPECT_EQ(basis["tasks"][i]["reached_threshold"], file["basis"]["tasks"][i]["reached_threshold"]);
-  }
-  EXPECT_NE(oa.output.find("basis tasks reached their threshold"), std::string::npos) << oa.output;
-  for (const auto& run : ja["runs"]) {
-    EXPECT_EQ(run["best_fitness"].get<double>() <= 0.9, run["success"].get<bool>());
-    if (run["success"].get<bool>()) {
-      EXPECT_EQ(run["epochs_to_target"], run["generations"]);
-    } else {
-      EXPECT_TRUE(run["epochs_to_target"].is_null());
-    }
-  }
+  ASSERT_EQ(ja["bases"].size(), 2u);
+  for (const auto& basis : ja["bases"]) EXPECT_TRUE(fs::exists(a / basis["file"].get<std::string>()));
+  const std::string trials_csv = read_text(a / "trials.csv");
+  EXPECT_EQ(std::count(trials_csv.begin(), trials_csv.end(), '\n'), 5);  // the header and one line per run
   EXPECT_NE(read_text(a / "compare.csv").find("epochs_median"), std::string::npos);
+  EXPECT_TRUE(fs::exists(a / "compare_trials.dat"));
+  EXPECT_TRUE(fs::exists(a / "compare.gp"));
   fs::remove_all(a);
-  fs::remove_all(b);
-}
-
-TEST(CompareCompositional, SnakeMeasuresTheRewardAgainstATargetInRewardUnits) {
-  const fs::path dir = fresh_dir("snake");
-  const Outcome o =
-      compctl("compare " + kTinySnake +
-              " --optimizers rbm-es,cma-es --trials 2 --max-evals 30 --target 1 --quiet --out " + dir.string());
-  ASSERT_EQ(o.exit_code, 0) << o.output;
-  EXPECT_NE(o.output.find("reward q1"), std::string::npos) << o.output;
-  const auto j = read_json(dir / "compare.json");
-  EXPECT_EQ(j["settings"]["measure"]["name"], "reward");
-  EXPECT_EQ(j["settings"]["measure"]["target"], 1.0);
-  EXPECT_TRUE(j["settings"]["budget"]["target"].is_null());  // a reward target does not stop a run
-  int successes = 0;
-  for (const auto& run : j["runs"]) {
-    EXPECT_EQ(run["reward"].get<double>(), -run["best_fitness"].get<double>());
-    EXPECT_EQ(run["success"].get<bool>(), run["reward"].get<double>() >= 1.0);
-    EXPECT_GE(run["evaluations"].get<int>(), 30);
-    successes += run["success"].get<bool>() && run["optimizer"] == "rbm-es";
-  }
-  EXPECT_EQ(j["summary"][0]["successes"], successes);
-  EXPECT_TRUE(fs::exists(dir / "basis" / "seed-1.json"));
-  EXPECT_EQ(read_json(dir / "basis" / "seed-1.json")["snake_locomotion"]["styles"], nlohmann::json({"straight"}));
-  fs::remove_all(dir);
 }
 
 // With no trial at the threshold the two "to threshold" panels are empty: the figure is still drawn (gnuplot
 // refused the empty panel's range on the log axis once, and the figure was missing).
 TEST(CompareCompositional, FigureIsDrawnWhenNoTrialReachesTheThreshold) {
   const fs::path dir = fresh_dir("unreached");
-  const Outcome o = compctl("compare " + kTinyFit + " --optimizers cma-es --trials 2 --max-evals 40 --target 1e-300 "
-                            "--quiet --out " + dir.string());
+  const Outcome o = compctl("compare " + kTinyFit +
+                            " --optimizers cma-es --trials 2 --max-evals 40 --target 1e-300 "
+                            "--quiet --out " +
+                            dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_EQ(read_json(dir / "compare.json")["summary"][0]["successes"], 0);
   EXPECT_TRUE(fs::exists(dir / "compare.png")) << read_text(dir / "compare.gp.log");
   EXPECT_NE(o.output.find("trials.csv, compare.png, basis/"), std::string::npos) << o.output;
   EXPECT_EQ(o.output.find("gnuplot failed"), std::string::npos) << o.output;
-  fs::remove_all(dir);
-}
-
-TEST(CompareCompositional, DefaultBudgetsAreThePapers) {
-  // snake:straight has no basis; 600 episodes of 3 control steps are quick.
-  const fs::path dir = fresh_dir("budget");
-  const Outcome o = compctl(
-      "compare --task snake:straight --task-settings '{\"episode\":{\"control_steps\":3}}' "
-      "--optimizers random-search --trials 1 --quiet --out " +
-      dir.string());
-  ASSERT_EQ(o.exit_code, 0) << o.output;
-  const auto j = read_json(dir / "compare.json");
-  EXPECT_EQ(j["settings"]["budget"]["max_evaluations"], 600);
-  EXPECT_NE(j["settings"]["budget_rule"].get<std::string>().find("600 episodes"), std::string::npos);
-  EXPECT_FALSE(fs::exists(dir / "basis"));  // straight has no basis
   fs::remove_all(dir);
 }
 
