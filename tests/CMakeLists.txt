@@ -9,6 +9,9 @@ foreach(folder core optimizers tasks sims bench)
   target_link_libraries(${folder}_tests PRIVATE compctl::compctl GTest::gtest_main GTest::gmock)
   compctl_warnings(${folder}_tests)
   target_compile_definitions(${folder}_tests PRIVATE COMPCTL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  if(folder STREQUAL "bench" AND TARGET compctl_studies)
+    target_link_libraries(${folder}_tests PRIVATE compctl_studies)
+  endif()
   if(TARGET compctl_cli)
     target_compile_definitions(${folder}_tests PRIVATE COMPCTL_BINARY="$<TARGET_FILE:compctl_cli>")
     add_dependencies(${folder}_tests compctl_cli)
@@ -64,7 +67,7 @@ add_test(NAME include_directions_accepted
 set_tests_properties(include_directions_accepted PROPERTIES LABELS install)
 
 # The examples run and reach what they promise (their exit code says so).
-foreach(example custom_task custom_optimizer)
+foreach(example custom_task custom_optimizer compare_from_code)
   if(TARGET example_${example})
     add_test(NAME example_${example} COMMAND example_${example})
     set_tests_properties(example_${example} PROPERTIES LABELS examples)
