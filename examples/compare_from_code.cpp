@@ -4,6 +4,7 @@
 #include <memory>
 
 #include <compctl/core/evaluator.hpp>
+#include <compctl/optimizers/registry.hpp>
 #include <compctl/studies/compare.hpp>
 
 // Styblinski-Tang: multimodal, minimum -39.16599 * n at x_i = -2.9035.
@@ -26,6 +27,7 @@ class StyblinskiTang : public compctl::Task {
 };
 
 int main() {
+  compctl::register_builtin_optimizers();
   compctl::CompareSpec spec;
   spec.family = std::make_shared<compctl::PlainTaskFamily>(std::make_unique<StyblinskiTang>(4));
   spec.optimizers = {"cma-es", "nlopt:GN_CRS2_LM", "random-search"};

@@ -187,6 +187,7 @@ PYBIND11_MODULE(_compctl, m) {
   using namespace compctl;
   using namespace compctl::python;
   m.doc() = "compctl's C++ core; use the package compctl, which wraps it.";
+  register_builtin_optimizers();
 
   // ConfigError and std::invalid_argument already become ValueError (pybind11's default); so do bad states.
   static const py::handle evaluation_error =

@@ -68,6 +68,7 @@ void run_optimizer(benchmark::State& state, const std::string& optimizer, bool b
 }  // namespace
 
 int main(int argc, char** argv) {
+  compctl::register_builtin_optimizers();
   for (const char* task : {"sphere10", "busy200us"})
     for (const char* optimizer : {"nlopt:LN_SBPLX", "nlopt:GN_CRS2_LM", "rbm-es", "cma-es"})
       for (const auto& variant : {std::pair{1, false}, std::pair{2, false}, std::pair{2, true}}) {
