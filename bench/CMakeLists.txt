@@ -21,7 +21,7 @@ foreach(source ${micro_sources})
   string(REGEX REPLACE "_bench$" "" stem ${stem})
   add_executable(bench_${stem} ${source})
   set_target_properties(bench_${stem} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
-  target_link_libraries(bench_${stem} PRIVATE compctl::compctl benchmark::benchmark)
+  target_link_libraries(bench_${stem} PRIVATE compctl::compctl benchmark::benchmark OpenMP::OpenMP_CXX)
   compctl_warnings(bench_${stem})
   if(pagmo_FOUND)
     # Benchmarks that time pagmo next to compctl do so only where Debian's libpagmo-dev is installed.
