@@ -1,4 +1,5 @@
 #include "snake_episode.hpp"
+#include "snake_settings_json.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -71,6 +72,7 @@ SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const Cp
                                      const SnakeEpisodeSettings& settings, std::span<const double> amplitudes,
                                      std::span<const double> offsets, SnakeStyle style) {
   settings.validate();
+  validate_snake_definition(definition);  // a ConfigError (exit 2), not sims' std::invalid_argument
   SnakeSimulation sim(definition);
   Cpg cpg(sim.joint_count(), cpg_settings);
   cpg.set_table(amplitudes, offsets);
