@@ -53,8 +53,8 @@ constexpr std::uint64_t kNloptSeedPurpose = 0x6e6c6f7074ULL;  // "nlopt"
 constexpr double kNloptFitnessLimit = 1e150;
 
 // Whether this library build runs the algorithm: one that is not compiled in (GN_AGS in Debian's C library)
-// returns NLOPT_INVALID_ARGS before its first evaluation. Probed by an NloptRun, with its own copy of NLopt's
-// random state, so the caller's is not touched.
+// returns NLOPT_INVALID_ARGS before its first evaluation. Probed on NloptRun's own thread, so the caller's
+// NLopt random state is not touched.
 bool built_in(const char* algorithm) {
   NloptRunSettings s;
   s.algorithm = algorithm;

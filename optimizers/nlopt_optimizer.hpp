@@ -2,8 +2,8 @@
 /// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", "nlopt:GN_CRS2_LM", ...) as ask/tell
 /// optimisers, the baselines every compctl optimiser is compared with.
 ///
-/// NLopt calls its objective from inside nlopt_optimize(); an NloptRun (nlopt_run.hpp) runs that call as a
-/// coroutine and hands over one point at a time, so ask() always returns exactly one candidate.
+/// NLopt calls its objective from inside nlopt_optimize(); an NloptRun (nlopt_run.hpp) runs that call on a
+/// worker thread and hands over one point at a time, so ask() always returns exactly one candidate.
 /// Bounds: local algorithms (LN_*) get the hard bounds, infinite or not; global ones (GN_*) need a finite
 /// box, which is the hard bounds where both are finite and otherwise the initial region widened by
 /// global_box about its centre (clipped to a finite hard bound on one side). Candidates are clipped into the
@@ -57,7 +57,7 @@ class NloptOptimizer final : public Optimizer {
   /// ConfigError for an unknown algorithm, bad parameters, or a problem NLopt refuses (e.g. GN_AGS beyond
   /// its dimension limit), naming the setting.
   NloptOptimizer(std::string algorithm, SearchSpace space, NloptParameters parameters, std::uint64_t seed);
-  /// Stops NLopt's run (it never hangs, whether NLopt waits for a fitness or has finished).
+  /// Stops NLopt's worker thread (it never hangs, whether NLopt waits for a fitness or has finished).
   ~NloptOptimizer() override;
 
   std::string name() const override { return "nlopt:" + algorithm_; }

@@ -1,16 +1,18 @@
 #pragma once
 /// NloptRun: one nlopt_optimize() call turned into a sequence of points. NLopt has no ask/tell: it calls an
-/// objective callback one point at a time from inside nlopt_optimize(). NloptRun runs that call as a
-/// coroutine on a stack of its own, on the caller's thread: the callback publishes its point and switches
-/// back to the caller, and answer() switches in again with the fitness, so the caller sees NLopt as "here is
-/// the point I want next" / "here is its value", at the cost of two context switches per point. NLopt's
-/// thread-local random state is swapped in and out with the coroutine, so every run has its own, seeded
-/// once, however runs interleave on a thread (docs: nlopt_run.cpp).
+/// objective callback one point at a time from inside nlopt_optimize(). NloptRun runs that call on a worker
+/// thread of its own; the callback publishes its point and blocks until answer() delivers the fitness, so
+/// the caller sees NLopt as "here is the point I want next" / "here is its value". Exactly one point is in
+/// flight at any time, and the two threads never run NLopt code at once, so a run is as deterministic as
+/// nlopt_optimize() itself.
 #include <compctl/core/genotype.hpp>
+#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 struct nlopt_opt_s;  // NLopt's opaque object; nlopt.h stays out of our headers (NLopt links PRIVATE)
@@ -36,22 +38,24 @@ struct NloptRunSettings {
 
 class NloptRun {
  public:
-  /// Starts nlopt_optimize() and runs it until it asks for its first point or returns. Throws ConfigError
-  /// when NLopt rejects a setting (unknown algorithm, bad step), std::system_error when the coroutine's
-  /// stack cannot be mapped; rethrows what the run caught.
+  /// Starts nlopt_optimize() on a worker thread and waits until it asks for its first point or returns.
+  /// Throws ConfigError when NLopt rejects a setting (unknown algorithm, bad step), std::system_error when
+  /// the thread cannot start; rethrows what the worker caught.
   explicit NloptRun(const NloptRunSettings& settings);
-  /// Ends the run if it is still going: the waiting callback calls nlopt_force_stop() and returns at once,
-  /// as does every later callback, until nlopt_optimize() returns. Takes nothing but NLopt's own bookkeeping.
+  /// Ends the run if it is still going: the blocked callback wakes, calls nlopt_force_stop() on the worker
+  /// thread and returns at once, as does every later callback, until nlopt_optimize() returns; then joins.
+  /// Waits for nothing but NLopt's own bookkeeping between two callbacks.
   ~NloptRun();
   NloptRun(const NloptRun&) = delete;
   NloptRun& operator=(const NloptRun&) = delete;
 
-  /// True once nlopt_optimize() has returned.
+  /// True once nlopt_optimize() has returned (the worker is joined by then).
   bool finished() const { return finished_; }
   /// The point NLopt waits to have evaluated; meaningful while !finished().
   const Genotype& point() const { return point_; }
-  /// Gives NLopt the fitness of point() and runs it until it asks for the next point or returns. Throws
-  /// std::logic_error after the run finished; rethrows an exception the run caught (it is then finished).
+  /// Gives NLopt the fitness of point() and waits until it asks for the next point or returns. Throws
+  /// std::logic_error after the run finished; rethrows an exception the worker caught (the run is then
+  /// finished).
   void answer(double fitness);
 
   /// NLopt's result code (an nlopt_result), once finished().
@@ -62,33 +66,44 @@ class NloptRun {
   const std::string& message() const { return message_; }
 
  private:
-  struct Coroutine;  // the stack, both contexts, NLopt's thread-local state, sanitizer bookkeeping
+  enum class Phase { running, asking, answered, finished };
 
-  static void entry(NloptRun* self) noexcept;
   static double objective(unsigned n, const double* x, double* gradient, void* self) noexcept;
   double on_point(unsigned n, const double* x) noexcept;
   double give_up() noexcept;
   void work() noexcept;
-  void resume();
-  void yield(bool last) noexcept;
+  void await();
   void shut_down() noexcept;
 
+  // The nlopt_opt is touched by this thread before the worker starts and after it is joined, and by the
+  // worker in between; never by both at once.
   std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt_s*)> opt_;
   std::uint64_t seed_;
-  std::vector<double> x_;  // nlopt_optimize's x
-  std::unique_ptr<Coroutine> coroutine_;
+  std::vector<double> x_;  // nlopt_optimize's x, the worker's
 
-  bool abandon_ = false;   // the destructor wants NLopt to stop
-  bool returned_ = false;  // nlopt_optimize() has returned (the coroutine will not run again)
+  // Shared between the two threads, guarded by mutex_.
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  Phase phase_ = Phase::running;
+  bool abandon_ = false;
+  Genotype request_;
   double reply_ = 0.0;
-  double last_reply_ = 0.0;
-  std::uint64_t callbacks_ = 0;
-  std::exception_ptr error_;
+  int shared_result_ = 0;
+  std::string shared_message_;
+  std::exception_ptr shared_error_;
 
+  // The worker's alone.
+  std::exception_ptr worker_error_;
+  std::uint64_t callbacks_ = 0;
+  double last_reply_ = 0.0;
+
+  // The caller's alone, copied from the shared state by await().
   bool finished_ = false;
   Genotype point_;
   int result_ = 0;
   std::string message_;
+
+  std::thread worker_;  // last: started once everything above exists
 };
 
 }  // namespace compctl

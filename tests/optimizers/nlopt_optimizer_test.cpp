@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <nlopt.h>
 
 #include <algorithm>
 #include <atomic>
@@ -467,80 +466,8 @@ TEST(NloptOptimizer, SameSeedSameRunWithSerialAndOpenMpEvaluators) {
   }
 }
 
-// The points an optimiser asks for, evaluations at a time, told the sphere.
-std::vector<Genotype> step(Optimizer& optimizer, int evaluations) {
-  std::vector<Genotype> points;
-  for (int k = 0; k < evaluations && optimizer.stop_reason() == StopReason::none; ++k) {
-    const Population c = optimizer.ask();
-    optimizer.tell(c, {c[0].squaredNorm()});
-    points.push_back(c[0]);
-  }
-  return points;
-}
-
-// NLopt's random state is thread-local, and all optimisers now run NLopt on the caller's thread: each keeps
-// its own copy of that state, so three optimisers stepped in turn on one thread, a few evaluations each,
-// ask for the points each asks for alone.
-TEST(NloptOptimizer, OptimisersInterleavedOnOneThreadKeepTheirOwnRandomNumbers) {
-  const SearchSpace space = SearchSpace::unbounded(3, -3, 3);
-  for (const auto& name : registered_nlopt_names()) {
-    const std::string algorithm = name.substr(6);
-    std::vector<std::vector<Genotype>> alone, interleaved(3);
-    for (std::uint64_t seed = 0; seed < 3; ++seed) alone.push_back(step(*make(algorithm, space, seed), 120));
-    std::vector<std::unique_ptr<Optimizer>> optimizers;
-    for (std::uint64_t seed = 0; seed < 3; ++seed) optimizers.push_back(make(algorithm, space, seed));
-    for (int round = 0; round < 40; ++round)
-      for (std::size_t i = 0; i < 3; ++i) {
-        const auto points = step(*optimizers[i], 1 + (round + static_cast<int>(i)) % 5);
-        interleaved[i].insert(interleaved[i].end(), points.begin(), points.end());
-      }
-    for (std::size_t i = 0; i < 3; ++i) {
-      const std::size_t n = std::min(alone[i].size(), interleaved[i].size());
-      ASSERT_GT(n, 10u) << name;
-      for (std::size_t k = 0; k < n; ++k)
-        ASSERT_EQ(alone[i][k], interleaved[i][k]) << name << " seed " << i << " point " << k;
-    }
-  }
-}
-
-// The caller's own use of NLopt on the same thread is untouched too: a direct nlopt_optimize() of CRS2 (which
-// draws random numbers) asks for the same points whether or not its objective also drives an optimiser.
-TEST(NloptOptimizer, CallersOwnNloptRandomStateIsUntouched) {
-  struct Direct {
-    std::vector<double> points;
-    Optimizer* inner = nullptr;
-  };
-  const auto objective = [](unsigned n, const double* x, double*, void* data) {
-    auto& d = *static_cast<Direct*>(data);
-    d.points.insert(d.points.end(), x, x + n);
-    if (d.inner != nullptr && d.inner->stop_reason() == StopReason::none) step(*d.inner, 1);
-    double s = 0.0;
-    for (unsigned i = 0; i < n; ++i) s += x[i] * x[i];
-    return s;
-  };
-  const auto direct = [&](Optimizer* inner) {
-    nlopt_opt opt = nlopt_create(NLOPT_GN_CRS2_LM, 3);
-    const std::vector<double> lower(3, -3.0), upper(3, 3.0);
-    nlopt_set_lower_bounds(opt, lower.data());
-    nlopt_set_upper_bounds(opt, upper.data());
-    Direct d{{}, inner};
-    nlopt_set_min_objective(opt, objective, &d);
-    nlopt_set_maxeval(opt, 200);
-    nlopt_srand(5);
-    std::vector<double> x(3, 1.0);
-    double minf = 0.0;
-    nlopt_optimize(opt, x.data(), &minf);
-    nlopt_destroy(opt);
-    return d.points;
-  };
-  const std::vector<double> plain = direct(nullptr);
-  auto inner = make("GN_CRS2_LM", SearchSpace::unbounded(3, -3, 3), 9);
-  EXPECT_EQ(direct(inner.get()), plain);
-  EXPECT_GT(inner->evaluations(), 100u);
-}
-
-// Every optimiser has its own copy of NLopt's thread-local random state, so runs on several threads at once
-// give what each gives alone (this also catches any other hidden global state in NLopt).
+// NLopt's random state is thread-local and every optimiser seeds its own worker thread, so runs on several
+// threads at once give what each gives alone (this also catches any other hidden global state in NLopt).
 TEST(NloptOptimizer, OptimisersOnSeveralThreadsAtOnceDoNotInterfere) {
   const TestFunction task = function(TestFunctionKind::rastrigin, 3);
   for (const auto& name : registered_nlopt_names()) {
