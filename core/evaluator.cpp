@@ -1,5 +1,7 @@
 #include "evaluator.hpp"
 
+#include <array>
+
 #include <omp.h>
 #include <unistd.h>
 #include <algorithm>
@@ -178,7 +180,10 @@ std::vector<double> OpenMpEvaluator::evaluate(const Task& task, const Population
 void run_with_passive_openmp_wait(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
   if (setenv("OMP_WAIT_POLICY", "passive", /*overwrite=*/0) != 0) return;
-  execv("/proc/self/exe", argv);  // returns only on failure
+  // The program's own path, not /proc/self/exe: the process keeps its name (comm) in ps, top and pkill.
+  std::array<char, 4096> self{};
+  const ssize_t length = readlink("/proc/self/exe", self.data(), self.size() - 1);
+  if (length > 0) execv(self.data(), argv);  // returns only on failure
   unsetenv("OMP_WAIT_POLICY");    // this process's runtime runs with its default: say so in the environment
 }
 

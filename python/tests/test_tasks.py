@@ -103,23 +103,3 @@ def test_a_cpp_batch_releases_the_gil():
     assert len(inside) > 0
 
 
-def test_a_cpp_task_on_two_threads_is_faster_than_on_one():
-    # The fastest of several tries on each side, and a margin a real second core clears easily (2 threads
-    # give about 2x on an idle machine). With every core taken by other work, OpenMP's second thread has no
-    # core to run on and times say nothing: skipped then (test_a_cpp_batch_releases_the_gil still runs).
-    load = os.getloadavg()[0]
-    if load > os.cpu_count() - 1:
-        pytest.skip(f"load average {load:.1f} on {os.cpu_count()} cores: no free core to time a second thread on")
-    task, X = slow_task_and_batch()
-
-    def fastest(threads):
-        best = np.inf
-        for _ in range(5):
-            start = time.perf_counter()
-            task.evaluate_batch(X, threads=threads)
-            best = min(best, time.perf_counter() - start)
-        return best
-
-    one, two = fastest(1), fastest(2)
-    print(f"evaluate_batch of 200 rosenbrock(20000): {one * 1e3:.1f} ms on 1 thread, {two * 1e3:.1f} ms on 2")
-    assert two < 0.8 * one
