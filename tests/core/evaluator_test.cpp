@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -80,20 +81,43 @@ class CheapTask : public Task {
   nlohmann::json describe() const override { return {{"name", name()}}; }
 };
 
-// Nanoseconds of work per candidate never pay for waking a thread, nor does a single candidate.
-TEST(Evaluator, NoRegionForOneCandidateOrCheapWork) {
+// A single candidate never pays for waking a thread, whatever it costs; two do when the user says always.
+TEST(Evaluator, NoRegionForOneCandidate) {
   CheapTask task;
   OpenMpEvaluator measured(2);
   OpenMpEvaluator always(2, Parallelism::always);
   for (std::uint64_t generation = 0; generation < 20; ++generation) {
     measured.evaluate(task, make_population(1), 1, generation);
     always.evaluate(task, make_population(1), 1, generation);
-    measured.evaluate(task, make_population(64), 1, generation);
   }
   EXPECT_EQ(always.parallel_batches(), 0u);
   EXPECT_EQ(measured.parallel_batches(), 0u);
   always.evaluate(task, make_population(2), 1, 0);
   EXPECT_EQ(always.parallel_batches(), 1u);
+}
+
+// Nanoseconds of work per candidate never pay for a region: a batch of 16 whose work is below the cheapest
+// region (4 us) is done serially without even measuring the region's overhead. The premise is checked here
+// with a margin of 2, timed as the evaluator times (clock to clock): 70-80 ns a candidate under
+// ThreadSanitizer, where a batch of 64 was at the threshold and once got a region.
+TEST(Evaluator, NoRegionForCheapWork) {
+  CheapTask task;
+  const Population pop = make_population(16);
+  double cheapest = std::numeric_limits<double>::infinity();
+  auto last = std::chrono::steady_clock::now();
+  for (const Genotype& x : pop) {
+    volatile double value = task.evaluate(x, {1, 0, 0});
+    (void)value;
+    const auto now = std::chrono::steady_clock::now();
+    cheapest = std::min(cheapest, std::chrono::duration<double>(now - last).count());
+    last = now;
+  }
+  if (static_cast<double>(pop.size()) * cheapest > 2e-6)
+    GTEST_SKIP() << "a cheap candidate costs " << cheapest << " s here (a sanitizer build?)";
+  OpenMpEvaluator measured(2);
+  for (std::uint64_t generation = 0; generation < 20; ++generation) measured.evaluate(task, pop, 1, generation);
+  EXPECT_EQ(measured.parallel_batches(), 0u);
+  EXPECT_LT(measured.region_seconds(), 0.0) << "the region's overhead was measured for nanoseconds of work";
 }
 
 class SlowTask : public CheapTask {
