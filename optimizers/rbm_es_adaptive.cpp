@@ -6,99 +6,60 @@
 #include <compctl/core/json.hpp>
 #include <numeric>
 
-#include <compctl/core/parameters.hpp>
+#include <compctl/core/fields.hpp>
 
 namespace compctl {
 
 // ---- parameters ----
 
+// The parameters' one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
+template <typename V>
+void visit(RbmEsAdaptiveParameters& p, V&& v) {
+  v("offspring", p.offspring,
+    Rule{[](double x) { return x == 0 || x >= 2; }, "must be >= 2 (or 0: 4 + floor(3 ln D))"});
+  v("parents", p.parents, at_least(0, "must be >= 1 (or 0: offspring / 2)"));
+  v("hidden", p.hidden, between(1, 100000));
+  v("gibbs_steps", p.gibbs_steps, at_least(1));
+  v("model_variance", p.model_variance, positive());
+  v("initial_scale", p.initial_scale, positive());
+  v("mean_rate", p.mean_rate, Rule{[](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]"});
+  v("step_path_rate", p.step_path_rate,
+    Rule{[](double x) { return x >= 0.0 && x <= 1.0; }, "must be in (0, 1] (or 0: CMA-ES's formula)"});
+  v("step_damping", p.step_damping,
+    Rule{[](double x) { return x >= 0.0 && x <= 1e12; }, "must be finite and > 0 (or 0: CMA-ES's formula)"});
+  v("scale_rate", p.scale_rate,
+    Rule{[](double x) { return x == -1.0 || (x >= 0.0 && x <= 1.0); },
+         "must be in [0, 1] (or -1: sep-CMA-ES's formula)"});
+  v("momentum", p.momentum, Rule{[](double x) { return x >= 0.0 && x < 1.0; }, "must be in [0, 1)"});
+  v("learning_rate", p.learning_rate,
+    Rule{[](double x) { return std::isfinite(x) && x >= 0.0; },
+         "must be finite and > 0 (or 0: (1 - momentum) * c_sigma)"});
+  v("cd_updates", p.cd_updates, at_least(0));
+  v("recentre", p.recentre);
+  v("weight_decay", p.weight_decay, non_negative());
+  v("max_gradient_norm", p.max_gradient_norm,
+    Rule{[](double x) { return std::isfinite(x) && x >= 0.0; }, "must be finite and >= 0 (0: off)"});
+  v("weight_init_sd", p.weight_init_sd, non_negative());
+  v("max_scale", p.max_scale,
+    Rule{[](double x) { return x == 0.0 || (std::isfinite(x) && x >= 1.0); },
+         "must be finite and >= 1 (or 0: no cap)"});
+  v("min_step", p.min_step, between(0, 1));
+}
+
 void RbmEsAdaptiveParameters::validate(const std::string& owner) const {
-  const char* o = owner.c_str();
-  auto finite_in = [&](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
-  require(offspring == 0 || offspring >= 2, o, "offspring", offspring, "must be >= 2 (or 0: 4 + floor(3 ln D))");
-  require(parents >= 0, o, "parents", parents, "must be >= 1 (or 0: offspring / 2)");
+  check_fields(*this, owner);
   if (offspring > 0 && parents > 0)
-    require(parents < offspring, o, "parents", parents, "must be < offspring (comma selection)");
-  require(hidden >= 1 && hidden <= 100000, o, "hidden", hidden, "must be in [1, 100000]");
-  require(gibbs_steps >= 1, o, "gibbs_steps", gibbs_steps, "must be >= 1");
-  require(std::isfinite(model_variance) && model_variance > 0.0, o, "model_variance", double_to_json(model_variance),
-          "must be finite and > 0");
-  require(std::isfinite(initial_scale) && initial_scale > 0.0, o, "initial_scale", double_to_json(initial_scale),
-          "must be finite and > 0");
-  require(finite_in(mean_rate, 0.0, 1.0) && mean_rate > 0.0, o, "mean_rate", double_to_json(mean_rate),
-          "must be in (0, 1]");
-  require(finite_in(step_path_rate, 0.0, 1.0), o, "step_path_rate", double_to_json(step_path_rate),
-          "must be in (0, 1] (or 0: CMA-ES's formula)");
-  require(finite_in(step_damping, 0.0, 1e12), o, "step_damping", double_to_json(step_damping),
-          "must be finite and > 0 (or 0: CMA-ES's formula)");
-  require(scale_rate == -1.0 || finite_in(scale_rate, 0.0, 1.0), o, "scale_rate", double_to_json(scale_rate),
-          "must be in [0, 1] (or -1: sep-CMA-ES's formula)");
-  require(momentum >= 0.0 && momentum < 1.0, o, "momentum", double_to_json(momentum), "must be in [0, 1)");
-  require(finite_in(learning_rate, 0.0, 1e300), o, "learning_rate", double_to_json(learning_rate),
-          "must be finite and > 0 (or 0: (1 - momentum) * c_sigma)");
-  require(cd_updates >= 0, o, "cd_updates", cd_updates, "must be >= 0");
-  require(finite_in(weight_decay, 0.0, 1e300), o, "weight_decay", double_to_json(weight_decay),
-          "must be finite and >= 0");
-  require(finite_in(max_gradient_norm, 0.0, 1e300), o, "max_gradient_norm", double_to_json(max_gradient_norm),
-          "must be finite and >= 0 (0: off)");
-  require(finite_in(weight_init_sd, 0.0, 1e300), o, "weight_init_sd", double_to_json(weight_init_sd),
-          "must be finite and >= 0");
-  require(max_scale == 0.0 || (std::isfinite(max_scale) && max_scale >= 1.0), o, "max_scale", double_to_json(max_scale),
-          "must be finite and >= 1 (or 0: no cap)");
-  require(finite_in(min_step, 0.0, 1.0), o, "min_step", double_to_json(min_step), "must be in [0, 1]");
+    require(parents < offspring, owner + ".parents", parents, "must be < offspring (comma selection)");
 }
 
 RbmEsAdaptiveParameters RbmEsAdaptiveParameters::from_json(const std::string& owner, const nlohmann::json& j) {
-  reject_unknown_fields(
-      owner, j,
-      {"offspring", "parents", "hidden", "gibbs_steps", "model_variance", "initial_scale", "mean_rate",
-       "step_path_rate", "step_damping", "scale_rate", "momentum", "learning_rate", "cd_updates", "recentre",
-       "weight_decay", "max_gradient_norm", "weight_init_sd", "max_scale", "min_step"});
   RbmEsAdaptiveParameters p;
-  read_field(owner, j, "offspring", p.offspring);
-  read_field(owner, j, "parents", p.parents);
-  read_field(owner, j, "hidden", p.hidden);
-  read_field(owner, j, "gibbs_steps", p.gibbs_steps);
-  read_field(owner, j, "model_variance", p.model_variance);
-  read_field(owner, j, "initial_scale", p.initial_scale);
-  read_field(owner, j, "mean_rate", p.mean_rate);
-  read_field(owner, j, "step_path_rate", p.step_path_rate);
-  read_field(owner, j, "step_damping", p.step_damping);
-  read_field(owner, j, "scale_rate", p.scale_rate);
-  read_field(owner, j, "momentum", p.momentum);
-  read_field(owner, j, "learning_rate", p.learning_rate);
-  read_field(owner, j, "cd_updates", p.cd_updates);
-  read_field(owner, j, "recentre", p.recentre);
-  read_field(owner, j, "weight_decay", p.weight_decay);
-  read_field(owner, j, "max_gradient_norm", p.max_gradient_norm);
-  read_field(owner, j, "weight_init_sd", p.weight_init_sd);
-  read_field(owner, j, "max_scale", p.max_scale);
-  read_field(owner, j, "min_step", p.min_step);
+  read_fields(j, owner, p);
   p.validate(owner);
   return p;
 }
 
-nlohmann::json RbmEsAdaptiveParameters::to_json() const {
-  return {{"offspring", offspring},
-          {"parents", parents},
-          {"hidden", hidden},
-          {"gibbs_steps", gibbs_steps},
-          {"model_variance", model_variance},
-          {"initial_scale", initial_scale},
-          {"mean_rate", mean_rate},
-          {"step_path_rate", step_path_rate},
-          {"step_damping", step_damping},
-          {"scale_rate", scale_rate},
-          {"momentum", momentum},
-          {"learning_rate", learning_rate},
-          {"cd_updates", cd_updates},
-          {"recentre", recentre},
-          {"weight_decay", weight_decay},
-          {"max_gradient_norm", max_gradient_norm},
-          {"weight_init_sd", weight_init_sd},
-          {"max_scale", max_scale},
-          {"min_step", min_step}};
-}
+nlohmann::json RbmEsAdaptiveParameters::to_json() const { return fields_to_json(*this); }
 
 // ---- the optimiser ----
 
