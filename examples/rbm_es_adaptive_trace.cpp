@@ -1,10 +1,13 @@
 // The adapted quantities of rbm-es-adaptive over generations, for docs/rbm-es-adaptive-trace.gp:
-//   example_rbm_es_adaptive_trace OUT_DIR [SEED]
+//   example_rbm_es_adaptive_trace OUT_DIR [SEED [fit:NAME ...]]
 // writes OUT_DIR/<problem>.dat (generation, evaluations, best fitness, sigma * min d, sigma * max d, hidden
-// activity) for ellipsoid-20 (to 1e-8) and fit:B1 from scratch (to the 0.9 threshold or 20000 generations).
+// activity) and OUT_DIR/<problem>-end.dat (coordinate, final m_i, final sigma * d_i) for ellipsoid-20 (to 1e-8)
+// and each fit task from scratch (to the 0.9 threshold or 20000 generations; default fit:B1).
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/run.hpp>
@@ -31,6 +34,10 @@ void trace(const compctl::Task& task, double target, std::uint64_t max_generatio
   });
   compctl::SerialEvaluator evaluator;
   const compctl::RunResult r = compctl::run(es, task, evaluator, options);
+  std::ofstream end(file.substr(0, file.size() - 4) + "-end.dat");
+  end << "# coordinate m sigma*d\n";
+  for (Eigen::Index i = 0; i < es.mean().size(); ++i)
+    end << i << ' ' << es.mean()[i] << ' ' << es.sigma() * es.scales()[i] << '\n';
   std::printf("%s: best %g after %llu evaluations (%s)\n", file.c_str(), r.best.fitness,
               static_cast<unsigned long long>(r.evaluations), std::string(compctl::stop_name(r.stop_reason)).c_str());
 }
@@ -50,7 +57,13 @@ int main(int argc, char** argv) {
   s.init_upper = 4;
   trace(compctl::TestFunction(compctl::TestFunctionKind::ellipsoid, s), 1e-8, 1000000, seed, dir + "/ellipsoid-20.dat");
   compctl::SerialEvaluator evaluator;
-  const auto family = compctl::make_task_family("fit:B1", {{"basis", "none"}});
-  trace(*family->problem(seed, evaluator).task, 0.9, 20000, seed, dir + "/fit-B1.dat");
+  std::vector<std::string> fits(argv + std::min(argc, 3), argv + argc);
+  if (fits.empty()) fits = {"fit:B1"};
+  for (const std::string& name : fits) {
+    const auto family = compctl::make_task_family(name, {{"basis", "none"}});
+    std::string stem = name;
+    std::replace(stem.begin(), stem.end(), ':', '-');
+    trace(*family->problem(seed, evaluator).task, 0.9, 20000, seed, dir + "/" + stem + ".dat");
+  }
   return 0;
 }
