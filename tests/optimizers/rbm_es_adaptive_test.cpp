@@ -203,6 +203,17 @@ TEST(RbmEsAdaptive, LoadRejectsForeignStates) {
   EXPECT_THROW(es.load_state(broken), StateError);
 }
 
+TEST(RbmEsAdaptive, ParametersReadBackAsWritten) {
+  RbmEsAdaptiveParameters p;
+  p.hidden = 7;
+  p.mean_rate = 0.3;
+  p.recentre = false;
+  p.max_scale = 10.0;
+  EXPECT_EQ(RbmEsAdaptiveParameters::from_json("rbm-es-adaptive", p.to_json()).to_json(), p.to_json());
+  EXPECT_EQ(RbmEsAdaptiveParameters::from_json("rbm-es-adaptive", nullptr).to_json(),
+            RbmEsAdaptiveParameters{}.to_json());
+}
+
 TEST(RbmEsAdaptive, InvalidParametersNameTheField) {
   const SearchSpace space = SearchSpace::unbounded(2, -1, 1);
   const std::pair<const char*, nlohmann::json> bad[] = {
@@ -227,6 +238,9 @@ TEST(RbmEsAdaptive, InvalidParametersNameTheField) {
       {"min_step", 2.0},
       {"max_scale", 0.5},
       {"hidden", "ten"},
+      {"hidden", 2.5},
+      {"recentre", 1},
+      {"model_variance", "inf"},
       {"sigma", 1.0},
   };
   for (const auto& [field, value] : bad) {
