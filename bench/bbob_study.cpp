@@ -198,7 +198,6 @@ ProblemOutput run_problem(const BbobSpec& spec, const std::string& optimizer, in
     RunOptions options;
     options.budget.max_evaluations = budget - log.evaluations();
     options.budget.target = f_opt + kFinalTarget;
-    options.seed = seed;
     options.record_history = false;
     const std::uint64_t before = log.evaluations();
     run(*opt, task, evaluator, options);

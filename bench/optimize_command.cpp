@@ -65,7 +65,6 @@ struct OptimizeCommand {
 
     RunOptions options;
     options.budget = budget;
-    options.seed = seed;
     std::optional<RunResult> finished;
     // The history goes to its own append-only file, so that a write costs the state, not the whole history.
     std::optional<HistoryLog> history;

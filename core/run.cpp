@@ -113,8 +113,8 @@ RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, cons
 
     const Population candidates = optimizer.ask();
     // Generations are numbered from 1 in records; the evaluation context uses the 0-based count so the
-    // first generation's noise streams are (seed, 0, i).
-    const std::vector<double> fitness = evaluator.evaluate(task, candidates, options.seed, result.generations);
+    // first generation's noise streams are (seed, 0, i), the seed being the optimiser's.
+    const std::vector<double> fitness = evaluator.evaluate(task, candidates, optimizer.seed(), result.generations);
     optimizer.tell(candidates, fitness);
 
     result.generations += 1;

@@ -65,14 +65,14 @@ using RunStateCallback = std::function<void(const RunResult& so_far, const Optim
 
 struct RunOptions {
   Budget budget;
-  std::uint64_t seed = 1;  ///< the run seed: what evaluations draw their noise from
   std::vector<GenerationCallback> callbacks;
   std::vector<RunStateCallback> state_callbacks;
   bool record_history = true;
   std::optional<RunResult> resume;  ///< continue from this record (its optimiser state loaded already)
 };
 
-/// Runs optimizer on task until a stop. Throws EvaluationError when a task throws (the optimiser is not
+/// Runs optimizer on task until a stop; evaluations draw their noise from the optimiser's seed (a run's seed
+/// is given once, to make_optimizer). Throws EvaluationError when a task throws (the optimiser is not
 /// told that generation), ConfigError when the budget is invalid or the dimensions differ.
 RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, const RunOptions& options);
 

@@ -34,7 +34,6 @@ int main() {
   auto optimizer = compctl::make_optimizer("cma-es", task.search_space(), {}, seed);
   compctl::OpenMpEvaluator evaluator(2);
   compctl::RunOptions options;
-  options.seed = seed;
   options.budget.max_evaluations = 20000;
   options.budget.target = -39.16599 * 5;
   const compctl::RunResult result = compctl::run(*optimizer, task, evaluator, options);

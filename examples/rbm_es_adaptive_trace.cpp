@@ -23,7 +23,6 @@ void trace(const compctl::Task& task, double target, std::uint64_t max_generatio
   std::ofstream out(file);
   out << "# generation evaluations best sigma*min(d) sigma*max(d) hidden_activity\n";
   compctl::RunOptions options;
-  options.seed = seed;
   options.budget.target = target;
   options.budget.max_generations = max_generations;
   options.record_history = false;

@@ -93,10 +93,9 @@ struct PyOptimizer {
 
 /// The run loop's budget and options from Python's keyword arguments (zero: no limit).
 RunOptions run_options(std::uint64_t max_evaluations, std::uint64_t max_generations, std::optional<double> target,
-                       double max_seconds, std::uint64_t seed, bool record_history) {
+                       double max_seconds, bool record_history) {
   RunOptions options;
   options.budget = {max_evaluations, max_generations, target, max_seconds};
-  options.seed = seed;
   options.record_history = record_history;
   return options;
 }
@@ -141,8 +140,8 @@ py::dict result_to_dict(const RunResult& r) {
 /// Runs the C++ run loop with the GIL released; Python tasks and the callback take it back while they run.
 py::dict run_loop(PyOptimizer& optimizer, const TaskHandle& task, std::uint64_t max_evaluations,
                   std::uint64_t max_generations, std::optional<double> target, double max_seconds, int threads,
-                  std::uint64_t seed, const py::object& callback, bool record_history) {
-  RunOptions options = run_options(max_evaluations, max_generations, target, max_seconds, seed, record_history);
+                  const py::object& callback, bool record_history) {
+  RunOptions options = run_options(max_evaluations, max_generations, target, max_seconds, record_history);
   if (!callback.is_none()) {
     options.callbacks.push_back([&callback](const GenerationRecord& g, const Optimizer&) {
       py::gil_scoped_acquire gil;
@@ -244,7 +243,7 @@ PYBIND11_MODULE(_compctl, m) {
   bind_controllers(m);
 
   m.def("run", &run_loop, py::arg("optimizer"), py::arg("task"), py::arg("max_evaluations"), py::arg("max_generations"),
-        py::arg("target"), py::arg("max_seconds"), py::arg("threads"), py::arg("seed"), py::arg("callback"),
+        py::arg("target"), py::arg("max_seconds"), py::arg("threads"), py::arg("callback"),
         py::arg("record_history"));
   m.def("time_ask_tell", &time_ask_tell, py::arg("name"), py::arg("n"), py::arg("generations"), py::arg("parameters"),
         py::arg("seed"));

@@ -305,7 +305,6 @@ TaskResult IncrementalLearner::learn(CompositionalController& controller, const 
   options.budget.max_generations = settings_.max_epochs;
   options.budget.max_evaluations = settings_.max_evaluations;
   options.budget.target = settings_.threshold;
-  options.seed = seed;
   options.record_history = settings_.record_history;
   const std::size_t row = problem.row();
   for (const auto& callback : callbacks_)

@@ -95,7 +95,6 @@ Trained train(const Task& task, const LearnerSettings& s, Evaluator& evaluator, 
       make_optimizer(s.optimizer, task.search_space(), s.optimizer_parameters, seed);
   RunOptions options;
   options.budget = budget;
-  options.seed = seed;
   options.record_history = s.record_history;
   options.callbacks = std::move(callbacks);
   Trained t{run(*optimizer, task, evaluator, options),

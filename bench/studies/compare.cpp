@@ -148,7 +148,6 @@ CompareRun run_one(const CompareSpec& spec, const ComparePlan& plan, CompareRun 
       make_optimizer(key.optimizer, plan.family->search_space(), parameters_of(spec, key.optimizer), key.seed);
   RunOptions options;
   options.budget = plan.budget;
-  options.seed = key.seed;
   options.record_history = false;
   if (first_unfinished && callbacks.resume) options.resume = callbacks.resume(key.optimizer, key.trial, *optimizer);
   if (callbacks.generation)

@@ -177,15 +177,14 @@ class RunResult(NamedTuple):
 
 
 def run(optimizer: Optimizer, task: Task, *, budget: Optional[int] = None, max_generations: int = 0,
-        target: Optional[float] = None, max_seconds: float = 0.0, threads: int = 1, seed: Optional[int] = None,
+        target: Optional[float] = None, max_seconds: float = 0.0, threads: int = 1,
         callback: Optional[Callable[[dict], Optional[bool]]] = None, record_history: bool = True) -> RunResult:
     """compctl's run loop: ask, evaluate, tell until the budget (evaluations), max_generations, the target,
     max_seconds or the optimiser stops it. C++ tasks run on `threads` threads with the GIL released.
     callback(record) is called after every generation with a dict (generation, evaluations, best_fitness,
-    ...); returning False stops the run. seed is the run seed (noise of noisy tasks), the optimiser's by
-    default, as in `compctl optimize`."""
+    ...); returning False stops the run. Noisy tasks draw their noise from the optimiser's seed, as in C++."""
     r = _compctl.run(optimizer._impl, task._impl, budget or 0, max_generations, target, max_seconds, threads,
-                     optimizer.seed if seed is None else seed, callback, record_history)
+                     callback, record_history)
     return RunResult(Best(r["best_x"], r["best_fitness"]), r["evaluations"], r["generations"],
                      r["evaluations_to_target"], r["non_finite"], r["stop_reason"], r["stop_message"],
                      r["seconds"], r["history"], r["json"])

@@ -338,7 +338,6 @@ TEST(MpiEvaluator, RunLoopGivesTheSerialRecord) {
   const auto task = make_task("rosenbrock", {{"dimension", 6}});
   RunOptions options;
   options.budget.max_evaluations = 1500;
-  options.seed = 4;
   SerialEvaluator serial_evaluator;
   MpiEvaluator mpi_evaluator(session(), {2, 0, 0, 0.0});
   const auto a = make_optimizer("cma-es", task->search_space(), nlohmann::json::object(), 4);

@@ -42,12 +42,11 @@ std::unique_ptr<Optimizer> make(const std::string& name, const Task& task, std::
   return make_optimizer(name, task.search_space(), p, seed);
 }
 
-RunResult run_to_target(Optimizer& o, const Task& task, std::uint64_t max_evaluations, std::uint64_t seed = 1) {
+RunResult run_to_target(Optimizer& o, const Task& task, std::uint64_t max_evaluations) {
   SerialEvaluator serial;
   RunOptions options;
   options.budget.max_evaluations = max_evaluations;
   options.budget.target = 1e-8;
-  options.seed = seed;
   return run(o, task, serial, options);
 }
 
@@ -55,7 +54,7 @@ RunResult run_to_target(Optimizer& o, const Task& task, std::uint64_t max_evalua
 std::uint64_t evaluations_to_target(const std::string& name, const Task& task, std::uint64_t seed,
                                     std::uint64_t max_evaluations, const nlohmann::json& p = nlohmann::json::object()) {
   auto o = make(name, task, seed, p);
-  const RunResult r = run_to_target(*o, task, max_evaluations, seed);
+  const RunResult r = run_to_target(*o, task, max_evaluations);
   return r.evaluations_to_target.value_or(max_evaluations + 1);
 }
 
@@ -466,7 +465,6 @@ TEST(CmaesDeterminism, SerialAndOpenMpGiveTheSameRun) {
   const TestFunction rosenbrock = test_function(TestFunctionKind::rosenbrock, 10);
   RunOptions options;
   options.budget.max_evaluations = 3000;
-  options.seed = 17;
   for (const std::string name : {"cma-es", "bipop-cma-es", "sep-cma-es"}) {
     auto a = make(name, rosenbrock, 17);
     auto b = make(name, rosenbrock, 17);

@@ -27,7 +27,6 @@ RunResult run_to(const TestFunction& task, std::uint64_t seed, double target, st
   auto optimizer = make_optimizer("rbm-es-adaptive", task.search_space(), params, seed);
   SerialEvaluator evaluator;
   RunOptions options;
-  options.seed = seed;
   options.budget.max_evaluations = budget;
   options.budget.target = target;
   options.record_history = false;
@@ -125,7 +124,6 @@ TEST(RbmEsAdaptive, OffspringRespectTheHardBounds) {
 TEST(RbmEsAdaptive, SameSeedSameRunForSerialAndOpenMp) {
   const TestFunction task = make_function(TestFunctionKind::rosenbrock, 5, -4, 4, false);
   RunOptions options;
-  options.seed = 17;
   options.budget.max_generations = 100;
   auto a = make_optimizer("rbm-es-adaptive", task.search_space(), {}, 17);
   auto b = make_optimizer("rbm-es-adaptive", task.search_space(), {}, 17);

@@ -57,7 +57,6 @@ TEST(RbmEs, ReachesStatedTargetsWithinStatedBudgets) {
       auto optimizer = make_optimizer(c.optimizer, task.search_space(), {}, seed);
       SerialEvaluator evaluator;
       RunOptions options;
-      options.seed = seed;
       options.budget.max_evaluations = c.budget;
       options.budget.target = c.target;
       options.record_history = false;
@@ -109,7 +108,6 @@ TEST(RbmEs, SameSeedSameRunForSerialAndOpenMp) {
   for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
     const TestFunction task = make_function(TestFunctionKind::rosenbrock, 5, -4, 4, false);
     RunOptions options;
-    options.seed = 17;
     options.budget.max_generations = 100;
     auto a = make_optimizer(name, task.search_space(), {}, 17);
     auto b = make_optimizer(name, task.search_space(), {}, 17);

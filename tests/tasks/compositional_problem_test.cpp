@@ -135,7 +135,6 @@ TEST(CompositionalProblem, EveryRegisteredOptimizerRunsOnBothFamilies) {
       const auto optimizer = make_optimizer(info.name, space, nlohmann::json::object(), 2);
       RunOptions options;
       options.budget.max_evaluations = kBudget;
-      options.seed = 2;
       std::uint64_t before_last = 0, last = 0;
       options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
         before_last = last;
