@@ -100,8 +100,6 @@ struct CompareCommand {
 
   void run() const {
     Settings given = flags.settings();
-    given.reject_unknown({"task", "dim", "task_settings", "optimizers", "optimizer_params", "trials", "seed", "threads",
-                          "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
     CheckpointSession session(checkpoint, "compare", given, {"out", "threads", "evaluator"});
     const Settings& settings = session.settings();
     CompareSpec spec = compare_spec(settings);
@@ -152,10 +150,13 @@ void add_compare_command(CLI::App& app) {
                          "run several optimisers on the same task and seeds (fit:<NAME>, snake:<style>: on a basis "
                          "trained per seed); writes DIR/compare.json and CSVs");
   add_problem_flags(*command, state->flags);
-  state->flags.add(*command, "optimizers", "comma-separated optimiser names, default cma-es");
-  state->flags.add(*command, "optimizer-params",
+  state->flags.add(*command, "out", FlagType::text,
+                   "results folder (compare.json, CSVs, figure); nothing is written without it");
+  state->flags.add(*command, "optimizers", FlagType::text, "comma-separated optimiser names, default cma-es");
+  state->flags.add(*command, "optimizer-params", FlagType::json,
                    "parameters per optimiser as a JSON object keyed by name, e.g. '{\"cma-es\":{\"popsize\":20}}'");
-  state->flags.add(*command, "trials", "trials per optimiser (seeds seed .. seed + trials - 1), default 11");
+  state->flags.add(*command, "trials", FlagType::integer,
+                   "trials per optimiser (seeds seed .. seed + trials - 1), default 11");
   add_config_flag(*command, state->flags);
   add_checkpoint_flags(*command, state->checkpoint, 50, "generations of the run under way");
   command->add_flag("--quiet", state->quiet, "no progress line");

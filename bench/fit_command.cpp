@@ -83,8 +83,6 @@ struct FitCommand {
   bool quiet = false;
 
   static nlohmann::json run(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
-    given.reject_unknown({"trials", "seed", "optimizer", "optimizer_params", "threshold", "max_epochs", "threads",
-                          "scenarios", "baselines", "fitting", "out"});
     // Trials give the same bits on any thread count, so the threads may change on resume.
     CheckpointSession session(checkpoint, "fit", given, {"out", "threads"});
     const Settings& settings = session.settings();
@@ -273,17 +271,19 @@ void add_fit_command(CLI::App& app) {
   auto state = std::make_shared<FitCommand>();
   CLI::App* command = app.add_subcommand("fit", "the paper's experiment 1: incremental learning of periodic functions; writes DIR/fit.json, CSV, figures");
   Flags& f = state->flags;
-  f.add(*command, "trials", "trials per scenario, seeds seed .. seed + trials - 1 (default 25)");
-  f.add(*command, "seed", "first trial seed (default 1)");
-  f.add(*command, "optimizer", "optimiser for every task (default rbm-es)");
-  f.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object");
-  f.add(*command, "threshold", "error threshold that ends a task (default 0.9, the paper's)");
-  f.add(*command, "max-epochs", "epoch (generation) limit per task (default 20000, the paper's)");
-  f.add(*command, "threads", "trials run in parallel on this many threads (default 2)");
-  f.add(*command, "scenarios", "scratch,pretrained (default both)");
-  f.add(*command, "baselines", "train the monolithic baselines for the first N seeds and write the forgetting table (default 0)");
-  f.add(*command, "fitting", "every experiment setting as a JSON object (network, samples, tau, learner, basis, targets)");
-  f.add(*command, "out", "results folder (default results/fit)");
+  f.add(*command, "trials", FlagType::integer, "trials per scenario, seeds seed .. seed + trials - 1 (default 25)");
+  f.add(*command, "seed", FlagType::integer, "first trial seed (default 1)");
+  f.add(*command, "optimizer", FlagType::text, "optimiser for every task (default rbm-es)");
+  f.add(*command, "optimizer-params", FlagType::json, "the optimiser's parameters as a JSON object");
+  f.add(*command, "threshold", FlagType::number, "error threshold that ends a task (default 0.9, the paper's)");
+  f.add(*command, "max-epochs", FlagType::integer, "epoch (generation) limit per task (default 20000, the paper's)");
+  f.add(*command, "threads", FlagType::integer, "trials run in parallel on this many threads (default 2)");
+  f.add(*command, "scenarios", FlagType::text, "scratch,pretrained (default both)");
+  f.add(*command, "baselines", FlagType::integer,
+        "train the monolithic baselines for the first N seeds and write the forgetting table (default 0)");
+  f.add(*command, "fitting", FlagType::json,
+        "every experiment setting as a JSON object (network, samples, tau, learner, basis, targets)");
+  f.add(*command, "out", FlagType::text, "results folder (default results/fit)");
   add_config_flag(*command, f);
   add_checkpoint_flags(*command, state->checkpoint, 1000, "epochs of each trial's task under way");
   command->add_flag("--quiet", state->quiet, "no progress line");

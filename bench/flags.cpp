@@ -4,25 +4,53 @@
 #include <nlohmann/json.hpp>
 
 namespace compctl::cli {
+namespace {
 
-void Flags::add(CLI::App& command, const std::string& name, const std::string& help) {
+const char* type_name(FlagType type) {
+  switch (type) {
+    case FlagType::integer:
+      return "INT";
+    case FlagType::number:
+      return "FLOAT";
+    case FlagType::text:
+      return "TEXT";
+    case FlagType::json:
+      break;
+  }
+  return "JSON";
+}
+
+}  // namespace
+
+void Flags::add(CLI::App& command, const std::string& name, FlagType type, const std::string& help) {
   std::string key = name;
   std::replace(key.begin(), key.end(), '-', '_');
-  options_[key] = command.add_option("--" + name, values_[key], help);
+  Flag& flag = flags_[key];
+  flag.type = type;
+  flag.option = command.add_option("--" + name, flag.text, help)->type_name(type_name(type));
+  keys_.push_back(key);
 }
 
 void add_config_flag(CLI::App& command, Flags& flags) {
-  flags.config_option_ =
-      command.add_option("--config", flags.config_, "settings as a JSON object whose keys are the flags' names (dashes as underscores); flags override the file");
+  command
+      .add_option("--config", flags.config_,
+                  "settings as a JSON object whose keys are the flags' names (dashes as underscores); flags "
+                  "override the file")
+      ->type_name("FILE");
 }
 
 Settings Flags::settings() const {
   Settings settings(config_);
-  for (const auto& [key, option] : options_) {
-    if (option->count() == 0) continue;
-    const std::string& text = values_.at(key);
-    nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-    if (value.is_discarded()) value = text;
+  settings.reject_unknown(keys_);
+  for (const auto& [key, flag] : flags_) {
+    if (flag.option->count() == 0) continue;
+    if (flag.type == FlagType::text) {
+      settings.set_flag(key, flag.text);
+      continue;
+    }
+    // Text that is not JSON stays text, so that the reader names the flag and the value it refuses.
+    nlohmann::json value = nlohmann::json::parse(flag.text, nullptr, /*allow_exceptions=*/false);
+    if (value.is_discarded()) value = flag.text;
     settings.set_flag(key, value);
   }
   return settings;

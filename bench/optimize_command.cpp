@@ -16,19 +16,26 @@
 namespace compctl::cli {
 namespace {
 
-constexpr const char* kProblemFlags[][2] = {
-    {"task", "task name (`compctl list`), default sphere"},
-    {"dim", "task dimension (test functions), default 10"},
-    {"task-settings", "task settings as a JSON object, e.g. '{\"init_lower\":-5}'"},
-    {"seed", "run seed (the optimiser's and the evaluations' streams derive from it), default 1"},
-    {"threads", "evaluation threads, default 2 (with mpi: threads per worker rank, default 1)"},
-    {"evaluator", "serial, openmp or mpi (under mpiexec), default openmp"},
-    {"max-evals", "evaluation budget (default 10000 x dimension when no other budget is set)"},
-    {"max-generations", "generation budget"},
-    {"target", "stop once the best fitness (minimised; a snake-table task's is minus its reward) is <= this; "
-               "with compare --task snake:*, the final reward a trial must reach to succeed (no stop)"},
-    {"max-seconds", "wall-time budget"},
-    {"out", "results folder (run.json); nothing is written without it"},
+struct ProblemFlag {
+  const char* name;
+  FlagType type;
+  const char* help;
+};
+constexpr ProblemFlag kProblemFlags[] = {
+    {"task", FlagType::text, "task name (`compctl list`), default sphere"},
+    {"dim", FlagType::integer, "task dimension (test functions), default 10"},
+    {"task-settings", FlagType::json, "task settings as a JSON object, e.g. '{\"init_lower\":-5}'"},
+    {"seed", FlagType::integer, "run seed (the optimiser's and the evaluations' streams derive from it), default 1"},
+    {"threads", FlagType::integer, "evaluation threads, default 2 (with mpi: threads per worker rank, default 1)"},
+    {"evaluator", FlagType::text, "serial, openmp or mpi (under mpiexec), default openmp"},
+    {"max-evals", FlagType::integer, "evaluation budget (default 10000 x dimension when no other budget is set)"},
+    {"max-generations", FlagType::integer, "generation budget"},
+    {"target", FlagType::number,
+     "stop once the best fitness (minimised; a snake-table task's is minus its reward) is <= this (default: the "
+     "task's known optimum + 1e-8 where one is known, compare --task fit:* 0.9; optimize --target null: none); with "
+     "compare --task snake:*, the "
+     "final reward a trial must reach to succeed (no stop)"},
+    {"max-seconds", FlagType::number, "wall-time budget"},
 };
 
 struct OptimizeCommand {
@@ -38,21 +45,22 @@ struct OptimizeCommand {
 
   void run() const {
     Settings given = flags.settings();
-    given.reject_unknown({"task", "dim", "task_settings", "optimizer", "optimizer_params", "seed", "threads",
-                          "evaluator", "max_evals", "max_generations", "target", "max_seconds", "out"});
     // The output folder and the evaluator may change on resume: they do not change the results.
     CheckpointSession session(checkpoint, "optimize", given, {"out", "threads", "evaluator"});
     const Settings& settings = session.settings();
     // Resolve and validate everything before anything is written.
     const std::unique_ptr<Task> task = resolve_task(settings);
     const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
-    const Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
+    Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
+    // Like compare: without a target a run stops at the task's known optimum + 1e-8, where one is known.
+    if (!settings.has("target"))
+      if (const std::optional<double> optimum = task->known_optimum()) budget.target = *optimum + 1e-8;
     budget.validate();
     const auto seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
     const std::string name = settings.text("optimizer", "cma-es");
     const std::unique_ptr<Optimizer> optimizer =
         make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, false), seed);
-    const std::string out = settings.text("out", "");
+    const std::string out = settings.text("out", "results/optimize");
     nlohmann::json resolved = {{"task", task->describe()},
                                {"optimizer", name},
                                {"optimizer_parameters", optimizer->parameters()},
@@ -88,7 +96,7 @@ struct OptimizeCommand {
         else
           options.resume = std::move(so_far);
       });
-    if (!out.empty()) prepare_output_folder(out);
+    prepare_output_folder(out);
 
     Progress progress(quiet);
     options.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
@@ -105,7 +113,7 @@ struct OptimizeCommand {
 
     nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", resolved}};
     report.update(result.to_json());
-    if (!out.empty()) write_output(out, "run.json", report.dump(1) + "\n");
+    write_output(out, "run.json", report.dump(1) + "\n");
 
     std::printf("optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
                 "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
@@ -113,7 +121,7 @@ struct OptimizeCommand {
                 static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
                 std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
                 result.seconds);
-    if (!out.empty()) std::printf("written      %s/run.json\n", out.c_str());
+    std::printf("written      %s/run.json\n", out.c_str());
     if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
     if (session.resuming())
       std::printf("resumed      from generation %llu\n",
@@ -124,15 +132,17 @@ struct OptimizeCommand {
 }  // namespace
 
 void add_problem_flags(CLI::App& command, Flags& flags) {
-  for (const auto& [name, help] : kProblemFlags) flags.add(command, name, help);
+  for (const auto& [name, type, help] : kProblemFlags) flags.add(command, name, type, help);
 }
 
 void add_optimize_command(CLI::App& app) {
   auto state = std::make_shared<OptimizeCommand>();
   CLI::App* command = app.add_subcommand("optimize", "run one optimiser on one task; writes DIR/run.json");
   add_problem_flags(*command, state->flags);
-  state->flags.add(*command, "optimizer", "optimiser name (`compctl list`), default cma-es");
-  state->flags.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object, e.g. '{\"popsize\":20}'");
+  state->flags.add(*command, "out", FlagType::text, "results folder (default results/optimize)");
+  state->flags.add(*command, "optimizer", FlagType::text, "optimiser name (`compctl list`), default cma-es");
+  state->flags.add(*command, "optimizer-params", FlagType::json,
+                   "the optimiser's parameters as a JSON object, e.g. '{\"popsize\":20}'");
   add_config_flag(*command, state->flags);
   add_checkpoint_flags(*command, state->checkpoint, 50, "generations");
   command->add_flag("--quiet", state->quiet, "no progress line");

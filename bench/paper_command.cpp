@@ -212,8 +212,6 @@ struct PaperCommand {
   void run() const {
     Settings given = flags.settings();
     if (full) given.set_flag("full", true);
-    given.reject_unknown({"full", "out", "seed", "threads", "trials", "fit_trials", "snake_trials", "episodes",
-                          "max_epochs", "optimizer", "optimizer_params", "fitting", "snake"});
     // Both experiments give the same bits on any thread count, and the results go where --out says.
     CheckpointSession session(checkpoint, "paper", given, {"out", "threads"});
     const Settings& settings = session.settings();
@@ -380,18 +378,21 @@ void add_paper_command(CLI::App& app) {
                         "); both sizes train " + std::to_string(kPaperMaxEpochs) + " epochs per target and " +
                         std::to_string(kPaperEpisodes) + " episodes per style, as in the paper");
   Flags& f = state->flags;
-  f.add(*command, "out", "results folder (default results/paper)");
-  f.add(*command, "seed", "first seed (default 1): fit trial i and snake run i use seed + i - 1");
-  f.add(*command, "threads", "threads (default 2): fit trials in parallel, snake episodes of a generation");
-  f.add(*command, "trials", "fit trials per scenario and snake seeds, both (overridden by the two below)");
-  f.add(*command, "fit-trials", "fit trials per scenario");
-  f.add(*command, "snake-trials", "snake training runs (seeds)");
-  f.add(*command, "max-epochs", "fit: epoch limit per task");
-  f.add(*command, "episodes", "snake: episodes per style");
-  f.add(*command, "optimizer", "optimiser of both experiments (default rbm-es, the paper's)");
-  f.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object");
-  f.add(*command, "fitting", "experiment 1's settings as a JSON object, as compctl fit --fitting");
-  f.add(*command, "snake", "experiment 2's settings as a JSON object, as compctl snake --snake");
+  f.also_known("full");  // --full, a boolean flag of its own
+  f.add(*command, "out", FlagType::text, "results folder (default results/paper)");
+  f.add(*command, "seed", FlagType::integer, "first seed (default 1): fit trial i and snake run i use seed + i - 1");
+  f.add(*command, "threads", FlagType::integer,
+        "threads (default 2): fit trials in parallel, snake episodes of a generation");
+  f.add(*command, "trials", FlagType::integer,
+        "fit trials per scenario and snake seeds, both (overridden by the two below)");
+  f.add(*command, "fit-trials", FlagType::integer, "fit trials per scenario");
+  f.add(*command, "snake-trials", FlagType::integer, "snake training runs (seeds)");
+  f.add(*command, "max-epochs", FlagType::integer, "fit: epoch limit per task");
+  f.add(*command, "episodes", FlagType::integer, "snake: episodes per style");
+  f.add(*command, "optimizer", FlagType::text, "optimiser of both experiments (default rbm-es, the paper's)");
+  f.add(*command, "optimizer-params", FlagType::json, "the optimiser's parameters as a JSON object");
+  f.add(*command, "fitting", FlagType::json, "experiment 1's settings as a JSON object, as compctl fit --fitting");
+  f.add(*command, "snake", FlagType::json, "experiment 2's settings as a JSON object, as compctl snake --snake");
   add_config_flag(*command, f);
   add_checkpoint_flags(*command, state->checkpoint, 1000,
                        "epochs of each fit trial's task under way (DIR/fit is the fit's checkpoint)");

@@ -19,11 +19,11 @@ void Settings::set_flag(const std::string& key, nlohmann::json value) {
   from_flags_.insert(key);
 }
 
-void Settings::reject_unknown(std::initializer_list<const char*> known) const {
+void Settings::reject_unknown(const std::vector<std::string>& known) const {
   for (const auto& [key, value] : values_.items()) {
-    if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
-      for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
       throw ConfigError(source(key), value.dump(), "unknown setting; this command knows: " + list);
     }
   }

@@ -2,11 +2,11 @@
 /// Settings of one command: a JSON object read from --config FILE, with the flags given on the command
 /// line laid over it (flags win), read back with errors that say where a bad value came from.
 #include <cstdint>
-#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace compctl::cli {
 
@@ -19,7 +19,7 @@ class Settings {
   /// Sets key from a flag (the key is the flag's name with '_' for '-').
   void set_flag(const std::string& key, nlohmann::json value);
   /// Throws ConfigError for a key of the file that no flag of the command knows.
-  void reject_unknown(std::initializer_list<const char*> known) const;
+  void reject_unknown(const std::vector<std::string>& known) const;
 
   bool has(const std::string& key) const { return values_.contains(key); }
   std::string text(const std::string& key, const std::string& fallback) const;

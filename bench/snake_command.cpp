@@ -55,17 +55,6 @@ struct SnakeCommand {
 
   // The results JSON training wrote (snake.json); null for --play.
   nlohmann::json run(const Settings& settings) const {
-    settings.reject_unknown({"optimizer",    "optimizer_params",
-                             "episodes",     "threads",
-                             "seed",         "styles",
-                             "reward_mode",  "snake",
-                             "out",          "play",
-                             "style",        "schedule",
-                             "blend",        "goto",
-                             "goal_radius",  "time_limit",
-                             "turn_on",      "turn_off",
-                             "decide_every", "max_turn",
-                             "escape_time",  "html"});
     if (settings.has("play")) {
       reject_checkpoint_flags_for_play(checkpoint);
       play(settings);
@@ -495,37 +484,41 @@ void add_snake_command(CLI::App& app) {
       "the paper's experiment 2: snake locomotion styles learnt in sequence; writes DIR/snake.json, controller.json, "
       "figures; --play replays a saved controller");
   Flags& f = state->flags;
-  f.add(*command, "optimizer", "optimiser for every style (default rbm-es)");
-  f.add(*command, "optimizer-params", "the optimiser's parameters as a JSON object");
-  f.add(*command, "episodes", "episodes (evaluations) per style (default 600, the paper's)");
-  f.add(*command, "threads", "episodes of a generation run on this many threads (default 2)");
-  f.add(*command, "seed", "training seed (default 1); style j uses task_seed(seed, j)");
-  f.add(*command, "styles", "styles in training order (default straight,left,right)");
-  f.add(*command, "reward-mode", "paper (R_dist log(d + 1) + beta R_side s) or forward (d -> max(f, 0))");
-  f.add(*command, "snake",
+  f.add(*command, "optimizer", FlagType::text, "optimiser for every style (default rbm-es)");
+  f.add(*command, "optimizer-params", FlagType::json, "the optimiser's parameters as a JSON object");
+  f.add(*command, "episodes", FlagType::integer, "episodes (evaluations) per style (default 600, the paper's)");
+  f.add(*command, "threads", FlagType::integer, "episodes of a generation run on this many threads (default 2)");
+  f.add(*command, "seed", FlagType::integer, "training seed (default 1); style j uses task_seed(seed, j)");
+  f.add(*command, "styles", FlagType::text, "styles in training order (default straight,left,right)");
+  f.add(*command, "reward-mode", FlagType::text,
+        "paper (R_dist log(d + 1) + beta R_side s) or forward (d -> max(f, 0))");
+  f.add(*command, "snake", FlagType::json,
         "every setting as a JSON object: snake, cpg, episode, table, styles, tau, learner (e.g. "
         "'{\"episode\": {\"control_steps\": 60}}')");
-  f.add(*command, "out", "results folder (default results/snake)");
-  f.add(*command, "play", "CONTROLLER.json: replay one style of a saved controller instead of training");
-  f.add(*command, "style", "with --play: the style (row) to replay");
-  f.add(*command, "schedule",
+  f.add(*command, "out", FlagType::text, "results folder (default results/snake)");
+  f.add(*command, "play", FlagType::text,
+        "CONTROLLER.json: replay one style of a saved controller instead of training");
+  f.add(*command, "style", FlagType::text, "with --play: the style (row) to replay");
+  f.add(*command, "schedule", FlagType::text,
         "with --play: STYLE:SECONDS,... one continuous episode switching rows at those times (e.g. "
         "straight:2,left:3,right:3); writes DIR/schedule.json and schedule.png");
-  f.add(*command, "blend",
+  f.add(*command, "blend", FlagType::number,
         "with --schedule or --goto: seconds over which the gating row moves linearly to the next style's (default 0)");
-  f.add(*command, "goto",
+  f.add(*command, "goto", FlagType::text,
         "with --play: X,Y (m, initial frame: x forward, y left): steer towards it by the bearing rule; writes "
         "DIR/goal.json and goal.png");
-  f.add(*command, "goal-radius", "with --goto: arrived when the head is this close (m, default 0.3)");
-  f.add(*command, "time-limit", "with --goto: give up after this many seconds (default 60)");
-  f.add(*command, "turn-on", "with --goto: turn when |bearing| exceeds this (degrees, default 20)");
-  f.add(*command, "turn-off", "with --goto: back to straight when |bearing| is below this (degrees, default 5)");
-  f.add(*command, "decide-every", "with --goto: apply the rule every this many control steps (default 1)");
-  f.add(*command, "max-turn",
+  f.add(*command, "goal-radius", FlagType::number, "with --goto: arrived when the head is this close (m, default 0.3)");
+  f.add(*command, "time-limit", FlagType::number, "with --goto: give up after this many seconds (default 60)");
+  f.add(*command, "turn-on", FlagType::number, "with --goto: turn when |bearing| exceeds this (degrees, default 20)");
+  f.add(*command, "turn-off", FlagType::number,
+        "with --goto: back to straight when |bearing| is below this (degrees, default 5)");
+  f.add(*command, "decide-every", FlagType::integer,
+        "with --goto: apply the rule every this many control steps (default 1)");
+  f.add(*command, "max-turn", FlagType::number,
         "with --goto: after turning this much in one turn without facing the goal, go straight to escape (degrees, "
         "default 210, 0: never)");
-  f.add(*command, "escape-time", "with --goto: seconds straight when escaping (default 8)");
-  f.add(*command, "html", "FILE.html: also write a self-contained browser replay of the run(s)");
+  f.add(*command, "escape-time", FlagType::number, "with --goto: seconds straight when escaping (default 8)");
+  f.add(*command, "html", FlagType::text, "FILE.html: also write a self-contained browser replay of the run(s)");
   add_config_flag(*command, f);
   add_checkpoint_flags(*command, state->checkpoint, kSnakeCheckpointEvery, "generations of the style under way");
   command->add_flag("--quiet", state->quiet, "no progress line");

@@ -183,3 +183,44 @@ TEST(CompctlCli, FitRejectsBadSettings) {
 }
 
 }  // namespace
+
+// A text flag takes any text, even one that reads as JSON; --help shows each flag's type.
+TEST(CompctlCli, TextFlagsTakeAnyTextAndHelpShowsTypes) {
+  const fs::path parent = fresh_dir("text");
+  fs::create_directories(parent);
+  const fs::path dir = parent / "2024";
+  const Outcome o = compctl("optimize --task sphere --dim 2 --optimizer random-search --max-evals 64 --quiet --out " +
+                            dir.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_TRUE(fs::exists(dir / "run.json"));
+  const Outcome t = compctl("optimize --task sphere --dim 2 --max-evals 64 --quiet --out true",
+                            "cd " + parent.string() + " &&");
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_TRUE(fs::exists(parent / "true" / "run.json"));
+  const Outcome help = compctl("optimize --help");
+  EXPECT_NE(help.output.find("--max-evals INT"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("--target FLOAT"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("--out TEXT"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("--task-settings JSON"), std::string::npos) << help.output;
+  const Outcome bad = compctl("optimize --max-evals many --quiet");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--max-evals"), std::string::npos) << bad.output;
+  fs::remove_all(parent);
+}
+
+// Like fit, snake and paper: a default folder without --out; like compare: the known optimum + 1e-8 as target.
+TEST(CompctlCli, OptimizeDefaultsToAResultsFolderAndTheKnownOptimumAsTarget) {
+  const fs::path dir = fresh_dir("defaults");
+  fs::create_directories(dir);
+  const Outcome o = compctl("optimize --task sphere --dim 3 --optimizer cma-es --quiet", "cd " + dir.string() + " &&");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto j = read_json(dir / "results" / "optimize" / "run.json");
+  EXPECT_EQ(j["settings"]["budget"]["target"], 1e-8);
+  EXPECT_EQ(j["stop_reason"], "target_reached");
+  EXPECT_LE(j["best"]["fitness"].get<double>(), 1e-8);
+  const Outcome none = compctl("optimize --task sphere --dim 3 --max-evals 300 --target null --quiet --out " +
+                               (dir / "none").string());
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_TRUE(read_json(dir / "none" / "run.json")["settings"]["budget"]["target"].is_null());
+  fs::remove_all(dir);
+}
