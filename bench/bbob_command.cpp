@@ -49,8 +49,6 @@ struct BbobCommand {
 
   void run() const {
     const Settings settings = flags.settings();
-    settings.reject_unknown({"optimizers", "optimizer_params", "functions", "dims", "instances", "budget_multiplier",
-                             "seed", "threads", "out"});
     BbobSpec spec;
     spec.optimizers = settings.list("optimizers", "cma-es");
     spec.optimizer_params = settings.object("optimizer_params");
@@ -88,15 +86,18 @@ void add_bbob_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "bbob",
       "COCO's bbob suite (24 functions x dimensions x instances) for any optimisers; COCO-format results, ECDFs, aRT");
-  state->flags.add(*command, "optimizers", "comma-separated optimiser names, default cma-es");
-  state->flags.add(*command, "optimizer-params", "parameters per optimiser, a JSON object keyed by name");
-  state->flags.add(*command, "functions", "bbob functions, e.g. 1-24 (default) or 1,8,15");
-  state->flags.add(*command, "dims", "dimensions, default 2,3,5,10,20");
-  state->flags.add(*command, "instances", "COCO instance numbers, default 1-15");
-  state->flags.add(*command, "budget-multiplier", "evaluations per problem = multiplier x dimension, default 1e4");
-  state->flags.add(*command, "seed", "seed of every problem's restarts, default 1");
-  state->flags.add(*command, "threads", "problems run in parallel, default 2 (results do not depend on it)");
-  state->flags.add(*command, "out", "results folder, default results/bbob");
+  state->flags.add(*command, "optimizers", FlagType::text, "comma-separated optimiser names, default cma-es");
+  state->flags.add(*command, "optimizer-params", FlagType::json,
+                   "parameters per optimiser, a JSON object keyed by name");
+  state->flags.add(*command, "functions", FlagType::text, "bbob functions, e.g. 1-24 (default) or 1,8,15");
+  state->flags.add(*command, "dims", FlagType::text, "dimensions, default 2,3,5,10,20");
+  state->flags.add(*command, "instances", FlagType::text, "COCO instance numbers, default 1-15");
+  state->flags.add(*command, "budget-multiplier", FlagType::number,
+                   "evaluations per problem = multiplier x dimension, default 1e4");
+  state->flags.add(*command, "seed", FlagType::integer, "seed of every problem's restarts, default 1");
+  state->flags.add(*command, "threads", FlagType::integer,
+                   "problems run in parallel, default 2 (results do not depend on it)");
+  state->flags.add(*command, "out", FlagType::text, "results folder, default results/bbob");
   add_config_flag(*command, state->flags);
   command->add_flag("--resume", state->resume, "keep the problems finished by an earlier run into --out, run the rest");
   command->add_flag("--quiet", state->quiet, "no progress line");

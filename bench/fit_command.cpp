@@ -48,7 +48,8 @@ class FitCheckpointState {
         auto& states = resume[scenario];
         for (std::size_t k = 0; k < rows.size(); ++k) {
           rows[k] = list[k].dump();
-          states.push_back(list[k].is_null() ? std::nullopt : std::optional<TrialState>(TrialState::from_json(list[k])));
+          states.push_back(list[k].is_null() ? std::nullopt
+                                             : std::optional<TrialState>(TrialState::from_json(list[k])));
         }
       }
     });
@@ -103,7 +104,8 @@ struct FitCommand {
     const auto baselines = settings.integer("baselines", 0, 0, trials);
     const std::vector<std::string> scenarios = settings.list("scenarios", "scratch,pretrained");
     for (const auto& s : scenarios)
-      if (s != "scratch" && s != "pretrained") throw ConfigError(settings.source("scenarios"), "'" + s + "'", "must be scratch or pretrained");
+      if (s != "scratch" && s != "pretrained")
+        throw ConfigError(settings.source("scenarios"), "'" + s + "'", "must be scratch or pretrained");
     const std::string out = settings.text("out", "results/fit");
     session.begin({{"experiment", experiment.to_json()},
                    {"trials", trials},
@@ -158,10 +160,12 @@ struct FitCommand {
     nlohmann::json report = fitting_results_json(experiment, results);
     report["command"] = "fit";
     report["build"] = build_info();
-    report["settings"] = {{"trials", trials}, {"first_seed", first_seed}, {"seeds", "trial i (1-based) uses seed first_seed + i - 1"},
-                          {"threads", threads}, {"scenarios", scenarios}, {"baselines", baselines}};
+    report["settings"] = {
+        {"trials", trials},   {"first_seed", first_seed}, {"seeds", "trial i (1-based) uses seed first_seed + i - 1"},
+        {"threads", threads}, {"scenarios", scenarios},   {"baselines", baselines}};
 
-    if (baselines > 0) report["forgetting"] = run_baselines(experiment, objective, results, seeds, baselines, threads, progress);
+    if (baselines > 0)
+      report["forgetting"] = run_baselines(experiment, objective, results, seeds, baselines, threads, progress);
 
     write_output(out, "fit.json", report.dump(1) + "\n");
     write_output(out, "fit.csv", trials_csv(results));
@@ -197,9 +201,12 @@ struct FitCommand {
                         std::to_string(r.generation) + ", error " + short_number(r.best_fitness));
         return true;
       };
-      const SequentialBaselineResult sequential = train_sequential_baseline(objective, settings, evaluator, seed, callback);
+      const SequentialBaselineResult sequential =
+          train_sequential_baseline(objective, settings, evaluator, seed, callback);
       const SelectorBaselineResult selector = train_selector_baseline(objective, settings, evaluator, seed, callback);
-      nlohmann::json table = forgetting_table(objective, pretrained->controllers.front(), pretrained->tasks, sequential, selector).to_json();
+      nlohmann::json table =
+          forgetting_table(objective, pretrained->controllers.front(), pretrained->tasks, sequential, selector)
+              .to_json();
       table["seed"] = seed;
       table["settings"] = settings.to_json();
       tables.push_back(table);
@@ -216,8 +223,8 @@ struct FitCommand {
         char line[256];
         std::snprintf(line, sizeof line, "%s,%llu,%zu,%s,%llu,%llu,%.17g,%s,%s\n", r.scenario.c_str(),
                       static_cast<unsigned long long>(r.seed), t.row, t.name.c_str(),
-                      static_cast<unsigned long long>(t.epochs), static_cast<unsigned long long>(t.evaluations), t.error,
-                      t.reached_threshold ? "true" : "false", std::string(stop_name(t.stop_reason)).c_str());
+                      static_cast<unsigned long long>(t.epochs), static_cast<unsigned long long>(t.evaluations),
+                      t.error, t.reached_threshold ? "true" : "false", std::string(stop_name(t.stop_reason)).c_str());
         csv << line;
       }
     return csv.str();
@@ -226,7 +233,8 @@ struct FitCommand {
   static std::string summary_table(const std::vector<ScenarioResult>& results, const FittingExperiment& experiment) {
     std::ostringstream out;
     char line[256];
-    std::snprintf(line, sizeof line, "epochs to error <= %s (limit %llu), optimiser %s: median [q1, q3], reached/trials\n",
+    std::snprintf(line, sizeof line,
+                  "epochs to error <= %s (limit %llu), optimiser %s: median [q1, q3], reached/trials\n",
                   experiment.learner.threshold ? short_number(*experiment.learner.threshold).c_str() : "-",
                   static_cast<unsigned long long>(experiment.learner.max_epochs), experiment.learner.optimizer.c_str());
     out << line;
@@ -269,7 +277,8 @@ nlohmann::json run_fit(const Settings& given, const CheckpointFlags& checkpoint,
 
 void add_fit_command(CLI::App& app) {
   auto state = std::make_shared<FitCommand>();
-  CLI::App* command = app.add_subcommand("fit", "the paper's experiment 1: incremental learning of periodic functions; writes DIR/fit.json, CSV, figures");
+  CLI::App* command = app.add_subcommand(
+      "fit", "the paper's experiment 1: incremental learning of periodic functions; writes DIR/fit.json, CSV, figures");
   Flags& f = state->flags;
   f.add(*command, "trials", FlagType::integer, "trials per scenario, seeds seed .. seed + trials - 1 (default 25)");
   f.add(*command, "seed", FlagType::integer, "first trial seed (default 1)");

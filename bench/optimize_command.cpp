@@ -114,12 +114,13 @@ struct OptimizeCommand {
     report.update(result.to_json());
     write_output(out, "run.json", report.dump(1) + "\n");
 
-    std::printf("optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
-                "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
-                name.c_str(), task->name().c_str(), static_cast<long long>(task->dimension()), result.best.fitness,
-                static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
-                std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
-                result.seconds);
+    std::printf(
+        "optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
+        "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
+        name.c_str(), task->name().c_str(), static_cast<long long>(task->dimension()), result.best.fitness,
+        static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
+        std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
+        result.seconds);
     std::printf("written      %s/run.json\n", out.c_str());
     if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
     if (session.resuming())

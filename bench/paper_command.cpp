@@ -371,12 +371,12 @@ void add_paper_command(CLI::App& app) {
       "paper",
       "both experiments of the paper (fit, then snake over several seeds) into one folder with report.md; "
       "a reduced size by default, --full for the paper's");
-  command->add_flag("--full", state->full,
-                    "the paper's sizes: " + std::to_string(kPaperFitTrials) + " fit trials per scenario, " +
-                        std::to_string(kFullSnakeSeeds) + " snake seeds (default: " +
-                        std::to_string(kReducedFitTrials) + " and " + std::to_string(kReducedSnakeSeeds) +
-                        "); both sizes train " + std::to_string(kPaperMaxEpochs) + " epochs per target and " +
-                        std::to_string(kPaperEpisodes) + " episodes per style, as in the paper");
+  command->add_flag(
+      "--full", state->full,
+      "the paper's sizes: " + std::to_string(kPaperFitTrials) + " fit trials per scenario, " +
+          std::to_string(kFullSnakeSeeds) + " snake seeds (default: " + std::to_string(kReducedFitTrials) + " and " +
+          std::to_string(kReducedSnakeSeeds) + "); both sizes train " + std::to_string(kPaperMaxEpochs) +
+          " epochs per target and " + std::to_string(kPaperEpisodes) + " episodes per style, as in the paper");
   Flags& f = state->flags;
   f.also_known("full");  // --full, a boolean flag of its own
   f.add(*command, "out", FlagType::text, "results folder (default results/paper)");

@@ -45,11 +45,13 @@ std::string Settings::text(const std::string& key, const std::string& fallback) 
   return v.get<std::string>();
 }
 
-std::int64_t Settings::integer(const std::string& key, std::int64_t fallback, std::int64_t min, std::int64_t max) const {
+std::int64_t Settings::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
+                               std::int64_t max) const {
   if (!has(key)) return fallback;
   const auto& v = values_.at(key);
   // 1e6 is accepted for a million evaluations, but 2.5 is not an integer.
-  if (!v.is_number() || (v.is_number_float() && v.get<double>() != static_cast<double>(static_cast<std::int64_t>(v.get<double>()))))
+  if (!v.is_number() ||
+      (v.is_number_float() && v.get<double>() != static_cast<double>(static_cast<std::int64_t>(v.get<double>()))))
     throw ConfigError(source(key), v.dump(), "must be an integer");
   const auto x = v.is_number_float() ? static_cast<std::int64_t>(v.get<double>()) : v.get<std::int64_t>();
   if (x < min || x > max)

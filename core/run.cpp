@@ -15,7 +15,8 @@ double median_of(std::vector<double> values) {
   const std::size_t mid = values.size() / 2;
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
   double m = values[mid];
-  if (values.size() % 2 == 0) m = 0.5 * (m + *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid)));
+  if (values.size() % 2 == 0)
+    m = 0.5 * (m + *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid)));
   return m;
 }
 
@@ -61,14 +62,15 @@ GenerationRecord GenerationRecord::from_json(const nlohmann::json& j) {
 nlohmann::json RunResult::to_json(bool with_timings) const {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& r : history) rows.push_back(r.to_json(with_timings));
-  nlohmann::json j = {{"best", {{"fitness", double_to_json(best.fitness)}, {"genotype", vector_to_json(best.x)}}},
-                      {"evaluations", evaluations},
-                      {"generations", generations},
-                      {"evaluations_to_target", evaluations_to_target ? nlohmann::json(*evaluations_to_target) : nlohmann::json()},
-                      {"non_finite", non_finite},
-                      {"stop_reason", stop_name(stop_reason)},
-                      {"stop_message", stop_message(stop_reason)},
-                      {"history", rows}};
+  nlohmann::json j = {
+      {"best", {{"fitness", double_to_json(best.fitness)}, {"genotype", vector_to_json(best.x)}}},
+      {"evaluations", evaluations},
+      {"generations", generations},
+      {"evaluations_to_target", evaluations_to_target ? nlohmann::json(*evaluations_to_target) : nlohmann::json()},
+      {"non_finite", non_finite},
+      {"stop_reason", stop_name(stop_reason)},
+      {"stop_message", stop_message(stop_reason)},
+      {"history", rows}};
   if (with_timings) j["seconds"] = seconds;
   return j;
 }
@@ -79,7 +81,8 @@ RunResult RunResult::from_json(const nlohmann::json& j) {
             double_from_json(j.at("best").at("fitness"), "best.fitness")};
   r.evaluations = j.at("evaluations").get<std::uint64_t>();
   r.generations = j.at("generations").get<std::uint64_t>();
-  if (!j.at("evaluations_to_target").is_null()) r.evaluations_to_target = j["evaluations_to_target"].get<std::uint64_t>();
+  if (!j.at("evaluations_to_target").is_null())
+    r.evaluations_to_target = j["evaluations_to_target"].get<std::uint64_t>();
   r.non_finite = j.at("non_finite").get<std::uint64_t>();
   r.stop_reason = stop_from_name(j.at("stop_reason").get<std::string>());
   r.seconds = j.value("seconds", 0.0);
@@ -104,11 +107,16 @@ RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, cons
   auto reached = [&] { return budget.target && result.best.fitness <= *budget.target; };
 
   while (true) {
-    if (reached()) result.stop_reason = StopReason::target_reached;
-    else if (optimizer.stop_reason() != StopReason::none) result.stop_reason = optimizer.stop_reason();
-    else if (budget.max_evaluations && result.evaluations >= budget.max_evaluations) result.stop_reason = StopReason::max_evaluations;
-    else if (budget.max_generations && result.generations >= budget.max_generations) result.stop_reason = StopReason::max_generations;
-    else if (budget.max_seconds > 0.0 && elapsed() >= budget.max_seconds) result.stop_reason = StopReason::wall_time;
+    if (reached())
+      result.stop_reason = StopReason::target_reached;
+    else if (optimizer.stop_reason() != StopReason::none)
+      result.stop_reason = optimizer.stop_reason();
+    else if (budget.max_evaluations && result.evaluations >= budget.max_evaluations)
+      result.stop_reason = StopReason::max_evaluations;
+    else if (budget.max_generations && result.generations >= budget.max_generations)
+      result.stop_reason = StopReason::max_generations;
+    else if (budget.max_seconds > 0.0 && elapsed() >= budget.max_seconds)
+      result.stop_reason = StopReason::wall_time;
     if (result.stop_reason != StopReason::none) break;
 
     const Population candidates = optimizer.ask();

@@ -33,8 +33,8 @@ struct GenerationRecord {
   double best_fitness = 0.0;      ///< best so far
   double generation_best = 0.0;   ///< best of this generation (kWorstFitness if all were non-finite)
   double generation_median = 0.0;
-  std::uint64_t non_finite = 0;   ///< total so far
-  double seconds = 0.0;           ///< wall time so far
+  std::uint64_t non_finite = 0;  ///< total so far
+  double seconds = 0.0;          ///< wall time so far
 
   nlohmann::json to_json(bool with_timings = true) const;
   static GenerationRecord from_json(const nlohmann::json& j);

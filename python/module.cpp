@@ -243,8 +243,7 @@ PYBIND11_MODULE(_compctl, m) {
   bind_controllers(m);
 
   m.def("run", &run_loop, py::arg("optimizer"), py::arg("task"), py::arg("max_evaluations"), py::arg("max_generations"),
-        py::arg("target"), py::arg("max_seconds"), py::arg("threads"), py::arg("callback"),
-        py::arg("record_history"));
+        py::arg("target"), py::arg("max_seconds"), py::arg("threads"), py::arg("callback"), py::arg("record_history"));
   m.def("time_ask_tell", &time_ask_tell, py::arg("name"), py::arg("n"), py::arg("generations"), py::arg("parameters"),
         py::arg("seed"));
 }

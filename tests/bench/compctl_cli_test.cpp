@@ -49,7 +49,9 @@ TEST(CompctlCli, ListNamesOptimizersAndTasks) {
 
 TEST(CompctlCli, OptimizeWritesTheRecordTheIssueAsksFor) {
   const fs::path dir = fresh_dir("record");
-  const Outcome o = compctl("optimize --task rosenbrock --dim 3 --optimizer random-search --seed 4 --max-evals 500 --quiet --out " + dir.string());
+  const Outcome o =
+      compctl("optimize --task rosenbrock --dim 3 --optimizer random-search --seed 4 --max-evals 500 --quiet --out " +
+              dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto j = read_json(dir / "run.json");
   EXPECT_EQ(j["settings"]["task"]["name"], "rosenbrock");
@@ -81,8 +83,10 @@ TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreadsNloptStochastic) {
 TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
   const fs::path dir = fresh_dir("config");
   fs::create_directories(dir);
-  std::ofstream(dir / "settings.json") << R"({"task": "sphere", "dim": 2, "optimizer": "random-search", "max_evals": 64, "seed": 3})";
-  const Outcome o = compctl("optimize --config " + (dir / "settings.json").string() + " --dim 5 --quiet --out " + (dir / "out").string());
+  std::ofstream(dir / "settings.json")
+      << R"({"task": "sphere", "dim": 2, "optimizer": "random-search", "max_evals": 64, "seed": 3})";
+  const Outcome o = compctl("optimize --config " + (dir / "settings.json").string() + " --dim 5 --quiet --out " +
+                            (dir / "out").string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto j = read_json(dir / "out" / "run.json");
   EXPECT_EQ(j["settings"]["task"]["dimension"], 5);  // the flag wins
@@ -93,7 +97,8 @@ TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
 
 TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
   const fs::path dir = fresh_dir("bad");
-  ASSERT_EQ(compctl("optimize --optimizer random-search --dim 2 --max-evals 64 --quiet --out " + dir.string()).exit_code, 0);
+  ASSERT_EQ(
+      compctl("optimize --optimizer random-search --dim 2 --max-evals 64 --quiet --out " + dir.string()).exit_code, 0);
   const std::string before = read_json(dir / "run.json").dump();
 
   struct Case {
@@ -126,7 +131,10 @@ TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
 
 TEST(CompctlCli, CompareWritesTablesForEveryOptimizer) {
   const fs::path dir = fresh_dir("compare");
-  const Outcome o = compctl("compare --optimizers random-search --task sphere --dim 2 --trials 4 --max-evals 3000 --target 1e-2 --quiet --out " + dir.string());
+  const Outcome o = compctl(
+      "compare --optimizers random-search --task sphere --dim 2 --trials 4 --max-evals 3000 --target 1e-2 --quiet "
+      "--out " +
+      dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("random-search"), std::string::npos);
   const auto j = read_json(dir / "compare.json");
@@ -147,7 +155,8 @@ namespace {
 
 TEST(CompctlCli, FitWithTinyBudgetWritesBothScenariosAndFigureData) {
   const fs::path dir = fresh_dir("fit");
-  const Outcome o = compctl("fit --optimizer rbm-es --trials 2 --max-epochs 25 --threads 2 --quiet --out " + dir.string());
+  const Outcome o =
+      compctl("fit --optimizer rbm-es --trials 2 --max-epochs 25 --threads 2 --quiet --out " + dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("T4"), std::string::npos);
   const auto j = read_json(dir / "fit.json");
@@ -189,12 +198,12 @@ TEST(CompctlCli, TextFlagsTakeAnyTextAndHelpShowsTypes) {
   const fs::path parent = fresh_dir("text");
   fs::create_directories(parent);
   const fs::path dir = parent / "2024";
-  const Outcome o = compctl("optimize --task sphere --dim 2 --optimizer random-search --max-evals 64 --quiet --out " +
-                            dir.string());
+  const Outcome o =
+      compctl("optimize --task sphere --dim 2 --optimizer random-search --max-evals 64 --quiet --out " + dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_TRUE(fs::exists(dir / "run.json"));
-  const Outcome t = compctl("optimize --task sphere --dim 2 --max-evals 64 --quiet --out true",
-                            "cd " + parent.string() + " &&");
+  const Outcome t =
+      compctl("optimize --task sphere --dim 2 --max-evals 64 --quiet --out true", "cd " + parent.string() + " &&");
   ASSERT_EQ(t.exit_code, 0) << t.output;
   EXPECT_TRUE(fs::exists(parent / "true" / "run.json"));
   const Outcome help = compctl("optimize --help");
@@ -218,8 +227,8 @@ TEST(CompctlCli, OptimizeDefaultsToAResultsFolderAndTheKnownOptimumAsTarget) {
   EXPECT_EQ(j["settings"]["budget"]["target"], 1e-8);
   EXPECT_EQ(j["stop_reason"], "target_reached");
   EXPECT_LE(j["best"]["fitness"].get<double>(), 1e-8);
-  const Outcome none = compctl("optimize --task sphere --dim 3 --max-evals 300 --target null --quiet --out " +
-                               (dir / "none").string());
+  const Outcome none =
+      compctl("optimize --task sphere --dim 3 --max-evals 300 --target null --quiet --out " + (dir / "none").string());
   ASSERT_EQ(none.exit_code, 0) << none.output;
   EXPECT_TRUE(read_json(dir / "none" / "run.json")["settings"]["budget"]["target"].is_null());
   fs::remove_all(dir);
