@@ -7,9 +7,9 @@
 
 #include <compctl/tasks/bbob_functions.hpp>
 
+#include <compctl/studies/gnuplot.hpp>
+#include <compctl/studies/output.hpp>
 #include "bbob_study.hpp"
-#include "gnuplot.hpp"
-#include "output.hpp"
 
 namespace compctl::cli {
 namespace {

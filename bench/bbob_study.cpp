@@ -18,7 +18,7 @@
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/bbob_task.hpp>
 
-#include "output.hpp"
+#include <compctl/studies/output.hpp>
 
 namespace compctl::cli {
 namespace {

@@ -1,14 +1,12 @@
 #include <compctl/core/error.hpp>
 #include <compctl/studies/compare.hpp>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
+#include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "gnuplot.hpp"
-#include "output.hpp"
 #include "problem.hpp"
 #include "progress.hpp"
 
@@ -81,18 +79,6 @@ void add_checkpoint_callbacks(CheckpointSession& session, CompareCheckpoint& sta
   };
 }
 
-// compare.json, compare.csv, trials.csv and the figure; returns whether the PNG was made.
-bool write_results(const std::string& out, const CompareResult& result) {
-  nlohmann::json report = result.to_json();
-  report["build"] = build_info();
-  write_output(out, "compare.json", report.dump(1) + "\n");
-  write_output(out, "compare.csv", result.summary_csv());
-  write_output(out, "trials.csv", result.trials_csv());
-  const CompareFigure figure = result.figure();
-  write_output(out, "compare_trials.dat", figure.data);
-  return render_figure(out, "compare", figure.script, figure.width, figure.height);
-}
-
 struct CompareCommand {
   Flags flags;
   CheckpointFlags checkpoint;
@@ -124,14 +110,12 @@ struct CompareCommand {
     callbacks.progress = [&](const std::string& text) { progress.update(text); };
     callbacks.line = [&](const std::string& text) { progress.line(text); };
     callbacks.basis = [&](std::uint64_t seed, const nlohmann::json& basis) {
-      if (out.empty()) return;
-      prepare_output_folder((std::filesystem::path(out) / "basis").string());
-      write_output(out, "basis/seed-" + std::to_string(seed) + ".json", basis.dump(1) + "\n");
+      if (!out.empty()) write_compare_basis(out, seed, basis);
     };
     add_checkpoint_callbacks(session, state, callbacks);
     const CompareResult result = compare(spec, *evaluator, callbacks);
 
-    const bool figure = !out.empty() && write_results(out, result);
+    const bool figure = !out.empty() && write_compare_files(out, result);
     std::printf("%s\n%s", result.headline().c_str(), result.table().c_str());
     if (!out.empty())
       std::printf("\nwritten %s/compare.json, compare.csv, trials.csv%s%s\n", out.c_str(),

@@ -15,11 +15,11 @@
 #include <compctl/tasks/function_fitting.hpp>
 #include <compctl/tasks/monolithic_baselines.hpp>
 
+#include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "fit_figures.hpp"
 #include "flags.hpp"
-#include "output.hpp"
 #include "progress.hpp"
 
 namespace compctl::cli {

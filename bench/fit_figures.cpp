@@ -7,8 +7,8 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/statistics.hpp>
 
-#include "gnuplot.hpp"
-#include "output.hpp"
+#include <compctl/studies/gnuplot.hpp>
+#include <compctl/studies/output.hpp>
 
 namespace compctl::cli {
 namespace {

@@ -6,10 +6,10 @@
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
 
+#include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "output.hpp"
 #include "problem.hpp"
 #include "progress.hpp"
 

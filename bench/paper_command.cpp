@@ -15,10 +15,10 @@
 #include <optional>
 #include <set>
 
+#include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "output.hpp"
 #include "paper_report.hpp"
 #include "progress.hpp"
 #include "snake_checkpoint.hpp"

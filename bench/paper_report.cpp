@@ -11,8 +11,8 @@
 #include <map>
 #include <sstream>
 
-#include "gnuplot.hpp"
-#include "output.hpp"
+#include <compctl/studies/gnuplot.hpp>
+#include <compctl/studies/output.hpp>
 
 namespace compctl::cli {
 namespace {

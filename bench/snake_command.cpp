@@ -13,10 +13,10 @@
 #include <memory>
 #include <sstream>
 
+#include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "output.hpp"
 #include "progress.hpp"
 #include "snake_checkpoint.hpp"
 #include "snake_figures.hpp"

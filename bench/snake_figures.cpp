@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "gnuplot.hpp"
-#include "output.hpp"
+#include <compctl/studies/gnuplot.hpp>
+#include <compctl/studies/output.hpp>
 
 namespace compctl::cli {
 namespace {

@@ -1,10 +1,15 @@
 # The Python module compctl: build/python/compctl (the pybind11 extension _compctl and the pure-Python layer),
 # so that PYTHONPATH=build/python python3 -c "import compctl" works; `cmake --install` puts it into the
 # prefix's site-packages (COMPCTL_PYTHON_INSTALL_DIR; `--component python` installs only the module).
-pybind11_add_module(compctl_python MODULE NO_EXTRAS module.cpp tasks.cpp controllers.cpp)
+pybind11_add_module(compctl_python MODULE NO_EXTRAS module.cpp tasks.cpp controllers.cpp compare.cpp)
 set(compctl_python_package ${PROJECT_BINARY_DIR}/python/compctl)
 set_target_properties(compctl_python PROPERTIES OUTPUT_NAME _compctl LIBRARY_OUTPUT_DIRECTORY ${compctl_python_package})
-target_link_libraries(compctl_python PRIVATE compctl::compctl)
+# compctl.compare needs the studies library, built with the program; without the program (COMPCTL_BUILD_BENCH off)
+# the module builds it itself.
+if(NOT TARGET compctl_studies)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/bench/studies ${PROJECT_BINARY_DIR}/bench/studies)
+endif()
+target_link_libraries(compctl_python PRIVATE compctl::compctl compctl_studies)
 compctl_warnings(compctl_python)
 
 # The pure-Python files are copied at configure time (CMake re-runs when one changes).

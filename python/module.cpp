@@ -242,6 +242,7 @@ PYBIND11_MODULE(_compctl, m) {
 
   bind_tasks(m);
   bind_controllers(m);
+  bind_compare(m);
 
   m.def("run", &run_loop, py::arg("optimizer"), py::arg("task"), py::arg("max_evaluations"), py::arg("max_generations"),
         py::arg("target"), py::arg("max_seconds"), py::arg("threads"), py::arg("seed"), py::arg("callback"),

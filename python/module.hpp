@@ -33,5 +33,6 @@ std::unique_ptr<Evaluator> make_task_evaluator(const TaskHandle& task, int threa
 
 void bind_tasks(pybind11::module_& m);
 void bind_controllers(pybind11::module_& m);
+void bind_compare(pybind11::module_& m);
 
 }  // namespace compctl::python

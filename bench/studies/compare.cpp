@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -11,6 +12,8 @@
 #include <compctl/optimizers/registry.hpp>
 
 #include "format.hpp"
+#include "gnuplot.hpp"
+#include "output.hpp"
 
 namespace compctl {
 namespace {
@@ -557,6 +560,22 @@ CompareFigure CompareResult::figure() const {
     figure.height = 500;
   }
   return figure;
+}
+
+bool write_compare_files(const std::string& dir, const CompareResult& result) {
+  nlohmann::json report = result.to_json();
+  report["build"] = build_info();
+  write_output(dir, "compare.json", report.dump(1) + "\n");
+  write_output(dir, "compare.csv", result.summary_csv());
+  write_output(dir, "trials.csv", result.trials_csv());
+  const CompareFigure figure = result.figure();
+  write_output(dir, "compare_trials.dat", figure.data);
+  return render_figure(dir, "compare", figure.script, figure.width, figure.height);
+}
+
+void write_compare_basis(const std::string& dir, std::uint64_t seed, const nlohmann::json& basis) {
+  prepare_output_folder((std::filesystem::path(dir) / "basis").string());
+  write_output(dir, "basis/seed-" + std::to_string(seed) + ".json", basis.dump(1) + "\n");
 }
 
 }  // namespace compctl

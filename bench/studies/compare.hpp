@@ -129,5 +129,9 @@ ComparePlan plan_compare(const CompareSpec& spec);
 void check_compare_finished(const ComparePlan& plan, const std::vector<CompareRun>& finished);
 /// Runs the comparison: the same bits for the same spec, whatever the evaluator's thread count.
 CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const CompareCallbacks& callbacks = {});
+/// Writes dir/compare.json (with "build"), compare.csv, trials.csv and the figure; true when the PNG was made.
+bool write_compare_files(const std::string& dir, const CompareResult& result);
+/// Writes dir/basis/seed-<seed>.json: what CompareCallbacks::basis gets, for a folder of results.
+void write_compare_basis(const std::string& dir, std::uint64_t seed, const nlohmann::json& basis);
 
 }  // namespace compctl

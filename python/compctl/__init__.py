@@ -1,6 +1,6 @@
 """compctl from Python: every compctl optimiser behind one ask/tell on numpy arrays, explicitly seeded,
 with checkpoints; compctl's tasks (C++ ones evaluated in parallel with the GIL released) and Python
-callables as tasks; the run loop; compositional controllers.
+callables as tasks; the run loop; the comparison study; compositional controllers.
 
     import numpy as np, compctl
     opt = compctl.Optimizer("cma-es", lower=-5.0, upper=5.0, dimension=10, seed=7)
@@ -18,7 +18,8 @@ import numpy as np
 from . import _compctl
 from ._compctl import EvaluationError
 
-__all__ = ["Best", "Controller", "EvaluationError", "Optimizer", "RunResult", "Task", "optimizers", "run", "tasks"]
+__all__ = ["Best", "Controller", "EvaluationError", "Optimizer", "RunResult", "Task", "compare", "optimizers", "run",
+           "tasks"]
 
 
 def _settings_text(settings: dict) -> str:
@@ -189,6 +190,32 @@ def run(optimizer: Optimizer, task: Task, *, budget: Optional[int] = None, max_g
     return RunResult(Best(r["best_x"], r["best_fitness"]), r["evaluations"], r["generations"],
                      r["evaluations_to_target"], r["non_finite"], r["stop_reason"], r["stop_message"],
                      r["seconds"], r["history"], r["json"])
+
+
+def compare(task="sphere", *, task_settings: Optional[dict] = None, dimension: Optional[int] = None,
+            optimizers=("cma-es",), optimizer_parameters: Optional[dict] = None, trials: int = 11, seed: int = 1,
+            target: Optional[float] = None, budget: Optional[int] = None, max_generations: int = 0,
+            max_seconds: float = 0.0, threads: int = 2, out=None,
+            progress: Optional[Callable[[str], None]] = None) -> dict:
+    """The comparison study of `compctl compare`: each optimiser on the same trial seeds (seed .. seed + trials
+    - 1) and budget, summarised per optimiser. Returns compare.json's content as a dict ("runs", "summary",
+    ...); with out="folder", writes compare.json, compare.csv, trials.csv and the figure there, as the program.
+
+    task: a registered name ("rosenbrock", "fit:T4", "snake:left"; its settings as task_settings, dimension= as
+    --dim) or a Task. optimizer_parameters: keyed by optimiser name, e.g. {"cma-es": {"popsize": 20}}.
+    budget (evaluations), max_generations, max_seconds: per run; none given, the task's own budget. target:
+    the success threshold (default the task's). C++ tasks run on `threads` threads with the GIL released, the
+    same bits for any count; progress(text) gets the status lines. A bad argument raises ValueError naming it."""
+    task_settings = dict(task_settings or {})
+    if dimension is not None:
+        task_settings["dimension"] = dimension
+    if isinstance(optimizers, str):
+        optimizers = optimizers.split(",")
+    report = _compctl.compare(task if isinstance(task, str) else task._impl, _settings_text(task_settings),
+                              list(optimizers), _settings_text(optimizer_parameters or {}), trials, seed, target,
+                              budget or 0, max_generations, max_seconds, threads, "" if out is None else str(out),
+                              progress)
+    return json.loads(report)
 
 
 class Controller:

@@ -4,7 +4,7 @@
 /// is installed. Without gnuplot the run still succeeds and says so once.
 #include <string>
 
-namespace compctl::cli {
+namespace compctl {
 
 /// True when `gnuplot` is on the PATH.
 bool gnuplot_available();
@@ -13,7 +13,7 @@ bool gnuplot_available();
 /// to dir/<stem>.png) and runs gnuplot on it from dir, so data files are named relative to dir.
 /// Returns true when the PNG was made; prints a one-line notice to stderr (once per process) when
 /// gnuplot is missing, and a warning when it fails.
-bool render_figure(const std::string& dir, const std::string& stem, const std::string& script,
-                   int width = 900, int height = 600);
+bool render_figure(const std::string& dir, const std::string& stem, const std::string& script, int width = 900,
+                   int height = 600);
 
-}  // namespace compctl::cli
+}  // namespace compctl

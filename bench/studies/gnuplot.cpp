@@ -6,7 +6,7 @@
 
 #include "output.hpp"
 
-namespace compctl::cli {
+namespace compctl {
 
 bool gnuplot_available() {
   static const bool available = std::system("command -v gnuplot > /dev/null 2>&1") == 0;
@@ -29,17 +29,20 @@ bool render_figure(const std::string& dir, const std::string& stem, const std::s
   write_output(dir, stem + ".gp", preamble + script);
   if (!gnuplot_available()) {
     static bool told = false;
-    if (!told) std::fprintf(stderr, "compctl: notice: gnuplot not found, figures skipped (their .gp scripts are written)\n");
+    if (!told)
+      std::fprintf(stderr, "compctl: notice: gnuplot not found, figures skipped (their .gp scripts are written)\n");
     told = true;
     return false;
   }
-  const std::string command = "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(stem + ".gp") + " 2> " + shell_quote(stem + ".gp.log");
+  const std::string command =
+      "cd " + shell_quote(dir) + " && gnuplot " + shell_quote(stem + ".gp") + " 2> " + shell_quote(stem + ".gp.log");
   if (std::system(command.c_str()) != 0) {
-    std::fprintf(stderr, "compctl: warning: gnuplot failed on %s/%s.gp (see %s.gp.log)\n", dir.c_str(), stem.c_str(), stem.c_str());
+    std::fprintf(stderr, "compctl: warning: gnuplot failed on %s/%s.gp (see %s.gp.log)\n", dir.c_str(), stem.c_str(),
+                 stem.c_str());
     return false;
   }
   std::filesystem::remove(std::filesystem::path(dir) / (stem + ".gp.log"));
   return true;
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl
