@@ -1,16 +1,6 @@
 #pragma once
 /// The command-line side of checkpoints (core/checkpoint.hpp): the flags --checkpoint DIR, --resume DIR and
-/// --checkpoint-every N of a long command, and the session that follows from them.
-///
-/// How a command uses it (compctl optimize is the shortest example):
-///   CheckpointSession session(checkpoint_flags, "optimize", flags.settings(), {"out", "threads", "evaluator"});
-///   const Settings& settings = session.settings();   // with --resume: the checkpoint's, the given laid over
-///   ... resolve and validate everything from settings ...
-///   session.begin(identity);       // the resolved settings that decide the results; refuses a mismatch
-///   if (session.resuming()) session.checkpoint().restore([&](const nlohmann::json& state) { ... });
-///   ... work; session.write(state) when session.due(n), and after each completed unit ...
-/// Keys in `free` (the third argument) may differ on resume and must not decide the results; every other
-/// given setting must equal the checkpoint's or be absent.
+/// --checkpoint-every N, and the session that follows from them. Usage: docs/checkpoints.md.
 #include <CLI/CLI.hpp>
 #include <compctl/core/checkpoint.hpp>
 #include <compctl/core/optimizer.hpp>

@@ -1,17 +1,6 @@
 #pragma once
-/// compctl snake's checkpoints (bench/checkpointing.hpp for the flags and the session): the state is
-///   {"training": SnakeTrainingState}   (the finished styles' results and rows, the style under way)
-/// written every --checkpoint-every generations of the style under way and after every style. The training runs
-/// its styles one after another on one thread (the evaluator spreads each generation's episodes), so there is one
-/// writer. On resume --out, --threads and --html may change; every other setting must equal the checkpoint's.
-///
-/// How SnakeCommand::train() uses it:
-///   CheckpointSession session = snake_checkpoint_session(flags, given);
-///   const Settings& settings = session.settings();
-///   ... resolve the experiment and seed ...
-///   SnakeCheckpointing checkpointing(session, experiment, seed);   // begins, or checks and restores
-///   ... train_snake(experiment, evaluator, seed, checkpointing.options(callback)) ...
-///   std::printf("%s", checkpointing.summary().c_str());
+/// compctl snake's checkpoints: the training state, written during and after every style (the flags and session:
+/// bench/checkpointing.hpp). Usage: docs/checkpoints.md.
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>

@@ -1,11 +1,6 @@
 #pragma once
-/// The browser replay of snake runs: one self-contained HTML page (no network, no external scripts) that
-/// draws the snake from above on a canvas, frame by frame, with the head and centre-of-mass trails, the goal
-/// if any, the style and gating weights in use, play/pause, speed and a time slider, and a selector when the
-/// page holds several runs (a training's three styles). The runs are inlined as JSON in
-/// <script type="application/json" id="episode-data">; the page reads `#t=SECONDS`, `&run=INDEX` and `&pause`
-/// from its URL fragment (to open at a given moment, e.g. for screenshots). Segments are drawn in pure
-/// #d62728 and nothing else is, so that a test can find the snake by its colour.
+/// The browser replay of snake runs: one self-contained HTML page drawing the snake from above, frame by frame,
+/// with its URL-fragment controls. Details (data, fragment, colour test): docs/snake.md.
 #include <compctl/sims/snake_definition.hpp>
 #include <compctl/tasks/compositional_controller.hpp>
 #include <compctl/tasks/snake_schedule.hpp>

@@ -1,25 +1,6 @@
 #pragma once
-/// Checkpoint: a folder holding the whole state of one long command in DIR/checkpoint.json, rewritten
-/// atomically (temporary file, then rename), so that a command killed at any moment, even by SIGKILL, can go
-/// on from its last write and end with the same results, bit for bit, as a run that was never interrupted.
-///
-/// The file (format version 1):
-///   {"format": "compctl.checkpoint", "version": 1, "command": "optimize",
-///    "settings": {...},   the command's settings as given (flags over --config): what a resume starts from
-///    "identity": {...},   the resolved settings that decide the results: what a resume must match
-///    "every": N,          the interval between writes, in the command's units (generations)
-///    "writes": n,         how many times the file was written (1 for the first write)
-///    "state": {...}}      the command's own state (optimiser states, results so far), or null before the first
-///
-/// How a command uses it (see bench/checkpointing.hpp for the command-line side):
-///   1. Fresh run: Checkpoint::start(dir, command, settings, identity, every) once everything is resolved and
-///      validated; it refuses a folder that already holds a checkpoint file, so none is ever overwritten by a
-///      fresh start. Resume: Checkpoint::open(dir, command), run with its settings(), then
-///      check_identity(resolved identity) before any work.
-///   2. Restore the state inside restore(), which turns any malformed content into a ConfigError naming the
-///      file.
-///   3. write(state) every `every` units and at the end of every completed unit (run, trial, task). write() is
-///      thread-safe: writes are serialised, and each one replaces the whole file.
+/// Checkpoint: the whole state of one long command in DIR/checkpoint.json, rewritten atomically, so that a
+/// killed command resumes and ends with the same results, bit for bit. Design: docs/checkpoints.md.
 #include <cstdint>
 #include <functional>
 #include <memory>

@@ -1,12 +1,6 @@
 #pragma once
-/// MpiEvaluator: evaluates a batch over MPI. Rank 0 runs the optimiser and the run loop and hands candidates
-/// out from a work queue; ranks 1..K-1 evaluate them (serve_evaluations), each with its own OpenMP threads.
-/// Fitnesses are bit-identical to SerialEvaluator's for any number of ranks and threads: candidate i is
-/// evaluated with EvalContext{seed, generation, i} wherever it runs, by a task rebuilt from
-/// Task::describe(). Part of compctl only when it is built with COMPCTL_WITH_MPI.
-/// With more ranks x threads than cores, run with OMP_WAIT_POLICY=passive: idle OpenMP threads otherwise
-/// spin against the other ranks (snake batches, 3 ranks x 2 threads on 2 cores: 0.58x serial's throughput
-/// with the default policy, 1.80x with passive; bench/micro/mpi_bench.cpp).
+/// MpiEvaluator: evaluates a batch over MPI ranks (rank 0 runs the optimiser, the others evaluate), bit-identical
+/// to SerialEvaluator for any ranks and threads; only with COMPCTL_WITH_MPI. Design: docs/mpi.md.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -55,7 +49,7 @@ class MpiWorkerLost : public std::runtime_error {
   int rank_;
 };
 
-/// The evaluator of rank 0; see the file comment. Holds no MPI state of its own beyond its task's number
+/// The evaluator of rank 0 (docs/mpi.md). Holds no MPI state of its own beyond its task's number
 /// and measured cost, so several may be used one after the other on the same workers.
 class MpiEvaluator final : public Evaluator {
  public:

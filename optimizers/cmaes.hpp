@@ -1,26 +1,6 @@
 #pragma once
-/// CMA-ES: the (mu/mu_w, lambda) covariance matrix adaptation evolution strategy with cumulative step-size
-/// adaptation, rank-one and rank-mu updates, optional active update (negative weights), separable variant,
-/// IPOP / BIPOP restarts, box bounds through BoxTransform and pycma's stop criteria. Formulas and
-/// defaults are those of Hansen's tutorial (arXiv:1604.00772, 2016) as pycma sets them.
-///
-/// Each run starts from a mean drawn uniformly in the initial region, sigma0 and C = I. Internal stop
-/// criteria, checked after every tell(), and the StopReason they map to:
-///   tolfun      f-range of the generation and of the best values of the last 10 + 30 n / lambda
-///               generations below tolfun; also more than tolflatfitness consecutive flat generations
-///   tolx        sigma * max(|pc_i|, sqrt(C_ii)) < tolx for every i
-///   no_effect   0.1 sigma along principal axis (g mod n), or 0.2 sigma along any coordinate, leaves the
-///               mean unchanged (pycma's noeffectaxis / noeffectcoord)
-///   condition   cond(C) > tolconditioncov, or C lost positive definiteness
-///   stagnation  over the last tolstagnation generations the newer half's median of the best and of the
-///               median f is no better than the older half's
-///   optimizer_failed  sigma, the mean, C or a path is no longer finite
-/// With restarts the run restarts (a new mean, sigma0, C = I, lambda per IPOP / BIPOP) until max_restarts
-/// is used; then the optimiser stops with the reason that ended its last run. pycma's tolupsigma and
-/// maxiter are left out: the run loop's budgets bound a run.
-///
-/// ask() draws lambda candidates (a second ask() before tell() draws new ones); tell() must get exactly
-/// those of the last ask(), in order.
+/// CMA-ES after Hansen's tutorial and pycma: active and separable variants, IPOP / BIPOP restarts, box bounds,
+/// pycma's stop criteria. Design: docs/cmaes.md.
 #include <compctl/core/optimizer.hpp>
 #include <cstdint>
 #include <deque>

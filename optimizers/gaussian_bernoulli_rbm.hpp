@@ -1,29 +1,6 @@
 #pragma once
-/// GaussianBernoulliRbm: a restricted Boltzmann machine with Gaussian visible units and binary hidden units,
-/// trained by contrastive divergence, sampled by batched block Gibbs sampling, with exact log-likelihoods
-/// for small hidden layers. RBM-ES uses it as its meta-model; it is usable on its own.
-///
-/// The energy, with D visible units v, H hidden units h in {0,1}, weights W (D x H), visible bias c,
-/// hidden bias b, visible variances s_i^2 (one shared value or one per unit) and kappa the hidden-bias
-/// divisor (kappa = 1 with HiddenBiasConvention::plain; kappa = s^2, the shared variance, with
-/// HiddenBiasConvention::over_variance):
-///
-///   E(v, h) = sum_i (v_i - c_i)^2 / (2 s_i^2) - sum_ij v_i w_ij h_j / s_i^2 - sum_j b_j h_j / kappa
-///
-/// so that
-///   p(h_j = 1 | v) = sigmoid(b_j / kappa + sum_i w_ij v_i / s_i^2)
-///   p(v_i | h)     = N(c_i + sum_j w_ij h_j, s_i^2)
-///   F(v)           = sum_i (v_i - c_i)^2 / (2 s_i^2) - sum_j softplus(b_j / kappa + sum_i w_ij v_i / s_i^2)
-///   log p(v)       = -F(v) - log Z
-///   log Z          = (D/2) log(2 pi) + (1/2) sum_i log s_i^2
-///                    + logsumexp_h [ b.h / kappa + sum_i ((W h)_i^2 + 2 c_i (W h)_i) / (2 s_i^2) ].
-/// With a shared variance s^2 = sigma2 and over_variance, p(h_j = 1 | v) = sigmoid((b_j + sum_i v_i w_ij) /
-/// sigma2): the form of the RBM-ES paper (Makukhin 2014). The visible marginal is a mixture of 2^H Gaussians
-/// N(c + W h, diag(s^2)) with weights proportional to exp(b.h / kappa + sum_i ((Wh)_i^2 + 2 c_i (Wh)_i) /
-/// (2 s_i^2)); exact_moments() and log_partition() enumerate it.
-///
-/// Batches are matrices with one chain (or data point) per row. Randomness comes only from the Rng passed
-/// in; the RBM itself holds none.
+/// GaussianBernoulliRbm: Gaussian visible and binary hidden units, CD training, batched Gibbs sampling, exact
+/// log-likelihoods for small hidden layers; RBM-ES's meta-model. Energy and formulas: docs/rbm-es.md.
 #include <Eigen/Core>
 #include <compctl/core/rng.hpp>
 #include <cstdint>
@@ -33,7 +10,7 @@
 
 namespace compctl {
 
-/// Whether the hidden bias is divided by the visible variance in p(h | v) (see the energy above).
+/// Whether the hidden bias is divided by the visible variance in p(h | v) (docs/rbm-es.md).
 enum class HiddenBiasConvention {
   plain,          ///< kappa = 1: the usual Gaussian-Bernoulli RBM
   over_variance,  ///< kappa = s^2 (shared variance only): the RBM-ES form sigmoid((b + v.W) / s^2)

@@ -1,19 +1,6 @@
 #pragma once
-/// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", "nlopt:GN_CRS2_LM", ...) as ask/tell
-/// optimisers, the baselines every compctl optimiser is compared with.
-///
-/// NLopt calls its objective from inside nlopt_optimize(); an NloptRun (nlopt_run.hpp) runs that call on a
-/// worker thread and hands over one point at a time, so ask() always returns exactly one candidate.
-/// Bounds: local algorithms (LN_*) get the hard bounds, infinite or not; global ones (GN_*) need a finite
-/// box, which is the hard bounds where both are finite and otherwise the initial region widened by
-/// global_box about its centre (clipped to a finite hard bound on one side). Candidates are clipped into the
-/// hard bounds, which only matters for LN_NEWUOA (it ignores bounds, so it minimises f(clip(x))).
-/// Fitness as NLopt sees it: a non-finite evaluation counts as worse than the worst finite one so far, and
-/// values are clamped to +-1e150, because huge values break NLopt's quadratic-model methods (one even loops
-/// forever inside NLopt); the base class's records keep the true values.
-/// State: NLopt's internals cannot be saved, so the state is the sequence of fitnesses told (and a hash of
-/// each point); loading replays them into a fresh nlopt_optimize() with the same NLopt seed, checking every
-/// point, and then goes on live, bit for bit as if never interrupted.
+/// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", ...) as ask/tell optimisers, one
+/// candidate per ask(). Design (threads, bounds, fitness clamping, state replay): docs/nlopt.md.
 #include <compctl/core/optimizer.hpp>
 #include <cstdint>
 #include <memory>
@@ -27,11 +14,8 @@ namespace compctl {
 
 class NloptRun;
 
-/// Settings shared by all NLopt algorithms; a setting an algorithm has no use for is ignored by it.
-/// Tolerances are off by default: the run loop's budget decides, and local algorithms still end on their
-/// own at machine precision (reported as converged). GN_CRS2_LM tests its tolerances on a single step of
-/// its best point, so even xtol_rel = 1e-10 stopped it early (Rastrigin 2-D: 2 of 10 seeds at f = 0.019
-/// and 0.39).
+/// Settings shared by all NLopt algorithms (one an algorithm has no use for is ignored). Tolerances are off:
+/// the run loop's budget decides, and even xtol_rel = 1e-10 stopped GN_CRS2_LM early (docs/nlopt.md).
 struct NloptParameters {
   double xtol_rel = 0.0;       ///< NLopt's relative x tolerance (0 = off)
   double xtol_abs = 0.0;       ///< absolute x tolerance, every coordinate (0 = off)

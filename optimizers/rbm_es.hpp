@@ -1,14 +1,6 @@
 #pragma once
-/// RBM-ES (Makukhin, "Evolution Strategies with an RBM-Based Meta-Model", PKAW 2014): a comma evolution
-/// strategy whose offspring are drawn from a Gaussian-Bernoulli RBM trained incrementally, by CD, on the
-/// selected parents of every generation. Registered as "rbm-es" (the paper's algorithm, unscaled) and
-/// "rbm-es-scaled" (the same, on the initial region mapped to [-1, 1]).
-///
-/// Per generation: the best `parents` of the `offspring` told (the paper's lambda of mu) train the RBM by
-/// CD; each new offspring starts a chain at a parent and takes `gibbs_steps` Gibbs sweeps whose visible
-/// step draws v ~ N(c + W h, variance + T) (the paper's N(., sigma2) + N(0, T)); the last v, put back into
-/// the hard bounds, is the offspring; T <- noise_decay * T. The first population is uniform over the
-/// initial region.
+/// RBM-ES (Makukhin, PKAW 2014): a comma ES whose offspring are sampled from a Gaussian-Bernoulli RBM trained
+/// on each generation's parents; "rbm-es" and "rbm-es-scaled". Design: docs/rbm-es.md.
 #include <compctl/core/optimizer.hpp>
 #include <optional>
 #include <string>
@@ -25,7 +17,7 @@ enum class RbmEsVariant {
 };
 
 /// Settings of RBM-ES (JSON field names as the members). Defaults: the paper's published values where it
-/// gives one, else the choices of the design notes (rbm-es.md): chain start at a random parent, one CD-1
+/// gives one, else the choices of docs/rbm-es.md: chain start at a random parent, one CD-1
 /// update per generation, T0 = width^2 / 12, W ~ N(0, 0.01^2), c at the centre, clipped samples, H = 10.
 struct RbmEsParameters {
   int parents = 3;                ///< selected per generation (the paper's lambda)

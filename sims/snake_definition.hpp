@@ -1,11 +1,6 @@
 #pragma once
-/// SnakeDefinition: every dimension, mass, gain and coefficient of the planar snake, with the defaults of
-/// design page snake.md (Box2D style: a plain struct you fill in, then pass to SnakeSimulation).
-///
-/// Conventions. The world is seen from above with y up; angles are radians, counter-clockwise positive.
-/// Segment 0 is the head. Joint i links segment i (head side) to segment i + 1 (tail side); its angle is
-/// the head-side segment's angle minus the tail-side segment's angle, so a positive joint angle bends the
-/// body to the left (counter-clockwise) going towards the head, and positive offsets turn the snake left.
+/// SnakeDefinition: every dimension, mass, gain and coefficient of the planar snake, a plain struct you fill in
+/// and pass to SnakeSimulation. Conventions (segment 0 is the head, joint angle signs): docs/snake.md.
 #include <numbers>
 #include <stdexcept>
 #include <string>

@@ -1,12 +1,6 @@
 #pragma once
-/// SnakeSimulation: the planar snake of the paper's second experiment in a top-down Box2D world with zero
-/// gravity. Segments are rigid boxes linked by revolute joints driven as position servos; the ground acts
-/// through per-segment wheel friction (wheel_friction.hpp). Box2D stays behind a pimpl: this header does
-/// not include it.
-///
-/// One object owns one b2World and there is no shared state, so simulations in different threads are
-/// independent, and the state after N substeps is a pure function of the definition and the targets set
-/// (bit for bit in one build). Conventions (frames, signs) are those of snake_definition.hpp.
+/// SnakeSimulation: the planar snake in a top-down Box2D world (Box2D behind a pimpl), one world per object, so
+/// threads are independent and runs bit-reproducible. Design: docs/snake.md.
 #include <cstdint>
 #include <memory>
 #include <span>

@@ -1,11 +1,6 @@
 #pragma once
-/// Wheel friction: the ground's effect on one snake segment with passive wheels, as the impulse applied at
-/// its centre of mass once per physics substep. Kept free of Box2D so that it can be read and tested alone.
-///
-/// Along each of the segment's two axes, the impulse cancels the velocity component, clamped at the
-/// Coulomb limit mu m g dt: across the segment (mu_n, the wheels' grip) the segment holds until the
-/// sideways force needed exceeds mu_n m g, then skids; along it (mu_t) it is a small rolling resistance that
-/// stops a slow segment but never reverses it. With mu_n = mu_t the friction is (nearly) isotropic.
+/// Wheel friction: the ground's impulse on one snake segment with passive wheels, per physics substep, free of
+/// Box2D so that it can be read and tested alone. The friction model: docs/snake.md.
 #include "vec2.hpp"
 
 namespace compctl {

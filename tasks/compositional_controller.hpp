@@ -1,16 +1,6 @@
 #pragma once
-/// CompositionalController: the paper's controller (section III). A list of sub-controllers, one per task,
-/// and a gating table with one row per task. Task k mixes the outputs of sub-controllers 0..k:
-///   out = sum_{s <= k} w_ks o_s                                  (eq. 1)
-///   w_ks = exp(tau g_ks) / sum_{s' <= k} exp(tau g_ks')          (eq. 3)
-///   w_ks = 0 for s > k (sub-controllers trained after task k).
-/// Indices are 0-based here (the paper's task 1 is k = 0). Sub-controllers after k are never evaluated for
-/// task k, so task k's output does not depend on them in any way, even when their parameters are NaN: this,
-/// and the freezing of earlier sub-controllers while task k trains, is why nothing is forgotten.
-///
-/// The softmax is computed stably: w_s = exp(tau (g_s - m)) / sum_s' exp(tau (g_s' - m)), m = max g.
-/// Outputs are mixed in the order s = 0, 1, ..., k, each term added to a running sum that starts at 0
-/// (accumulate_weighted()), on every path, so that all of them give the same bits.
+/// CompositionalController: the paper's controller, sub-controllers mixed by a softmax gating row per task
+/// (eqs. 1 and 3), so that later tasks never change earlier ones. Design: docs/compositional.md.
 #include <cstddef>
 #include <memory>
 #include <nlohmann/json.hpp>

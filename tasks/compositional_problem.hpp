@@ -1,18 +1,6 @@
 #pragma once
-/// The compositional task families of comparisons: one new row of a compositional controller, learnt on top of a
-/// basis that a fixed reference learner trains from the trial seed (task_family.hpp).
-///
-///   "fit:<NAME>"     the target NAME learnt after every function before it in the paper's order B1, B2, B3, T1,
-///                    T2, T3, T4 (T2-cubed-argument stands in T2's place: after B1..T1). fit:B1 has no basis.
-///                    Measure: the error, success = error <= threshold (0.9).
-///   "snake:<style>"  the style learnt after the styles before it in the paper's order straight, left, right.
-///                    Measure: the reward.
-///
-/// Basis task j of seed s is trained with seed IncrementalLearner::task_seed(s, j), as in compctl fit's pretrained
-/// scenario and compctl snake: the basis of fit:T4 for seed s is the B1..T3 of `compctl fit` trial s when both
-/// use the same learner. The reference learner is "basis_learner" (LearnerSettings fields over the experiment's
-/// defaults): for fit CMA-ES, threshold 0.9, 20000 epochs, which reaches the threshold reliably (the paper's RBM-ES
-/// mostly does not: rbm-es.md); for the snake the paper's RBM-ES with 600 episodes per style.
+/// The compositional task families of comparisons ("fit:<NAME>", "snake:<style>"): one new controller row learnt
+/// on top of a basis that a fixed reference learner trains from the trial seed. Design: docs/compositional.md.
 #include <compctl/core/task.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>

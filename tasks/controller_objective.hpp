@@ -1,14 +1,6 @@
 #pragma once
-/// ControllerObjective: a sequence of tasks on which a compositional controller is scored, the input of the
-/// incremental learner. Task j of the objective is scored through one gating row of the controller:
-/// loss(controller, row, j). Rows and tasks are apart on purpose: a target learnt from scratch is task 0
-/// of a fresh controller, the same target learnt after a pretrained basis is row 3 of a larger one.
-///
-/// OpenLoopObjective is the common special case where each task feeds the controller a fixed input
-/// sequence and scores only the output sequence: function fitting (a cosine in, the target's samples
-/// scored) and the snake (no inputs, one step: the mixed CPG table scored by an episode). The learner
-/// uses the special case to compute every frozen sub-controller's outputs once per task, rather than once
-/// per evaluation.
+/// ControllerObjective: the tasks a compositional controller is scored on, task j through one gating row;
+/// OpenLoopObjective, fixed inputs per task, lets the learner cache frozen outputs. Design: docs/compositional.md.
 #include <compctl/core/task.hpp>
 #include <cstddef>
 #include <memory>

@@ -1,17 +1,6 @@
 #pragma once
-/// Cpg: the central pattern generator of the paper's snake (after Ijspeert and Crespi): a chain of coupled
-/// phase oscillators, one per joint, head first,
-///   dtheta_i/dt = 2 pi v + sum_{j = i +- 1} r_j w sin(theta_j - theta_i - phi_ij)
-///   d2r_i/dt2   = a ( (a / 4) (R_i - r_i) - dr_i/dt )
-///   x_i         = X_i + r_i cos(theta_i)            (x_i: the joint set-point, rad)
-/// with phi_ij = +phi when j is the head-side neighbour of i and -phi when it is the tail-side one, phi =
-/// 2 pi body_waves / N and N the number of body segments (oscillators + 1). At the phase-locked state
-/// theta_{i+1} = theta_i - phi: every joint lags the one in front of it, so the wave travels from head to
-/// tail, which with the wheels' anisotropic friction pushes the snake forward, head first.
-///
-/// Integration: classical fourth-order Runge-Kutta with a fixed step (the physics substep, 5 ms by default).
-/// At 5 ms explicit Euler would be stable too (the stiffest rates are about a / 2 = 10/s and 2 w R = 30/s),
-/// but RK4 costs nothing next to the physics and keeps the phase lags exact to ~1e-9 instead of ~1e-3.
+/// Cpg: the snake's central pattern generator (after Ijspeert and Crespi), a chain of coupled phase oscillators,
+/// one per joint, integrated by RK4. Equations and the choice of RK4: docs/snake.md.
 #include <cstddef>
 #include <span>
 #include <vector>

@@ -1,9 +1,6 @@
 #pragma once
-/// CpgTable: what a snake sub-controller is in the paper, a table of CPG attractor amplitudes R_i and
-/// offsets X_i, one pair per joint, with no inputs. decode_cpg_table turns an optimiser's genes into one:
-///   R_i = R_max * logistic(gene_i)          (the paper's logistic: amplitudes stay positive)
-///   X_i = X_max * tanh(gene_{n + i})        (our choice: bounded, odd, so a mirrored gene mirrors the gait)
-/// for n joints and 2 n genes, amplitudes first.
+/// CpgTable: what a snake sub-controller is in the paper, a table of CPG attractor amplitudes R_i and offsets X_i,
+/// one pair per joint, with no inputs; decode_cpg_table turns an optimiser's genes into one.
 #include <Eigen/Core>
 #include <numbers>
 #include <vector>
@@ -26,8 +23,9 @@ struct CpgTableRange {
   void validate() const;
 };
 
-/// The table that 2 n genes encode. Throws std::invalid_argument when the gene count is odd or zero or a
-/// gene is NaN (+-inf saturate as the functions do).
+/// The table that 2 n genes encode, amplitudes first: R_i = R_max * logistic(gene_i) (the paper's: amplitudes stay
+/// positive), X_i = X_max * tanh(gene_{n + i}) (ours: bounded and odd, so a mirrored gene mirrors the gait). Throws
+/// std::invalid_argument when the gene count is odd or zero or a gene is NaN (+-inf saturate as the functions do).
 CpgTable decode_cpg_table(const Eigen::Ref<const Eigen::VectorXd>& genes, const CpgTableRange& range = {});
 
 }  // namespace compctl

@@ -1,20 +1,6 @@
 #pragma once
-/// Function fitting, the paper's first experiment (section IV): a compositional controller of recurrent
-/// sub-controllers, fed a cosine, learns the periodic functions of Table 1, one sub-controller per function.
-///
-/// Samples (our choice, each a setting): phases x_t = t * 2 pi / period for t = 0 .. steps - 1 (default
-/// 100 steps of period 50: two periods), input cos(x_t), target f(x_t); loss = sum over t of the squared
-/// error; the network state starts at 0.
-///
-/// Targets (Table 1): B1 sin x, B2 sin 2x, B3 sin 3x (the basis), T1 cos(x)/2 + sin(2x)/2, T2 (sin x)^3,
-/// T3 sigmoid(20 sin(x + pi/6)) - 0.5, T4 (8 / pi^2)(sin x - sin(3x)/9 + sin(5x)/25); "T2-cubed-argument"
-/// is the other reading of T2, sin(x^3).
-///
-/// Two scenarios (the paper's Fig. 5), trial seed s the same in both, objective task j always seeded with
-/// IncrementalLearner::task_seed(s, j) over the list basis + targets:
-///   scratch:    each target learnt by a controller holding only its own sub-controller;
-///   pretrained: B1, B2, B3 learnt first (B1 is then the same run as from scratch), then T1..T4 in
-///               sequence, each adding its own sub-controller and gating row and re-using all earlier ones.
+/// Function fitting, the paper's first experiment: a compositional controller of recurrent sub-controllers, fed a
+/// cosine, learns the periodic functions of Table 1. Targets, samples and scenarios: docs/function-fitting.md.
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/task.hpp>
 #include <cstdint>

@@ -1,15 +1,6 @@
 #pragma once
-/// The incremental learner (the paper's section III, last paragraphs): tasks are learnt one after another;
-/// task j adds a new sub-controller and a gating row to the compositional controller and trains only them,
-/// the genotype [new sub-controller's parameters, g_0..g_k], while the earlier sub-controllers and gating
-/// rows stay frozen. Any optimiser of the registry does the training, through the framework's run loop and
-/// an Evaluator (serial or parallel: the results are the same bits), until the loss reaches the threshold
-/// (Budget::target), the epoch limit (Budget::max_generations; one epoch is one generation) or the evaluation
-/// limit (Budget::max_evaluations; the snake's budget is counted in episodes, one evaluation each).
-///
-/// Genotype layout of IncrementalTask for a new row k (k frozen rows before it), P = prototype's
-/// parameter_count():  [0, P) the new sub-controller's parameters (in its kind's layout, e.g. the RNN's
-/// input then recurrent weights), [P, P + k + 1) the gating coefficients g_0..g_k of row k.
+/// The incremental learner: tasks learnt one after another, each adding and training only a new sub-controller
+/// and gating row, through any registered optimiser. Genotype layout and budgets: docs/compositional.md.
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/optimizer.hpp>
 #include <compctl/core/run.hpp>
@@ -30,7 +21,7 @@
 namespace compctl {
 
 /// How each task is trained (all optional in JSON, "learner.<field>" in errors). The defaults are the
-/// paper's and the design page's: threshold 0.9, 20000 epochs, genes starting in [-0.5, 0.5], unbounded.
+/// paper's and ours: threshold 0.9, 20000 epochs, genes starting in [-0.5, 0.5], unbounded.
 struct LearnerSettings {
   std::string optimizer = "cma-es";                                ///< registry name
   nlohmann::json optimizer_parameters = nlohmann::json::object();  ///< its parameter overrides
@@ -64,7 +55,7 @@ struct LearnerSettings {
 SearchSpace row_search_space(Eigen::Index parameters, std::size_t row, const LearnerSettings& settings);
 
 /// The optimisation problem of training one new row: a Task whose genotype is the new sub-controller's
-/// parameters followed by the row's gating coefficients (layout above). evaluate() is
+/// parameters followed by the row's gating coefficients g_0..g_row. evaluate() is
 /// objective.loss(decode(x), row, task); for an open-loop objective it is computed without building the
 /// controller, from the frozen sub-controllers' outputs cached at construction, with the same bits.
 class IncrementalTask final : public Task {

@@ -1,18 +1,6 @@
 #pragma once
-/// The two baselines a reviewer asks of the compositional controller, on any open-loop objective (function
-/// fitting), each a single recurrent network of about the same number of parameters:
-///   sequential: one RNN trained on the tasks in sequence, each task fine-tuning the weights the previous
-///               one left (task 0 starts in the learner's initial region, task j > 0 in a box of half-width
-///               finetune_radius around the weights after task j - 1). What it forgets is the point.
-///   selector:   one RNN with a task-selector input (the objective's inputs plus a one-hot row per task),
-///               trained on all tasks together: loss = the sum over tasks. It stops once every task's error
-///               is <= the threshold, or after joint_max_epochs.
-/// Parameter budgets, against the compositional controller after 7 tasks of 56-parameter RNNs:
-///   7 * 56 + (1 + 2 + ... + 7) = 392 + 28 = 420 (compositional_parameter_count(56, 7));
-///   sequential: 20 neurons, 1 input: 20 + 400 = 420;
-///   selector:   17 neurons, 1 + 7 inputs: 17 * 8 + 289 = 425.
-/// forgetting_table() puts the three side by side: each task's error when it was learnt and after all
-/// training.
+/// The two single-RNN baselines of about the compositional controller's size (sequential fine-tuning and a
+/// task-selector input) and the forgetting table. Parameter budgets: docs/function-fitting.md.
 #include <compctl/core/evaluator.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>

@@ -1,16 +1,6 @@
 #pragma once
-/// RecurrentNetwork: the paper's sub-controller (eq. 2), a fully connected recurrent network of tanh
-/// neurons without biases. Every neuron sees every neuron's previous output and every input:
-///   o_i(t) = tanh( sum_j v_ij o_j(t-1) + sum_k u_ik x_k(t) ),   o(-1) = 0.
-/// The first `outputs` neurons are the output neurons: output m at step t is o_m(t).
-///
-/// Genotype layout (parameter_count() = N*I + N*N for N neurons, I inputs):
-///   [0, N*I)          input weights u, row-major: u_ik at i*I + k
-///   [N*I, N*I + N*N)  recurrent weights v, row-major: v_ij at N*I + i*N + j
-/// The paper's network (7 neurons, 1 input, 1 output) has 7 + 49 = 56 parameters.
-///
-/// Summation order (fixed, so that results are reproducible bit for bit): the recurrent terms for
-/// j = 0..N-1 first, then the input terms for k = 0..I-1, each added to a running sum that starts at 0.
+/// RecurrentNetwork: the paper's sub-controller (eq. 2), a fully connected recurrent network of tanh neurons
+/// without biases. Equation, genotype layout and summation order: docs/compositional.md.
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -52,7 +42,7 @@ class RecurrentNetwork final : public SubController {
   std::unique_ptr<SubController> clone() const override { return std::make_unique<RecurrentNetwork>(*this); }
 
   const RecurrentNetworkSettings& network_settings() const { return settings_; }
-  /// Offsets into the genotype (see the layout above).
+  /// Offsets into the genotype: input weights u row-major, then recurrent weights v row-major.
   Eigen::Index input_weight_index(Eigen::Index i, Eigen::Index k) const { return i * settings_.inputs + k; }
   Eigen::Index recurrent_weight_index(Eigen::Index i, Eigen::Index j) const {
     return Eigen::Index{settings_.neurons} * settings_.inputs + i * settings_.neurons + j;

@@ -1,20 +1,6 @@
 #pragma once
-/// One snake locomotion episode of the paper's second experiment, as a pure function: a fresh
-/// SnakeSimulation driven by a Cpg whose table (R, X) is fixed for the episode, scored with the paper's
-/// reward. Same inputs, same result bit for bit, whatever thread runs it (no shared state).
-///
-/// The CPG is advanced and the servo set-points refreshed at every physics substep (5 ms); the episode
-/// counts control steps (50 ms) and measures after each one.
-///
-/// Frames and signs. Measurements are in the snake's initial frame: origin at the initial centre of mass,
-/// x along the initial heading (forward), y to its left. d = |displacement of the centre of mass|, s = its y
-/// component (left positive), f = its x component. The heading is the head segment's angle minus its
-/// initial angle, unwrapped (left = counter-clockwise = positive).
-///
-/// Reward (paper mode): R = R_dist log(d + 1) + beta R_side s, beta = +1 left, -1 right, 0 straight.
-/// Forward mode replaces d by max(f, 0): only progress along the initial heading counts, so "straight"
-/// no longer pays for drifting sideways (snake.md). A turning episode ends after the control step at which
-/// the heading reaches turn_limit towards the turn.
+/// One snake episode as a pure function: a fresh SnakeSimulation driven by a Cpg with a fixed table (R, X), scored
+/// with the paper's reward. Frames, reward and forward mode: docs/snake.md.
 #include <numbers>
 #include <span>
 #include <string>

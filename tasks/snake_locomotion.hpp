@@ -1,27 +1,6 @@
 #pragma once
-/// Snake locomotion, the paper's second experiment (section V): a compositional controller of CPG-table
-/// sub-controllers learns the locomotion styles straight, left and right, one sub-controller and one gating
-/// row per style, trained in sequence by the incremental learner.
-///
-/// The objective (SnakeLocomotion). Task j is the style styles[j]. A sub-controller is a TableSubController
-/// with no inputs whose 2 n genes (n joints, 16 for 9 segments) decode to the table
-///   R_i = R_max logistic(gene_i),  X_i = X_max tanh(gene_{n + i})      (the decode of decode_cpg_table)
-/// and gating row k mixes the decoded tables, as eq. (1) and (3) mix any outputs:
-///   table_k = sum_{s <= k} w_ks table_s,  w_k = softmax(tau g_k).
-/// Because the weights are a convex combination and every R_s >= 0, the mixed amplitudes stay >= 0. The
-/// mixed table drives one episode (run_snake_episode) of the task's style; loss = -reward (the reward is
-/// reported with its own sign everywhere else). As an OpenLoopObjective each task has one step and no
-/// inputs (a 0 x 1 input matrix), so the learner caches the frozen tables and mixes them per candidate.
-///
-/// Bits. The episode is driven by the table the TableSubController decode gives, R_max * (1 / (1 + e^-x)).
-/// decode_cpg_table computes R_max / (1 + e^-x), which can differ in the last bit: a one-sub-controller
-/// controller is exactly run_snake_episode on the sub-controller's own table(), and the same as
-/// SnakeTableTask on the same genes up to that rounding.
-///
-/// The training (SnakeExperiment, train_snake). Defaults: rbm-es, 600 episodes per style (one episode is
-/// one evaluation; LearnerSettings::max_evaluations, no epoch limit, no threshold), table genes starting
-/// uniform in [-2, 2] (snake.md's prototype), gating coefficients in the learner's default [-0.5, 0.5],
-/// tau = 4, the style j seeded with IncrementalLearner::task_seed(seed, j).
+/// Snake locomotion, the paper's second experiment: a compositional controller of CPG tables learns the styles
+/// straight, left and right in sequence (SnakeLocomotion, train_snake). Design: docs/snake.md.
 #include <compctl/core/evaluator.hpp>
 #include <compctl/sims/snake_definition.hpp>
 #include <cstddef>
@@ -65,7 +44,7 @@ struct SnakeLocomotionSettings {
 /// "straight,left" or a JSON array of names into styles. Throws ConfigError (field) naming a bad name.
 std::vector<SnakeStyle> parse_snake_styles(const std::vector<std::string>& names, const std::string& field);
 
-/// The objective; see the file comment.
+/// The objective: task j is the style styles[j], loss = -reward of one episode of the mixed table (docs/snake.md).
 class SnakeLocomotion final : public OpenLoopObjective {
  public:
   /// Throws ConfigError for invalid settings.

@@ -1,38 +1,6 @@
 #pragma once
-/// Steering a trained snake: one continuous episode in which the style (the gating row) changes while the
-/// snake moves, either at given times (a style schedule) or by a small rule that heads for a goal. This is
-/// the "higher level meta-system" the paper leaves for future work, in its simplest form.
-///
-/// The episode. One SnakeSimulation and one Cpg for the whole run, advanced exactly as run_snake_episode
-/// does (CPG step, set-points, physics substep, ten per control step). Only the table (R, X) given to the
-/// CPG changes, at control step boundaries; the CPG's state is never reset, so its second-order amplitude
-/// dynamics smooth every switch. With one style and no switch the run is run_snake_episode bit for bit
-/// (same table bits, same order of operations).
-///
-/// Blending. When the target style changes at control step k, the table moves linearly from the table in
-/// use at that moment (T_from) to the new row's mixed table (T_to) over blend_steps = round(blend /
-/// control_step) control steps: step k + j (j = 0, 1, ...) uses a = min(1, (j + 1) / blend_steps) and
-///   T = (1 - a) T_from + a T_to,   w = (1 - a) w_from + a w_to,
-/// and exactly T_to, w_to once a = 1 (blend 0: at once). Because the mixed table is linear in the gating
-/// weights (eq. 1), blending the weights and blending the tables are the same thing; we blend both for
-/// the record and drive the CPG with the table. A switch in mid-blend starts from the blended row in use,
-/// so the row never jumps. Step to step, a weight changes by at most 1 / blend_steps.
-///
-/// Frames. Everything is in the snake's initial frame (snake_episode.hpp): origin at the initial centre of
-/// mass, x forward, y to the left; heading = head segment angle minus its initial angle, unwrapped. A goal
-/// is given in that frame.
-///
-/// The goal rule (SnakeGoalRule). body direction psi = angle of (head - centre of mass), which, unlike the
-/// head segment's own angle, does not swing with the body wave; bearing b = angle of (goal - head) - psi,
-/// wrapped to (-pi, pi], positive = goal to the left. Every decision_steps control steps:
-///   b > +turn_on -> left;  b < -turn_on -> right;  |b| < turn_off -> straight;  otherwise keep the style,
-/// with turn_off < turn_on (hysteresis: the snake does not flicker between styles near the threshold).
-/// A turning style circles with a fixed radius (about 3.5 m for the trained snake), so a goal inside that
-/// circle is never faced: the bearing stays large while the snake circles it. Escape: once the heading has
-/// changed by more than max_turn since the current turn began, the rule is suspended and the snake goes
-/// straight for escape_steps control steps (away from the goal, which is then outside the circle), then the
-/// rule resumes. max_turn = 0 disables the escape.
-/// The run ends after the control step at which |head - goal| <= radius (arrived) or at time_limit.
+/// Steering a trained snake: one episode whose style changes while it moves, by a schedule or by a rule heading
+/// for a goal. Design (blending, frames, the goal rule): docs/snake.md.
 #include <Eigen/Core>
 #include <compctl/sims/snake_simulation.hpp>
 #include <compctl/sims/vec2.hpp>
@@ -60,7 +28,7 @@ struct SnakeScheduleEntry {
 /// style, or a duration that is not a finite number > 0.
 std::vector<SnakeScheduleEntry> parse_snake_schedule(const std::string& text, const std::string& field = "schedule");
 
-/// The bearing rule of the goal seeker (file comment); angles in radians.
+/// The bearing rule of the goal seeker (docs/snake.md); angles in radians.
 struct SnakeGoalRule {
   double turn_on = 20.0 * std::numbers::pi / 180.0;    ///< start turning when |bearing| exceeds this
   double turn_off = 5.0 * std::numbers::pi / 180.0;    ///< back to straight when |bearing| is below this
@@ -129,10 +97,10 @@ using SnakeStyleChooser = std::function<SnakeStyle(const SnakeSteeringRecord& la
 /// Ends the run after a step when it returns true.
 using SnakeStopRule = std::function<bool(const SnakeSteeringRecord& latest)>;
 
-/// The general steered run: at most max_steps control steps, style from choose, blend (s) as in the file
-/// comment, stop after a step when stop says so. Each style's row is the controller row named after it.
-/// Throws ConfigError ("blend", "steps") for blend < 0 or not finite, max_steps < 1; StateError when the
-/// controller does not fit or lacks a row for a chosen style.
+/// The general steered run: at most max_steps control steps, style from choose, blend (s) as in docs/snake.md, stop
+/// after a step when stop says so. Each style's row is the controller row named after it. Throws ConfigError ("blend",
+/// "steps") for blend < 0 or not finite, max_steps < 1; StateError when the controller does not fit or lacks a row for
+/// a chosen style.
 SnakeSteeredRun run_snake_steered(const SnakeLocomotion& objective, const CompositionalController& controller,
                                   int max_steps, double blend, const SnakeStyleChooser& choose,
                                   const SnakeStopRule& stop = {});
@@ -149,7 +117,7 @@ SnakeSteeredRun run_snake_schedule(const SnakeLocomotion& objective, const Compo
 SnakeSteeredRun run_snake_style(const SnakeLocomotion& objective, const CompositionalController& controller,
                                 SnakeStyle style, int steps, bool stop_at_turn_limit);
 
-/// Goal seeking by the rule (file comment), starting straight. Throws as run_snake_steered and
+/// Goal seeking by the rule (docs/snake.md), starting straight. Throws as run_snake_steered and
 /// SnakeGoal::validate.
 SnakeSteeredRun run_snake_goal(const SnakeLocomotion& objective, const CompositionalController& controller,
                                const SnakeGoal& goal, double blend = 0.0);

@@ -1,8 +1,6 @@
 #pragma once
-/// SnakeTableTask: one CPG table (one sub-controller of the paper's snake, without gating) trained for one
-/// locomotion style. The genotype is 2 n genes for n joints (16 for the 9-segment snake), amplitudes first,
-/// decoded by decode_cpg_table; the fitness is minus the episode's reward. Registered as
-/// "snake-table:straight", "snake-table:left" and "snake-table:right".
+/// SnakeTableTask: one CPG table (one snake sub-controller, without gating) trained for one locomotion style;
+/// genes decoded by decode_cpg_table, fitness = -reward. Registered as "snake-table:straight", "...:left", "...:right".
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,7 +15,7 @@
 
 namespace compctl {
 
-/// Everything a SnakeTableTask runs with; snake.md's defaults.
+/// Everything a SnakeTableTask runs with; the defaults are the paper's snake (docs/snake.md).
 struct SnakeTableSettings {
   SnakeDefinition snake;
   CpgSettings cpg;
@@ -30,7 +28,7 @@ struct SnakeTableSettings {
   void validate() const;
 };
 
-/// The task itself; see the file comment.
+/// The task itself: 2 n genes for n joints (16 for 9 segments), amplitudes first.
 class SnakeTableTask final : public Task {
  public:
   /// Throws ConfigError for invalid settings.

@@ -1,13 +1,6 @@
 #pragma once
-/// SubController: one member of a compositional controller (the paper's section III). A sub-controller
-/// kind is a pure function of its parameters and an input sequence: it maps the inputs x(0..T-1) to
-/// outputs o(0..T-1), starting from a zero state. The caller owns the state and the parameters it passes,
-/// so one object may be used from many threads at once and an optimiser's candidate can be scored without
-/// copying it into an object first (see IncrementalTask).
-///
-/// Two kinds ship with compctl: "rnn" (RecurrentNetwork, eq. 2 of the paper) and "table"
-/// (TableSubController: a constant table, the snake's amplitudes and offsets). New kinds are added with
-/// register_sub_controller() in sub_controller_registry.hpp, so saved controllers of that kind load too.
+/// SubController: one member of a compositional controller, a pure function of its parameters and an input
+/// sequence (state owned by the caller, so thread-safe). Kinds "rnn" and "table": docs/compositional.md.
 #include <Eigen/Core>
 #include <memory>
 #include <nlohmann/json.hpp>

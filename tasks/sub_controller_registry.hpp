@@ -1,8 +1,6 @@
 #pragma once
-/// The sub-controller registry: every sub-controller kind by name, built from its settings, so that a saved
-/// compositional controller can be loaded whatever kinds it holds. Builtin kinds: "rnn" (RecurrentNetwork)
-/// and "table" (TableSubController). A new kind (say a CPG table with its own decode) registers itself once
-/// with register_sub_controller() before controllers holding it are loaded.
+/// The sub-controller registry: every sub-controller kind by name (builtin "rnn" and "table"), so that a saved
+/// controller loads whatever kinds it holds; a new kind calls register_sub_controller() once before loading.
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>

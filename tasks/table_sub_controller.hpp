@@ -1,16 +1,6 @@
 #pragma once
-/// TableSubController: a sub-controller whose output is a constant table decoded from its genes, the same
-/// at every step, whatever the input. The snake's sub-controllers are such tables (8 CPG amplitudes and 8
-/// offsets); the compositional controller mixes the decoded tables linearly with the gating row, as the
-/// paper's eq. (1) mixes any sub-controller's outputs.
-///
-/// The decode is data, so that a saved controller rebuilds it: a list of segments, each turning `count`
-/// consecutive genes into table entries value = offset + scale * f(gene), f one of
-///   identity: x;  logistic: 1 / (1 + e^-x);  tanh: tanh(x);  clip: x clamped to [-1, 1].
-/// The snake's table is {8 x logistic, scale R_max} then {8 x tanh (or clip), scale X_max}. A decode that
-/// segments cannot express is a new sub-controller kind (register_sub_controller()).
-///
-/// Genotype layout: one gene per table entry, in table order; parameter_count() = output_size().
+/// TableSubController: a sub-controller whose output is a constant table decoded from its genes (the snake's CPG
+/// amplitudes and offsets), one gene per entry. The decode segments: docs/compositional.md.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -33,7 +23,7 @@ struct TableSegment {
   double offset = 0.0;
 };
 
-/// How genes become table entries (see the file comment).
+/// How genes become table entries: segments, each value = offset + scale * f(gene) (docs/compositional.md).
 struct TableDecode {
   std::vector<TableSegment> segments;
 

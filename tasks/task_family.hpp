@@ -1,13 +1,6 @@
 #pragma once
-/// TaskFamily: a problem that may depend on the trial seed, for comparisons of optimisers. A plain task (sphere,
-/// fit:T4 on a saved basis, snake-table:left) is the same problem for every seed; a compositional task
-/// ("fit:T4", "snake:left", compositional_problem.hpp) is a new row learnt on top of a basis that a fixed
-/// reference learner trains from the trial seed, so that every optimiser of a trial faces the same problem
-/// and the trials sample the basis as well as the optimiser's luck.
-///
-/// What a comparison measures follows from the family (measure()): a plain task's best fitness; a fitting
-/// target's error, with success = reaching the threshold (counted in epochs and evaluations); a snake style's
-/// reward (= -fitness).
+/// TaskFamily: a problem that may depend on the trial seed, for comparisons of optimisers, and what a comparison
+/// measures on it. Plain and compositional families: docs/compositional.md.
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/search_space.hpp>
 #include <compctl/core/task.hpp>
@@ -58,7 +51,7 @@ struct FamilyBudget {
   std::string rule;  ///< "20000 epochs x 16 (the CMA-ES population for dimension 63)"
 };
 
-/// See the file comment.
+/// A problem for every trial seed: plain (the same task each time) or compositional (docs/compositional.md).
 class TaskFamily {
  public:
   virtual ~TaskFamily() = default;

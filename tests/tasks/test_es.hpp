@@ -1,12 +1,6 @@
 #pragma once
-/// A tiny (1+lambda)-ES with the 1/5th success rule, for the tests of the learners only: it is NOT in the
-/// product registry (the real optimisers, cma-es and rbm-es, live in optimizers/). register_test_es()
-/// registers it once as "test-es", so tests can go through make_optimizer() exactly as the product does;
-/// switching a test to "cma-es" is then a change of name.
-///
-/// Generation 0 evaluates a uniform sample of the initial region (the parent). Every later generation
-/// evaluates lambda children parent + sigma N(0, I), clipped to the hard bounds; the best child replaces
-/// the parent when it is no worse, and sigma *= exp((success - 1/5) / sqrt(n + 1)).
+/// A tiny (1+lambda)-ES for the learners' tests only, NOT in the product registry: register_test_es() registers
+/// it as "test-es", so tests go through make_optimizer() as the product does (switching to "cma-es" is a rename).
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
@@ -32,6 +26,9 @@ struct TestEsParameters {
   nlohmann::json to_json() const { return {{"sigma", sigma}, {"lambda", lambda}}; }
 };
 
+/// Generation 0 evaluates a uniform sample of the initial region (the parent); later ones lambda children
+/// parent + sigma N(0, I), clipped to the hard bounds. The best child replaces the parent when no worse, and
+/// sigma *= exp((success - 1/5) / sqrt(n + 1)) (the 1/5th success rule).
 class TestEs final : public Optimizer {
  public:
   TestEs(SearchSpace space, TestEsParameters p, std::uint64_t seed)
