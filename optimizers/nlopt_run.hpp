@@ -1,10 +1,6 @@
 #pragma once
-/// NloptRun: one nlopt_optimize() call turned into a sequence of points. NLopt has no ask/tell: it calls an
-/// objective callback one point at a time from inside nlopt_optimize(). NloptRun runs that call on a worker
-/// thread of its own; the callback publishes its point and blocks until answer() delivers the fitness, so
-/// the caller sees NLopt as "here is the point I want next" / "here is its value". Exactly one point is in
-/// flight at any time, and the two threads never run NLopt code at once, so a run is as deterministic as
-/// nlopt_optimize() itself.
+/// NloptRun: one nlopt_optimize() call on a worker thread, turned into a sequence of points ("here is the point I
+/// want next" / "here is its value"), one in flight at a time. Why and how: docs/nlopt.md.
 #include <compctl/core/genotype.hpp>
 #include <condition_variable>
 #include <cstdint>

@@ -1,9 +1,6 @@
 #pragma once
-/// RBM-ES with an adapted frame ("rbm-es-adaptive"): the RBM-ES meta-model (a Gaussian-Bernoulli RBM trained
-/// by CD on the selected parents, offspring Gibbs-sampled from chains started at parents) lives in a frame
-/// x = m + sigma * d .* z whose mean, global step size and per-coordinate scales adapt from the search
-/// (CMA-ES-style weighted mean, cumulative step-size adaptation, separable variance update). Design and
-/// reasons: docs/rbm-es-adaptive.md.
+/// RBM-ES with an adapted frame ("rbm-es-adaptive"): the RBM-ES meta-model lives in a frame x = m + sigma * d .* z
+/// whose mean, step size and per-coordinate scales adapt CMA-ES-style. Design and reasons: docs/rbm-es-adaptive.md.
 #include <compctl/core/optimizer.hpp>
 #include <string>
 

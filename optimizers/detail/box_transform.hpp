@@ -1,10 +1,6 @@
 #pragma once
-/// BoxTransform: a smooth map from all of R^n onto box bounds, so that an optimiser that samples without
-/// bounds (CMA-ES) only ever proposes feasible candidates. It is pycma's BoundTransform
-/// (BoxConstraintsLinQuadTransformation) and libcmaes' piecewise-quadratic genotype/phenotype transform:
-/// the identity in the inner part of each interval, quadratic within a margin of each finite bound, and
-/// mirrored / periodic beyond, so that a bound itself is reached at a smooth minimum of the map and an
-/// optimum on the boundary is found like an interior one.
+/// BoxTransform: a smooth map from all of R^n onto box bounds (pycma's BoundTransform), so that CMA-ES only ever
+/// proposes feasible candidates. The map: docs/cmaes.md.
 #include <Eigen/Core>
 
 namespace compctl {
