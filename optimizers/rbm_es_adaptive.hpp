@@ -4,8 +4,8 @@
 #include <compctl/core/optimizer.hpp>
 #include <string>
 
-#include "gaussian_bernoulli_rbm.hpp"
 #include <compctl/core/optimizer_registry.hpp>
+#include "gaussian_bernoulli_rbm.hpp"
 
 namespace compctl {
 
