@@ -50,7 +50,7 @@ struct BbobCommand {
   void run() const {
     const Settings settings = flags.settings();
     BbobSpec spec;
-    spec.optimizers = settings.list("optimizers", "cma-es");
+    spec.optimizers = settings.names("optimizers", "cma-es");
     spec.optimizer_params = settings.object("optimizer_params");
     spec.functions = integer_list(settings, "functions", "1-24");
     spec.dimensions = integer_list(settings, "dims", "2,3,5,10,20");

@@ -21,7 +21,7 @@ CompareSpec compare_spec(const Settings& settings) {
   spec.target = settings.number("target");
   spec.trials = static_cast<int>(settings.integer("trials", 11, 1, 100000));
   spec.first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
-  spec.optimizers = settings.list("optimizers", "cma-es");
+  spec.optimizers = settings.names("optimizers", "cma-es");
   spec.optimizer_parameters = settings.object("optimizer_params");
   return spec;
 }

@@ -102,7 +102,7 @@ struct FitCommand {
     const auto first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
     const auto threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
     const auto baselines = settings.integer("baselines", 0, 0, trials);
-    const std::vector<std::string> scenarios = settings.list("scenarios", "scratch,pretrained");
+    const std::vector<std::string> scenarios = settings.names("scenarios", "scratch,pretrained");
     for (const auto& s : scenarios)
       if (s != "scratch" && s != "pretrained")
         throw ConfigError(settings.source("scenarios"), "'" + s + "'", "must be scratch or pretrained");

@@ -91,4 +91,14 @@ std::vector<std::string> Settings::list(const std::string& key, const std::strin
   return items;
 }
 
+std::vector<std::string> Settings::names(const std::string& key, const std::string& fallback) const {
+  const std::vector<std::string> items = list(key, fallback);
+  std::string joined;
+  for (const auto& item : items) joined += (joined.empty() ? "" : ",") + item;
+  for (auto it = items.begin(); it != items.end(); ++it)
+    if (std::find(items.begin(), it, *it) != it)
+      throw ConfigError(source(key), "'" + joined + "'", "names " + *it + " twice");
+  return items;
+}
+
 }  // namespace compctl::cli

@@ -31,6 +31,8 @@ class Settings {
   nlohmann::json object(const std::string& key) const;
   /// A comma-separated list, or a JSON array of strings.
   std::vector<std::string> list(const std::string& key, const std::string& fallback) const;
+  /// A list of names, each at most once (a repeated optimiser, scenario or style would be run twice).
+  std::vector<std::string> names(const std::string& key, const std::string& fallback) const;
 
   /// "--max-evals" or "FILE: max_evals": where a value came from, for messages.
   std::string source(const std::string& key) const;

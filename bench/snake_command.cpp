@@ -99,7 +99,7 @@ struct SnakeCommand {
     if (settings.has("episodes")) learner["max_evaluations"] = settings.integer("episodes", 600, 1, INT64_MAX);
     experiment_json["learner"] = learner;
     if (settings.has("styles")) {
-      const std::vector<std::string> names = settings.list("styles", "straight,left,right");
+      const std::vector<std::string> names = settings.names("styles", "straight,left,right");
       parse_snake_styles(names, settings.source("styles"));
       experiment_json["styles"] = names;
     }

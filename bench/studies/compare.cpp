@@ -45,6 +45,27 @@ void resolve_budget_and_measure(const CompareSpec& spec, ComparePlan& plan) {
   plan.budget = budget;
 }
 
+// Each optimiser once (a repeated name would count its trials twice), and parameters only for those compared (a
+// misspelt or unkeyed parameters object would otherwise be ignored).
+void check_optimizer_names(const CompareSpec& spec) {
+  std::string listed;
+  for (const auto& name : spec.optimizers) listed += (listed.empty() ? "" : ",") + name;
+  if (spec.optimizers.empty()) throw ConfigError("optimizers", "''", "must name at least one optimiser");
+  for (std::size_t i = 0; i < spec.optimizers.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (spec.optimizers[i] == spec.optimizers[j])
+        throw ConfigError("optimizers", "'" + listed + "'", "names " + spec.optimizers[i] + " twice");
+  if (!spec.optimizer_parameters.is_object())
+    throw ConfigError("optimizer_params", spec.optimizer_parameters.dump(),
+                      "must be an object keyed by optimiser name");
+  for (const auto& [key, value] : spec.optimizer_parameters.items())
+    if (std::find(spec.optimizers.begin(), spec.optimizers.end(), key) == spec.optimizers.end())
+      throw ConfigError("optimizer_params." + key, value.dump(),
+                        "is not an optimiser compared here (" + listed +
+                            "); the parameters are keyed by name, e.g. "
+                            "{\"cma-es\": {\"popsize\": 20}}");
+}
+
 nlohmann::json parameters_of(const CompareSpec& spec, const std::string& name) {
   const auto it = spec.optimizer_parameters.find(name);
   return it == spec.optimizer_parameters.end() ? nlohmann::json::object() : *it;
@@ -251,6 +272,7 @@ void check_compare_finished(const ComparePlan& plan, const std::vector<CompareRu
 ComparePlan plan_compare(const CompareSpec& spec) {
   if (!spec.family) throw ConfigError("family", "none", "must be set");
   if (spec.trials < 1) throw ConfigError("trials", std::to_string(spec.trials), "must be >= 1");
+  check_optimizer_names(spec);
   ComparePlan plan;
   plan.family = spec.family;
   plan.optimizers = spec.optimizers;

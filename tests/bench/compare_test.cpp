@@ -152,7 +152,21 @@ TEST(Compare, BadSpecsThrowBeforeAnyRun) {
   spec.optimizers = {"cma-es"};
   spec.optimizer_parameters = {{"cma-es", {{"popsize", -3}}}};
   EXPECT_THROW(plan_compare(spec), ConfigError);
+  spec.optimizer_parameters = {{"popsize", 20}};  // not keyed by optimiser
+  EXPECT_THROW(plan_compare(spec), ConfigError);
+  spec.optimizer_parameters = {{"cmaes", {{"popsize", 20}}}};  // misspelt
+  try {
+    plan_compare(spec);
+    ADD_FAILURE() << "a misspelt optimiser in the parameters was ignored";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "optimizer_params.cmaes");
+  }
   spec.optimizer_parameters = nlohmann::json::object();
+  spec.optimizers = {"cma-es", "random-search", "cma-es"};  // its trials would count twice
+  EXPECT_THROW(plan_compare(spec), ConfigError);
+  spec.optimizers = {};
+  EXPECT_THROW(plan_compare(spec), ConfigError);
+  spec.optimizers = {"cma-es"};
   spec.trials = 0;
   EXPECT_THROW(plan_compare(spec), ConfigError);
   spec.trials = 2;

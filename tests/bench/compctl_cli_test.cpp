@@ -185,6 +185,15 @@ TEST(CompctlCli, FitWithTinyBudgetWritesBothScenariosAndFigureData) {
 TEST(CompctlCli, FitRejectsBadSettings) {
   const fs::path dir = fresh_dir("fitbad");
   EXPECT_EQ(compctl("fit --scenarios scratch,warm --out " + dir.string()).exit_code, 2);
+  // A name given twice would run (and count) its trials twice.
+  for (const std::string command :
+       {"fit --scenarios scratch,scratch", "compare --optimizers cma-es,random-search,cma-es",
+        "snake --styles straight,left,straight"}) {
+    const Outcome twice = compctl(command + " --out " + dir.string());
+    EXPECT_EQ(twice.exit_code, 2) << command;
+    EXPECT_NE(twice.output.find("twice"), std::string::npos) << twice.output;
+    EXPECT_FALSE(fs::exists(dir)) << command;
+  }
   const Outcome o = compctl("fit --fitting '{\"tau\": \"hot\"}' --out " + dir.string());
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_NE(o.output.find("tau"), std::string::npos) << o.output;
