@@ -16,10 +16,10 @@
 #include <set>
 
 #include <compctl/studies/output.hpp>
+#include <compctl/studies/paper_report.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "paper_report.hpp"
 #include "progress.hpp"
 #include "snake_checkpoint.hpp"
 
@@ -203,6 +203,129 @@ nlohmann::json differences(const Plan& plan) {
   return list;
 }
 
+// Experiment 1, as `compctl fit --fitting ... --trials N --seed S --threads T --out DIR/fit`, its checkpoint in
+// the paper's checkpoint folder's fit/; returns fit.json.
+nlohmann::json run_experiment1(const Plan& plan, CheckpointSession& session, bool quiet) {
+  Settings fit_settings("");
+  fit_settings.set_flag("fitting", plan.fitting);
+  fit_settings.set_flag("trials", plan.fit_trials);
+  fit_settings.set_flag("seed", plan.seed);
+  fit_settings.set_flag("threads", plan.threads);
+  fit_settings.set_flag("out", (fs::path(plan.out) / "fit").string());
+  CheckpointFlags fit_flags;
+  if (session.active()) {
+    const std::string dir = (fs::path(session.folder()) / "fit").string();
+    fit_flags.default_every = session.checkpoint().every();
+    (session.resuming() && Checkpoint::exists(dir) ? fit_flags.resume : fit_flags.checkpoint) = dir;
+  }
+  return run_fit(fit_settings, fit_flags, quiet);
+}
+
+// The snake.json written for seed before an interruption, when it is there and this run's; nullopt otherwise.
+std::optional<nlohmann::json> snake_run_done_before(const std::string& dir, std::uint64_t seed,
+                                                    const nlohmann::json& identity) {
+  try {
+    nlohmann::json saved = read_json_file((fs::path(dir) / "snake.json").string());
+    if (saved.at("settings").at("seed") == seed && saved.at("experiment") == identity) return saved;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+// Experiment 2, one `compctl snake --snake ... --seed S+i --threads T --out DIR/snake/seed-(S+i)` per seed; each
+// finished seed is recorded in the paper's checkpoint (snake_done: the seeds recorded before a resume). Returns each
+// seed's snake.json; folders gets their paths.
+std::vector<nlohmann::json> run_experiment2(const Plan& plan, CheckpointSession& session,
+                                            std::set<std::uint64_t> snake_done, Progress& progress, bool quiet,
+                                            nlohmann::json& folders) {
+  std::vector<nlohmann::json> runs;
+  const nlohmann::json identity = plan.snake_experiment.to_json();
+  for (std::int64_t i = 0; i < plan.snake_trials; ++i) {
+    const std::uint64_t seed = plan.seed + static_cast<std::uint64_t>(i);
+    const std::string folder = "snake/seed-" + std::to_string(seed);
+    const std::string dir = (fs::path(plan.out) / folder).string();
+    folders.push_back(folder);
+    // Written before the interruption; run again when it is not there (another --out) or not this run's.
+    if (snake_done.count(seed))
+      if (auto saved = snake_run_done_before(dir, seed, identity)) {
+        progress.line("paper: snake seed " + std::to_string(seed) + " done before, read from " + dir + "/snake.json");
+        runs.push_back(std::move(*saved));
+        continue;
+      }
+    Settings snake_settings("");
+    snake_settings.set_flag("snake", plan.snake);
+    snake_settings.set_flag("seed", seed);
+    snake_settings.set_flag("threads", plan.threads);
+    snake_settings.set_flag("out", dir);
+    CheckpointFlags snake_flags;
+    if (session.active()) {
+      const std::string ck = (fs::path(session.folder()) / ("snake-seed-" + std::to_string(seed))).string();
+      snake_flags.default_every = kSnakeCheckpointEvery;
+      (session.resuming() && Checkpoint::exists(ck) ? snake_flags.resume : snake_flags.checkpoint) = ck;
+    }
+    progress.line("paper: experiment 2 (snake), seed " + std::to_string(seed) + " (" + std::to_string(i + 1) + "/" +
+                  std::to_string(plan.snake_trials) + ")");
+    runs.push_back(run_snake(snake_settings, snake_flags, quiet));
+    snake_done.insert(seed);
+    session.write({{"snake_done", snake_done}});
+  }
+  return runs;
+}
+
+// The settings of this run and the paper's, side by side (paper.json's "settings" and "paper_sizes").
+nlohmann::json settings_json(const Plan& plan, CheckpointSession& session) {
+  const LearnerSettings& learner = plan.fit_experiment.learner;
+  return {{"full", plan.full},
+          {"seed", plan.seed},
+          {"threads", plan.threads},
+          {"fit_trials", plan.fit_trials},
+          {"max_epochs", learner.max_epochs},
+          {"threshold", learner.threshold ? double_to_json(*learner.threshold) : nlohmann::json("none")},
+          {"snake_trials", plan.snake_trials},
+          {"episodes", plan.snake_experiment.learner.max_evaluations},
+          {"optimizer", learner.optimizer},
+          {"optimizer_params", learner.optimizer_parameters},
+          {"out", plan.out},
+          {"checkpoint", session.active() ? session.folder() : std::string("none")}};
+}
+
+nlohmann::json paper_sizes_json() {
+  return {{"seed", "not given"},
+          {"fit_trials", kPaperFitTrials},
+          {"max_epochs", kPaperMaxEpochs},
+          {"threshold", 0.9},
+          {"snake_trials", "1 (an example run)"},
+          {"episodes", kPaperEpisodes},
+          {"optimizer", "rbm-es"},
+          {"optimizer_params", "the paper's RBM-ES (compctl's rbm-es defaults)"}};
+}
+
+std::string seed_range(std::uint64_t first, std::int64_t count) {
+  return std::to_string(first) + " .. " + std::to_string(first + static_cast<std::uint64_t>(count) - 1);
+}
+
+// Starts or resumes the paper's checkpoint; returns the snake seeds recorded as done (the fit part keeps its own
+// checkpoint in the checkpoint folder's fit/).
+std::set<std::uint64_t> begin_checkpoint(CheckpointSession& session, const Plan& plan) {
+  const std::string fit_checkpoint_dir = session.active() ? (fs::path(session.folder()) / "fit").string() : "";
+  if (session.active() && !session.resuming() && Checkpoint::exists(fit_checkpoint_dir))
+    throw ConfigError("--checkpoint", "'" + session.folder() + "'",
+                      fit_checkpoint_dir + " holds a checkpoint already: resume it, or choose another folder");
+  session.begin({{"fit", plan.fit_experiment.to_json()},
+                 {"fit_trials", plan.fit_trials},
+                 {"snake", plan.snake_experiment.to_json()},
+                 {"snake_trials", plan.snake_trials},
+                 {"first_seed", plan.seed}});
+  std::set<std::uint64_t> snake_done;
+  if (session.resuming())
+    session.checkpoint().restore([&](const nlohmann::json& state) {
+      for (const auto& s : state.at("snake_done")) snake_done.insert(s.get<std::uint64_t>());
+    });
+  else
+    session.write({{"snake_done", nlohmann::json::array()}});
+  return snake_done;
+}
+
 struct PaperCommand {
   Flags flags;
   CheckpointFlags checkpoint;
@@ -214,89 +337,17 @@ struct PaperCommand {
     if (full) given.set_flag("full", true);
     // Both experiments give the same bits on any thread count, and the results go where --out says.
     CheckpointSession session(checkpoint, "paper", given, {"out", "threads"});
-    const Settings& settings = session.settings();
-    const Plan plan = resolve(settings);
-    const std::string fit_checkpoint_dir = session.active() ? (fs::path(session.folder()) / "fit").string() : "";
-    if (session.active() && !session.resuming() && Checkpoint::exists(fit_checkpoint_dir))
-      throw ConfigError("--checkpoint", "'" + session.folder() + "'",
-                        fit_checkpoint_dir + " holds a checkpoint already: resume it, or choose another folder");
-    session.begin({{"fit", plan.fit_experiment.to_json()},
-                   {"fit_trials", plan.fit_trials},
-                   {"snake", plan.snake_experiment.to_json()},
-                   {"snake_trials", plan.snake_trials},
-                   {"first_seed", plan.seed}});
-    // The state: the snake seeds whose results are written; the fit part keeps its own checkpoint in DIR/fit.
-    std::set<std::uint64_t> snake_done;
-    if (session.resuming()) {
-      session.checkpoint().restore([&](const nlohmann::json& state) {
-        for (const auto& s : state.at("snake_done")) snake_done.insert(s.get<std::uint64_t>());
-      });
-    } else {
-      session.write({{"snake_done", nlohmann::json::array()}});
-    }
+    const Plan plan = resolve(session.settings());
+    const std::set<std::uint64_t> snake_done = begin_checkpoint(session, plan);
     prepare_output_folder(plan.out);
     prepare_output_folder((fs::path(plan.out) / "snake").string());
     Progress progress(quiet);
     const auto start = std::chrono::steady_clock::now();
-
-    // Experiment 1, as `compctl fit --fitting ... --trials N --seed S --threads T --out DIR/fit`.
-    Settings fit_settings("");
-    fit_settings.set_flag("fitting", plan.fitting);
-    fit_settings.set_flag("trials", plan.fit_trials);
-    fit_settings.set_flag("seed", plan.seed);
-    fit_settings.set_flag("threads", plan.threads);
-    fit_settings.set_flag("out", (fs::path(plan.out) / "fit").string());
-    CheckpointFlags fit_flags;
-    if (session.active()) {
-      fit_flags.default_every = session.checkpoint().every();
-      if (session.resuming() && Checkpoint::exists(fit_checkpoint_dir))
-        fit_flags.resume = fit_checkpoint_dir;
-      else
-        fit_flags.checkpoint = fit_checkpoint_dir;
-    }
     progress.line("paper: experiment 1 (fit), " + std::to_string(plan.fit_trials) + " trials per scenario");
-    const nlohmann::json fit = run_fit(fit_settings, fit_flags, quiet);
+    const nlohmann::json fit = run_experiment1(plan, session, quiet);
     const auto fit_end = std::chrono::steady_clock::now();
-
-    // Experiment 2, one `compctl snake --snake ... --seed S+i --threads T --out DIR/snake/seed-(S+i)` per seed.
-    std::vector<nlohmann::json> runs;
     nlohmann::json folders = nlohmann::json::array();
-    const nlohmann::json snake_identity = plan.snake_experiment.to_json();
-    for (std::int64_t i = 0; i < plan.snake_trials; ++i) {
-      const std::uint64_t seed = plan.seed + static_cast<std::uint64_t>(i);
-      const std::string folder = "snake/seed-" + std::to_string(seed);
-      const std::string dir = (fs::path(plan.out) / folder).string();
-      folders.push_back(folder);
-      if (snake_done.count(seed)) {
-        // Written before the interruption; run again when it is not there (another --out) or not this run's.
-        const fs::path file = fs::path(dir) / "snake.json";
-        try {
-          nlohmann::json saved = read_json_file(file.string());
-          if (saved.at("settings").at("seed") == seed && saved.at("experiment") == snake_identity) {
-            progress.line("paper: snake seed " + std::to_string(seed) + " done before, read from " + file.string());
-            runs.push_back(std::move(saved));
-            continue;
-          }
-        } catch (const std::exception&) {
-        }
-      }
-      Settings snake_settings("");
-      snake_settings.set_flag("snake", plan.snake);
-      snake_settings.set_flag("seed", seed);
-      snake_settings.set_flag("threads", plan.threads);
-      snake_settings.set_flag("out", dir);
-      CheckpointFlags snake_flags;
-      if (session.active()) {
-        const std::string ck = (fs::path(session.folder()) / ("snake-seed-" + std::to_string(seed))).string();
-        snake_flags.default_every = kSnakeCheckpointEvery;
-        (session.resuming() && Checkpoint::exists(ck) ? snake_flags.resume : snake_flags.checkpoint) = ck;
-      }
-      progress.line("paper: experiment 2 (snake), seed " + std::to_string(seed) + " (" + std::to_string(i + 1) + "/" +
-                    std::to_string(plan.snake_trials) + ")");
-      runs.push_back(run_snake(snake_settings, snake_flags, quiet));
-      snake_done.insert(seed);
-      session.write({{"snake_done", snake_done}});
-    }
+    const std::vector<nlohmann::json> runs = run_experiment2(plan, session, snake_done, progress, quiet, folders);
     const nlohmann::json snake_summary = snake_seeds_summary(runs);
     const std::string snake_dir = (fs::path(plan.out) / "snake").string();
     write_output(snake_dir, "summary.json", snake_summary.dump(1) + "\n");
@@ -304,39 +355,16 @@ struct PaperCommand {
     write_snake_rewards_figure(snake_dir, snake_summary);
     const auto end = std::chrono::steady_clock::now();
 
-    const LearnerSettings& learner = plan.fit_experiment.learner;
-    nlohmann::json paper = {
+    auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
+    const nlohmann::json paper = {
         {"command", "paper"},
         {"command_line", command_line()},
         {"build", build_info()},
         {"size", plan.full ? "full" : "reduced"},
-        {"settings",
-         {{"full", plan.full},
-          {"seed", plan.seed},
-          {"threads", plan.threads},
-          {"fit_trials", plan.fit_trials},
-          {"max_epochs", learner.max_epochs},
-          {"threshold", learner.threshold ? double_to_json(*learner.threshold) : nlohmann::json("none")},
-          {"snake_trials", plan.snake_trials},
-          {"episodes", plan.snake_experiment.learner.max_evaluations},
-          {"optimizer", learner.optimizer},
-          {"optimizer_params", learner.optimizer_parameters},
-          {"out", plan.out},
-          {"checkpoint", session.active() ? session.folder() : std::string("none")}}},
-        {"paper_sizes",
-         {{"seed", "not given"},
-          {"fit_trials", kPaperFitTrials},
-          {"max_epochs", kPaperMaxEpochs},
-          {"threshold", 0.9},
-          {"snake_trials", "1 (an example run)"},
-          {"episodes", kPaperEpisodes},
-          {"optimizer", "rbm-es"},
-          {"optimizer_params", "the paper's RBM-ES (compctl's rbm-es defaults)"}}},
+        {"settings", settings_json(plan, session)},
+        {"paper_sizes", paper_sizes_json()},
         {"seeds",
-         {{"fit", std::to_string(plan.seed) + " .. " +
-                      std::to_string(plan.seed + static_cast<std::uint64_t>(plan.fit_trials) - 1)},
-          {"snake", std::to_string(plan.seed) + " .. " +
-                        std::to_string(plan.seed + static_cast<std::uint64_t>(plan.snake_trials) - 1)}}},
+         {{"fit", seed_range(plan.seed, plan.fit_trials)}, {"snake", seed_range(plan.seed, plan.snake_trials)}}},
         {"reduced", differences(plan)},
         {"fit",
          {{"folder", "fit"},
@@ -349,9 +377,7 @@ struct PaperCommand {
           {"summary", snake_summary},
           {"runs", folders}}},
         {"seconds",
-         {{"fit", std::chrono::duration<double>(fit_end - start).count()},
-          {"snake", std::chrono::duration<double>(end - fit_end).count()},
-          {"total", std::chrono::duration<double>(end - start).count()}}}};
+         {{"fit", seconds(start, fit_end)}, {"snake", seconds(fit_end, end)}, {"total", seconds(start, end)}}}};
     write_output(plan.out, "paper.json", paper.dump(1) + "\n");
     write_output(plan.out, "report.md", paper_report_markdown(paper, plan.out));
     std::printf(

@@ -12,4 +12,18 @@ std::string short_number(double x) {
   return buffer;
 }
 
+std::string fixed_number(double x, int decimals) {
+  if (std::isnan(x)) return "-";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, x);
+  return buffer;
+}
+
+std::string report_number(double x) {
+  if (std::isnan(x)) return "-";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, std::fabs(x) >= 100.0 ? "%.0f" : "%.3g", x);
+  return buffer;
+}
+
 }  // namespace compctl

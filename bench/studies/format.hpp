@@ -6,5 +6,9 @@ namespace compctl {
 
 /// "%.3g"-style short number for tables; "-" for NaN.
 std::string short_number(double x);
+/// x with `decimals` decimals ("%.*f"); "-" for NaN.
+std::string fixed_number(double x, int decimals);
+/// Epochs and rewards in reports: whole numbers from 100 up, three significant digits below; "-" for NaN.
+std::string report_number(double x);
 
 }  // namespace compctl

@@ -1,12 +1,11 @@
 #pragma once
-/// The results of `compctl paper` put together: the fit experiment's table (epochs to threshold per function
-/// and scenario), the snake runs summarised over seeds, and report.md, which shows them next to the paper's
-/// claims and says, from the numbers alone, which claims this run reproduces.
+/// The paper reproduction's results put together: experiment 1's table, the snake runs over seeds, and report.md,
+/// which sets them beside the paper's claims and says, from the numbers alone, which claims this run reproduces.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-namespace compctl::cli {
+namespace compctl {
 
 /// Per scenario and function, from fit.json's trials: {"scenario", "function", "trials", "reached",
 /// "epochs": {"median", "q1", "q3"}, "error_median"}, rows in the functions' order (basis, then targets),
@@ -30,4 +29,4 @@ void write_snake_rewards_figure(const std::string& dir, const nlohmann::json& su
 /// (a missing PNG is named as missing, never embedded).
 std::string paper_report_markdown(const nlohmann::json& paper, const std::string& out);
 
-}  // namespace compctl::cli
+}  // namespace compctl

@@ -1,0 +1,562 @@
+#include "paper_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/core/statistics.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "format.hpp"
+#include "gnuplot.hpp"
+#include "output.hpp"
+
+namespace compctl {
+namespace {
+
+double number_of(const nlohmann::json& j, const std::string& field) { return double_from_json(j, field); }
+
+nlohmann::json spread(const std::vector<double>& values) {
+  const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+  nlohmann::json all = nlohmann::json::array();
+  for (double v : values) all.push_back(double_to_json(v));
+  return {{"median", double_to_json(median(values))},
+          {"q1", double_to_json(quantile(values, 0.25))},
+          {"q3", double_to_json(quantile(values, 0.75))},
+          {"min", double_to_json(*lo)},
+          {"max", double_to_json(*hi)},
+          {"all", all}};
+}
+
+// "median [q1, q3]" of a spread() or of fit_epochs_table()'s "epochs".
+std::string median_quartiles(const nlohmann::json& s) {
+  return report_number(number_of(s.at("median"), "median")) + " [" + report_number(number_of(s.at("q1"), "q1")) + ", " +
+         report_number(number_of(s.at("q3"), "q3")) + "]";
+}
+
+std::string dump_value(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+bool file_exists(const std::string& out, const std::string& relative) {
+  return std::filesystem::is_regular_file(std::filesystem::path(out) / relative);
+}
+
+const nlohmann::json* table_row(const nlohmann::json& table, const std::string& scenario, const std::string& function) {
+  for (const auto& row : table)
+    if (row.at("scenario") == scenario && row.at("function") == function) return &row;
+  return nullptr;
+}
+
+// The paper's statements on the gating table (Fig. 6, section IV.B), each with the rule this report checks it
+// by, on the mean gating table of the pretrained scenario (rows and columns named by `names`).
+struct GatingClaim {
+  std::string target;
+  std::string paper;
+  std::string rule;
+  std::function<bool(const std::map<std::string, double>& row)> holds;
+};
+
+std::vector<GatingClaim> gating_claims() {
+  auto w = [](const std::map<std::string, double>& row, const std::string& name) {
+    const auto it = row.find(name);
+    return it == row.end() ? 0.0 : it->second;
+  };
+  auto largest = [](const std::map<std::string, double>& row) {
+    std::string best;
+    double value = -1.0;
+    for (const auto& [name, v] : row)
+      if (v > value) best = name, value = v;
+    return best;
+  };
+  return {
+      {"T1", "substantially re-uses the basis B1 in addition to its own T1", "w(B1) >= 0.1 and w(T1) >= 0.1",
+       [=](const auto& row) { return w(row, "B1") >= 0.1 && w(row, "T1") >= 0.1; }},
+      {"T2", "mostly uses B1 and a little bit of B2", "B1 has the largest weight of the row",
+       [=](const auto& row) { return largest(row) == "B1"; }},
+      {"T3", "has evolved its own sub-controller only", "w(T3) >= 0.9",
+       [=](const auto& row) { return w(row, "T3") >= 0.9; }},
+      {"T4", "is almost fully decomposed onto the preceding sub-controllers, literally no share to its own",
+       "w(T4) < 0.05", [=](const auto& row) { return w(row, "T4") < 0.05; }},
+  };
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& empty) {
+  if (items.empty()) return empty;
+  std::string s;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) s += ", ";
+    s += items[i];
+  }
+  return s;
+}
+
+// Targets whose median epochs equal the epoch limit in some scenario: most of their trials did not reach the
+// threshold, and the comparison says little.
+std::vector<std::string> targets_at_limit(const nlohmann::json& table, const std::vector<std::string>& targets,
+                                          const nlohmann::json& experiment) {
+  std::vector<std::string> names;
+  const nlohmann::json& limit = experiment.at("learner").at("max_epochs");
+  if (!limit.is_number() || limit.get<double>() <= 0.0) return names;
+  for (const auto& t : targets)
+    for (const char* scenario : {"scratch", "pretrained"}) {
+      const nlohmann::json* row = table_row(table, scenario, t);
+      if (row && number_of(row->at("epochs").at("median"), "median") >= limit.get<double>()) {
+        names.push_back(t);
+        break;
+      }
+    }
+  return names;
+}
+
+}  // namespace
+
+nlohmann::json fit_epochs_table(const nlohmann::json& fit) {
+  std::vector<std::string> names;
+  for (const auto& n : fit.at("experiment").at("basis")) names.push_back(n.get<std::string>());
+  for (const auto& n : fit.at("experiment").at("targets")) names.push_back(n.get<std::string>());
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& name : names) {
+    for (const std::string scenario : {"scratch", "pretrained"}) {
+      std::vector<double> epochs, errors;
+      int reached = 0;
+      for (const auto& trial : fit.at("trials")) {
+        if (trial.at("scenario") != scenario) continue;
+        for (const auto& task : trial.at("tasks")) {
+          if (task.at("name") != name) continue;
+          epochs.push_back(number_of(task.at("epochs"), "epochs"));
+          errors.push_back(number_of(task.at("error"), "error"));
+          reached += task.at("reached_threshold").get<bool>() ? 1 : 0;
+        }
+      }
+      if (epochs.empty()) continue;
+      table.push_back({{"scenario", scenario},
+                       {"function", name},
+                       {"trials", epochs.size()},
+                       {"reached", reached},
+                       {"epochs",
+                        {{"median", double_to_json(median(epochs))},
+                         {"q1", double_to_json(quantile(epochs, 0.25))},
+                         {"q3", double_to_json(quantile(epochs, 0.75))}}},
+                       {"error_median", double_to_json(median(errors))}});
+    }
+  }
+  return table;
+}
+
+nlohmann::json snake_seeds_summary(const std::vector<nlohmann::json>& runs) {
+  if (runs.empty()) throw ConfigError("snake_trials", "0", "the summary needs at least one run");
+  nlohmann::json seeds = nlohmann::json::array();
+  std::vector<std::string> styles;
+  struct Columns {
+    std::vector<double> reward, distance, side, heading, episodes;
+    int turn_reached = 0;
+    int reuses = 0;  // runs whose row gives every earlier sub-controller a weight >= 0.05
+    std::vector<Eigen::VectorXd> gating;
+  };
+  std::map<std::string, Columns> by;
+  for (const auto& run : runs) {
+    seeds.push_back(run.at("settings").at("seed"));
+    for (const auto& s : run.at("styles")) {
+      const std::string style = s.at("style").get<std::string>();
+      if (!by.count(style)) styles.push_back(style);
+      Columns& c = by[style];
+      c.reward.push_back(number_of(s.at("reward"), "reward"));
+      c.distance.push_back(number_of(s.at("distance"), "distance"));
+      c.side.push_back(number_of(s.at("side"), "side"));
+      c.heading.push_back(number_of(s.at("heading_degrees"), "heading_degrees"));
+      c.episodes.push_back(number_of(s.at("episodes"), "episodes"));
+      c.turn_reached += s.at("turn_reached").get<bool>() ? 1 : 0;
+      c.gating.push_back(vector_from_json(s.at("gating_weights"), "gating_weights"));
+      const Eigen::VectorXd& w = c.gating.back();
+      c.reuses += w.size() > 0 && (w.head(w.size() - 1).array() >= 0.05).all() ? 1 : 0;
+    }
+  }
+  nlohmann::json per_style = nlohmann::json::object();
+  int left = 0, left_positive = 0, right = 0, right_negative = 0;
+  for (const auto& style : styles) {
+    const Columns& c = by[style];
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(c.gating.front().size());
+    bool same = true;
+    for (const auto& g : c.gating) same = same && g.size() == mean.size();
+    if (same) {
+      for (const auto& g : c.gating) mean += g;
+      mean /= static_cast<double>(c.gating.size());
+    }
+    per_style[style] = {{"runs", c.reward.size()},
+                        {"reward", spread(c.reward)},
+                        {"distance", spread(c.distance)},
+                        {"side", spread(c.side)},
+                        {"heading_degrees", spread(c.heading)},
+                        {"episodes", spread(c.episodes)},
+                        {"turn_reached", c.turn_reached},
+                        {"reuses_every_earlier", c.reuses},
+                        {"gating_weights_mean", same ? vector_to_json(mean) : nlohmann::json()}};
+    for (double s : c.side) {
+      if (style == "left") ++left, left_positive += s > 0.0 ? 1 : 0;
+      if (style == "right") ++right, right_negative += s < 0.0 ? 1 : 0;
+    }
+  }
+  nlohmann::json order = styles;
+  return {{"seeds", seeds},
+          {"styles", order},
+          {"per_style", per_style},
+          {"left_turns", left},
+          {"left_turns_with_s_positive", left_positive},
+          {"right_turns", right},
+          {"right_turns_with_s_negative", right_negative}};
+}
+
+std::string snake_seeds_csv(const std::vector<nlohmann::json>& runs) {
+  std::ostringstream csv;
+  csv << "seed,style,row,reward,distance,side,heading_degrees,episodes,turn_reached\n";
+  for (const auto& run : runs)
+    for (const auto& s : run.at("styles")) {
+      char line[400];
+      std::snprintf(line, sizeof line, "%s,%s,%s,%.17g,%.17g,%.17g,%.17g,%s,%s\n",
+                    dump_value(run.at("settings").at("seed")).c_str(), s.at("style").get<std::string>().c_str(),
+                    s.at("row").dump().c_str(), number_of(s.at("reward"), "reward"),
+                    number_of(s.at("distance"), "distance"), number_of(s.at("side"), "side"),
+                    number_of(s.at("heading_degrees"), "heading_degrees"), s.at("episodes").dump().c_str(),
+                    s.at("turn_reached").get<bool>() ? "true" : "false");
+      csv << line;
+    }
+  return csv.str();
+}
+
+namespace {
+
+// What the report's sections share: the text, the results folder and the figures found missing.
+struct Report {
+  std::ostringstream md;
+  std::string out;
+  std::vector<std::string> missing;
+
+  // An embedded figure when its PNG exists, otherwise a line saying it is missing and where its script is.
+  void figure(const std::string& relative, const std::string& caption) {
+    if (file_exists(out, relative)) {
+      md << "![" << caption << "](" << relative << ")\n\n";
+      return;
+    }
+    std::string script = relative.substr(0, relative.size() - 4) + ".gp";
+    md << "*Figure not rendered: " << caption << " (`" << relative << "` is missing; its gnuplot script is `" << script
+       << "`" << (file_exists(out, script) ? "" : ", also missing") << ").*\n\n";
+    missing.push_back(relative);
+  }
+};
+
+// Experiment 1's targets by how pre-training changed their median epochs, for the verdict.
+struct PretrainingEffect {
+  std::vector<std::string> faster, slower, same;  // every function with both scenarios
+  std::vector<std::string> targets;
+};
+
+void how_it_was_made(Report& r, const nlohmann::json& paper) {
+  const nlohmann::json& settings = paper.at("settings");
+  const nlohmann::json& seconds = paper.at("seconds");
+  r.md << "# Reproduction of Makukhin, \"A Compositional Neuro-Controller for Advanced Motor Control Tasks\"\n\n"
+       << "Both experiments of the paper, run by `compctl paper` at the "
+       << (paper.at("size") == "full" ? "paper's sizes (`--full`)" : "reduced default size") << ".\n\n"
+       << "## How this was made\n\n"
+       << "- Command: `" << paper.at("command_line").get<std::string>() << "`\n"
+       << "- Build: " << paper.at("build").dump() << "\n"
+       << "- Wall time: " << fixed_number(number_of(seconds.at("total"), "total"), 1) << " s in all (experiment 1 "
+       << fixed_number(number_of(seconds.at("fit"), "fit"), 1) << " s, experiment 2 "
+       << fixed_number(number_of(seconds.at("snake"), "snake"), 1) << " s) on " << settings.at("threads")
+       << " threads\n"
+       << "- Files: `paper.json` (everything below, as numbers), `fit/` (fit.json, fit.csv, summary.txt, figures), "
+          "`snake/summary.json`, `snake/summary.csv`, `snake/seed-N/` (snake.json, controller.json, figures)\n\n";
+}
+
+void settings_and_seeds(Report& r, const nlohmann::json& paper) {
+  const nlohmann::json& settings = paper.at("settings");
+  const nlohmann::json& paper_sizes = paper.at("paper_sizes");
+  r.md << "## Settings and seeds\n\n"
+       << "| setting | this run | the paper |\n|---|---|---|\n";
+  for (const auto& [key, value] : settings.items()) {
+    const std::string theirs = paper_sizes.contains(key) ? dump_value(paper_sizes[key]) : "";
+    r.md << "| `" << key << "` | " << dump_value(value) << " | " << theirs << " |\n";
+  }
+  r.md << "\nSeeds: experiment 1, trial i (1-based) uses seed " << settings.at("seed") << " + i - 1 in both scenarios ("
+       << dump_value(paper.at("seeds").at("fit")) << "); experiment 2, one training run per seed ("
+       << dump_value(paper.at("seeds").at("snake")) << "), style j of a run seeded from (seed, j).\n\n";
+  const nlohmann::json& reduced = paper.at("reduced");
+  if (reduced.empty()) {
+    r.md << "Nothing is reduced relative to the paper's sizes.\n\n";
+  } else {
+    r.md << "**Reduced or changed relative to the paper** (`--full` runs the paper's sizes):\n\n";
+    for (const auto& d : reduced)
+      r.md << "- `" << d.at("setting").get<std::string>() << "`: " << dump_value(d.at("this_run")) << " instead of "
+           << dump_value(d.at("paper")) << ": " << d.at("why").get<std::string>() << "\n";
+    r.md << "\n";
+  }
+  r.md << "Every other setting of the two experiments, as resolved (the defaults, the `--fitting` and `--snake` "
+          "objects, then the flags):\n\n<details><summary>experiment 1 (fit)</summary>\n\n```json\n"
+       << paper.at("fit").at("experiment").dump(1)
+       << "\n```\n</details>\n\n<details><summary>experiment 2 (snake)</summary>\n\n```json\n"
+       << paper.at("snake").at("experiment").dump(1) << "\n```\n</details>\n\n";
+}
+
+PretrainingEffect experiment1_table(Report& r, const nlohmann::json& fit) {
+  const nlohmann::json& table = fit.at("table");
+  const nlohmann::json& learner = fit.at("experiment").at("learner");
+  r.md << "## Experiment 1: incremental learning of periodic functions (Figs. 4-6)\n\n"
+       << "Epochs (generations) to reach error <= " << dump_value(learner.at("threshold")) << " (limit "
+       << dump_value(learner.at("max_epochs")) << "), optimiser " << dump_value(learner.at("optimizer"))
+       << ": median [q1, q3] over the trials, and how many trials reached the threshold (a trial that missed it "
+          "counts with the whole limit). The paper gives no numbers for Fig. 5, only bars; its claim: "
+          "\"pre-training the controller results in faster learning for all target functions\".\n\n"
+       << "| function | scratch | reached | pretrained on the basis | reached | scratch / pretrained (medians; > 1: "
+          "pretrained faster) |\n"
+       << "|---|---|---|---|---|---|\n";
+  PretrainingEffect effect;
+  std::vector<std::string> names;
+  for (const auto& n : fit.at("experiment").at("basis")) names.push_back(n.get<std::string>());
+  for (const auto& n : fit.at("experiment").at("targets"))
+    names.push_back(n.get<std::string>()), effect.targets.push_back(n.get<std::string>());
+  auto cell = [](const nlohmann::json* row) { return row ? median_quartiles(row->at("epochs")) : std::string("-"); };
+  auto reached = [](const nlohmann::json* row) {
+    return row ? row->at("reached").dump() + "/" + row->at("trials").dump() : std::string("-");
+  };
+  for (const auto& name : names) {
+    const nlohmann::json* scratch = table_row(table, "scratch", name);
+    const nlohmann::json* pretrained = table_row(table, "pretrained", name);
+    if (!scratch && !pretrained) continue;
+    std::string ratio = "-";
+    if (scratch && pretrained) {
+      const double a = number_of(scratch->at("epochs").at("median"), "median");
+      const double b = number_of(pretrained->at("epochs").at("median"), "median");
+      ratio = fixed_number(a / b, 2);
+      (b < a ? effect.faster : b > a ? effect.slower : effect.same).push_back(name);
+    }
+    r.md << "| " << name << " | " << cell(scratch) << " | " << reached(scratch) << " | " << cell(pretrained) << " | "
+         << reached(pretrained) << " | " << ratio << " |\n";
+  }
+  r.md
+      << "\n(The basis functions B1-B3 are learnt only in the pretrained scenario, first, on an empty controller.)\n\n";
+  r.figure("fit/fig4_learned_vs_target.png", "Fig. 4: learned (solid) vs target (dashed), one trial");
+  r.figure("fit/fig5_epochs.png", "Fig. 5: epochs to the threshold, scratch vs pretrained");
+  return effect;
+}
+
+// The row's weights >= 0.05, largest first: "B1 0.62, T1 0.31".
+std::string large_weights(const std::map<std::string, double>& row) {
+  std::vector<std::pair<double, std::string>> sorted;
+  for (const auto& [name, v] : row) sorted.push_back({v, name});
+  std::sort(sorted.rbegin(), sorted.rend());
+  std::string weights;
+  for (const auto& [v, name] : sorted)
+    if (v >= 0.05) {
+      if (!weights.empty()) weights += ", ";
+      weights += name;
+      weights += ' ';
+      weights += fixed_number(v, 2);
+    }
+  return weights;
+}
+
+// The mean gating table of the pretrained trials (Fig. 6) and the paper's reading of it checked; returns one
+// "T1 holds" line per claim checked (none without a pretrained scenario).
+std::vector<std::string> gating_table(Report& r, const nlohmann::json& summary) {
+  std::vector<std::string> claim_lines;
+  if (!summary.contains("pretrained") || !summary["pretrained"].contains("gating")) return claim_lines;
+  const nlohmann::json& gating = summary["pretrained"]["gating"];
+  std::vector<std::string> order;
+  for (const auto& n : summary["pretrained"]["order"]) order.push_back(n.get<std::string>());
+  r.md << "### Gating table (Fig. 6)\n\nMean over the pretrained trials of each row's gating weights w_ks (row: the "
+          "task; column: the sub-controller; `.` where the sub-controller did not exist yet):\n\n| task |";
+  for (const auto& n : order) r.md << ' ' << n << " |";
+  r.md << "\n|---|";
+  for (std::size_t c = 0; c < order.size(); ++c) r.md << "---|";
+  r.md << "\n";
+  std::map<std::string, std::map<std::string, double>> rows;
+  for (std::size_t k = 0; k < order.size() && k < gating.size(); ++k) {
+    r.md << "| " << order[k] << " |";
+    for (std::size_t c = 0; c < order.size(); ++c) {
+      if (c > k) {
+        r.md << " . |";
+        continue;
+      }
+      const double v = number_of(gating[k][c], "gating");
+      rows[order[k]][order[c]] = v;
+      r.md << ' ' << fixed_number(v, 3) << " |";
+    }
+    r.md << "\n";
+  }
+  r.md << "\nThe paper's reading of its Fig. 6, checked against this table by the rule shown:\n\n"
+       << "| task | the paper | rule | this run |\n|---|---|---|---|\n";
+  for (const GatingClaim& claim : gating_claims()) {
+    if (!rows.count(claim.target)) continue;
+    const bool holds = claim.holds(rows[claim.target]);
+    const std::string weights = large_weights(rows[claim.target]);
+    r.md << "| " << claim.target << " | " << claim.paper << " | " << claim.rule << " | "
+         << (holds ? "holds" : "does not hold") << " (weights >= 0.05: " << (weights.empty() ? "none" : weights)
+         << ") |\n";
+    claim_lines.push_back(claim.target + (holds ? " holds" : " does not hold"));
+  }
+  r.md << "\n";
+  return claim_lines;
+}
+
+void experiment2_table(Report& r, const nlohmann::json& snake) {
+  const nlohmann::json& ss = snake.at("summary");
+  r.md << "## Experiment 2: locomotion styles of a planar snake (Figs. 8-9)\n\n"
+       << "One training run per seed (" << ss.at("seeds").size()
+       << " seeds), the styles in sequence on one controller, "
+       << dump_value(snake.at("experiment").at("learner").at("max_evaluations"))
+       << " episodes per style. Per style over the seeds: median [q1, q3] of the kept controller's episode. d and s "
+          "are the centre of mass's displacement and its sideways component in metres (left positive), heading the "
+          "head's turn in degrees (left positive). The paper shows one example run (Fig. 8) and gives no numbers; its "
+          "claim: three dissociable styles, moving straight, turning left and turning right, learnt in about 600 "
+          "episodes each.\n\n"
+       << "| style | reward | d (m) | s (m) | heading (deg) | turn limit reached | mean gating row |\n"
+       << "|---|---|---|---|---|---|---|\n";
+  for (const auto& style_name : ss.at("styles")) {
+    const std::string style = style_name.get<std::string>();
+    const nlohmann::json& p = ss.at("per_style").at(style);
+    std::string gating = "-";
+    if (!p.at("gating_weights_mean").is_null()) {
+      gating.clear();
+      for (const auto& w : p.at("gating_weights_mean")) {
+        if (!gating.empty()) gating += ' ';
+        gating += fixed_number(number_of(w, "w"), 3);
+      }
+    }
+    r.md << "| " << style << " | " << median_quartiles(p.at("reward")) << " | " << median_quartiles(p.at("distance"))
+         << " | " << median_quartiles(p.at("side")) << " | " << median_quartiles(p.at("heading_degrees")) << " | "
+         << p.at("turn_reached") << "/" << p.at("runs") << " | " << gating << " |\n";
+  }
+  r.md << "\nLeft turns ending with s > 0: " << ss.at("left_turns_with_s_positive") << "/" << ss.at("left_turns")
+       << "; right turns ending with s < 0: " << ss.at("right_turns_with_s_negative") << "/" << ss.at("right_turns")
+       << ". Per seed: `snake/summary.csv`.\n\n";
+}
+
+void experiment2_figures(Report& r, const nlohmann::json& snake) {
+  r.figure("snake/rewards.png", "reward of each style, one point per seed");
+  const nlohmann::json& folders = snake.at("runs");
+  if (folders.empty()) return;
+  const std::string first = folders[0].get<std::string>();
+  r.md << "The figures of the first seed (`" << first << "`):\n\n";
+  r.figure(first + "/fig8_trajectories.png", "Fig. 8: head trajectories of the three styles");
+  r.figure(first + "/fig9_gating.png", "Fig. 9: the gating table, one group per style");
+  r.figure(first + "/learning_curves.png", "best reward against episodes, per style");
+  if (folders.size() > 1) {
+    r.md << "Every seed's figures:";
+    for (const auto& f : folders) {
+      const std::string folder = f.get<std::string>();
+      r.md << " [" << folder.substr(folder.rfind('/') + 1) << "](" << folder << "/fig8_trajectories.png)";
+    }
+    r.md << "\n\n";
+  }
+}
+
+// The verdict on "pre-training speeds up every target", from the targets' medians.
+void pretraining_verdict(Report& r, const PretrainingEffect& effect, const nlohmann::json& fit) {
+  std::vector<std::string> faster, slower, same;
+  auto among = [](const std::vector<std::string>& list, const std::string& t) {
+    return std::find(list.begin(), list.end(), t) != list.end();
+  };
+  for (const auto& t : effect.targets) {
+    if (among(effect.faster, t)) faster.push_back(t);
+    if (among(effect.slower, t)) slower.push_back(t);
+    if (among(effect.same, t)) same.push_back(t);
+  }
+  const std::size_t compared = faster.size() + slower.size() + same.size();
+  if (compared == 0) {
+    r.md << "- Pre-training: not compared (this run lacks one of the two scenarios).\n";
+    return;
+  }
+  r.md << "- Pre-training speeds up every target (the paper): "
+       << (faster.size() == compared ? "**reproduced**"
+           : faster.empty()          ? "**not reproduced**"
+                                     : "**partly**")
+       << ". Pretrained faster than scratch for " << join(faster, "none");
+  if (!slower.empty()) r.md << "; slower for " << join(slower, "none");
+  if (!same.empty()) r.md << "; equal for " << join(same, "none");
+  const std::vector<std::string> at_limit = targets_at_limit(fit.at("table"), effect.targets, fit.at("experiment"));
+  if (!at_limit.empty())
+    r.md << " (median at the epoch limit, in both scenarios or one, for " << join(at_limit, "none") << ")";
+  r.md << ".\n";
+}
+
+// The snake claims: turn directions, going straight, re-use of earlier sub-controllers.
+void snake_verdict(Report& r, const nlohmann::json& ss) {
+  const nlohmann::json& per_style = ss.at("per_style");
+  auto median_of = [&](const char* style, const char* field) {
+    return report_number(number_of(per_style[style][field]["median"], field));
+  };
+  if (per_style.contains("left"))
+    r.md << "- Turning left: s > 0 in " << ss.at("left_turns_with_s_positive") << " of " << ss.at("left_turns")
+         << " runs, median heading " << median_of("left", "heading_degrees") << " deg.\n";
+  if (per_style.contains("right"))
+    r.md << "- Turning right: s < 0 in " << ss.at("right_turns_with_s_negative") << " of " << ss.at("right_turns")
+         << " runs, median heading " << median_of("right", "heading_degrees") << " deg.\n";
+  if (per_style.contains("straight"))
+    r.md << "- Going straight: median d " << median_of("straight", "distance")
+         << " m; the paper's reward for it counts distance in any direction (median s " << median_of("straight", "side")
+         << " m, median heading " << median_of("straight", "heading_degrees") << " deg).\n";
+  if (ss.at("styles").size() >= 3) {
+    const std::string third = ss.at("styles")[2].get<std::string>();
+    r.md << "- Re-use (Fig. 9: \"the third task adjusts parameters of the 3rd sub-controller, but also re-uses both "
+            "the 1st and 2nd\"): the "
+         << third << " row gives weight >= 0.05 to every earlier sub-controller in "
+         << per_style[third]["reuses_every_earlier"] << " of " << per_style[third]["runs"] << " runs.\n";
+  }
+}
+
+void does_it_reproduce(Report& r, const nlohmann::json& paper, const PretrainingEffect& effect,
+                       const std::vector<std::string>& claim_lines) {
+  const nlohmann::json& ss = paper.at("snake").at("summary");
+  r.md << "## Does it reproduce?\n\nComputed from the tables above (medians over "
+       << dump_value(paper.at("settings").at("fit_trials")) << " fit trials and " << ss.at("seeds").size()
+       << " snake seeds):\n\n";
+  pretraining_verdict(r, effect, paper.at("fit"));
+  if (!claim_lines.empty()) r.md << "- The gating table's reading (Fig. 6): " << join(claim_lines, "") << ".\n";
+  snake_verdict(r, ss);
+  if (!paper.at("reduced").empty())
+    r.md << "- This run is smaller than the paper's or differs from it (above): `compctl paper --full` runs the "
+            "paper's sizes.\n";
+  if (!r.missing.empty())
+    r.md << "- Figures missing (gnuplot not installed or failed; their .gp scripts are written next to the data): "
+         << join(r.missing, "") << ".\n";
+}
+
+}  // namespace
+
+std::string paper_report_markdown(const nlohmann::json& paper, const std::string& out) {
+  Report r;
+  r.out = out;
+  how_it_was_made(r, paper);
+  settings_and_seeds(r, paper);
+  const PretrainingEffect effect = experiment1_table(r, paper.at("fit"));
+  const std::vector<std::string> claim_lines = gating_table(r, paper.at("fit").at("summary"));
+  r.figure("fit/fig6_gating.png", "Fig. 6: gating weights after all training (mean over trials)");
+  experiment2_table(r, paper.at("snake"));
+  experiment2_figures(r, paper.at("snake"));
+  does_it_reproduce(r, paper, effect, claim_lines);
+  return r.md.str();
+}
+
+void write_snake_rewards_figure(const std::string& dir, const nlohmann::json& summary) {
+  std::ostringstream data, xtics;
+  data << "# style_index seed reward (one line per run)\n";
+  std::size_t i = 0;
+  for (const auto& name : summary.at("styles")) {
+    const std::string style = name.get<std::string>();
+    const nlohmann::json& all = summary.at("per_style").at(style).at("reward").at("all");
+    for (std::size_t k = 0; k < all.size(); ++k)
+      data << i << ' ' << dump_value(summary.at("seeds")[k]) << ' ' << number_of(all[k], "reward") << '\n';
+    xtics << (i ? ", " : "") << "'" << style << "' " << i;
+    ++i;
+  }
+  write_output(dir, "rewards.dat", data.str());
+  std::ostringstream script;
+  script << "set title 'reward of each style, one point per seed'\nset xrange [-0.5:" << i << "-0.5]\nset xtics ("
+         << xtics.str() << ")\nset ylabel 'reward R'\nset grid ytics\nunset key\n"
+         << "plot 'rewards.dat' using 1:3 with points pt 7 ps 1.2 lc rgb '#1f77b4'\n";
+  render_figure(dir, "rewards", script.str(), 700, 450);
+}
+
+}  // namespace compctl
