@@ -7,11 +7,11 @@
 
 #include <compctl/tasks/function_fitting.hpp>
 
-namespace compctl::cli {
+namespace compctl {
 
 /// Writes the figures' data, scripts and PNGs into out. report is the fit.json content (its summary and,
 /// when present, its forgetting tables are drawn).
 void write_fit_figures(const std::string& out, const FunctionFitting& objective,
                        const std::vector<ScenarioResult>& results, const nlohmann::json& report);
 
-}  // namespace compctl::cli
+}  // namespace compctl

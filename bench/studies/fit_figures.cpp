@@ -7,10 +7,10 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/statistics.hpp>
 
-#include <compctl/studies/gnuplot.hpp>
-#include <compctl/studies/output.hpp>
+#include "gnuplot.hpp"
+#include "output.hpp"
 
-namespace compctl::cli {
+namespace compctl {
 namespace {
 
 std::string number(double x) {
@@ -20,18 +20,21 @@ std::string number(double x) {
 }
 
 // Fig. 4: every function of the first pretrained trial (or the first scratch trial), target dashed.
-void learned_vs_target(const std::string& out, const FunctionFitting& objective, const std::vector<ScenarioResult>& results) {
+void learned_vs_target(const std::string& out, const FunctionFitting& objective,
+                       const std::vector<ScenarioResult>& results) {
   const ScenarioResult* trial = nullptr;
   for (const auto& r : results)
     if (!trial || (r.scenario == "pretrained" && trial->scenario != "pretrained")) trial = &r;
   if (!trial || trial->tasks.empty()) return;
   std::ostringstream data;
-  data << "# t phase, then per function: target learned (" << trial->scenario << " trial, seed " << trial->seed << ")\n";
+  data << "# t phase, then per function: target learned (" << trial->scenario << " trial, seed " << trial->seed
+       << ")\n";
   const Eigen::VectorXd& phases = objective.phases();
   for (Eigen::Index t = 0; t < phases.size(); ++t) {
     data << t << ' ' << number(phases[t]);
     for (const auto& task : trial->tasks)
-      data << ' ' << number(objective.target(task.task)[t]) << ' ' << number(task.outputs.size() ? task.outputs(0, t) : NAN);
+      data << ' ' << number(objective.target(task.task)[t]) << ' '
+           << number(task.outputs.size() ? task.outputs(0, t) : NAN);
     data << '\n';
   }
   write_output(out, "fig4_learned_vs_target.dat", data.str());
@@ -53,8 +56,8 @@ void learned_vs_target(const std::string& out, const FunctionFitting& objective,
 
 // Fig. 5: epochs per function and scenario, bars at the median, error bars from q1 to q3, and the epoch limit
 // drawn across: a bar that ends on it is a median trial that never reached the threshold.
-void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& results, const std::vector<std::string>& names,
-                 const nlohmann::json& epoch_limit) {
+void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& results,
+                 const std::vector<std::string>& names, const nlohmann::json& epoch_limit) {
   std::ostringstream data;
   data << "# function scratch_median q1 q3 pretrained_median q1 q3 (epochs; NaN where the scenario lacks it)\n";
   for (const auto& name : names) {
@@ -65,8 +68,9 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
         if (r.scenario == scenario)
           for (const auto& t : r.tasks)
             if (t.name == name) epochs.push_back(static_cast<double>(t.epochs));
-      data << ' ' << number(median(epochs)) << ' ' << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.25))
-           << ' ' << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.75));
+      data << ' ' << number(median(epochs)) << ' '
+           << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.25)) << ' '
+           << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.75));
     }
     data << '\n';
   }
@@ -82,8 +86,9 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
     script << "set yrange [*:" << number(top) << "]\n"
            << "set arrow from graph 0, first " << limit << " to graph 1, first " << limit
            << " nohead dt 2 lw 2 lc rgb '#d62728' front\n"
-           << "set label 'epoch limit " << limit << ": a bar up to it did not reach the threshold' at graph 0.99, first "
-           << limit << " * 1.25 right tc rgb '#d62728' front\n";
+           << "set label 'epoch limit " << limit
+           << ": a bar up to it did not reach the threshold' at graph 0.99, first " << limit
+           << " * 1.25 right tc rgb '#d62728' front\n";
   }
   script << "plot 'fig5_epochs.dat' using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4', '' using 5:6:7 title "
             "'pretrained on B1-B3' lc rgb '#2ca02c'\n";
@@ -100,14 +105,17 @@ void gating_table(const std::string& out, const nlohmann::json& report) {
   data << "# row function, then the mean gating weight of each sub-controller (NaN: not yet trained)\n";
   for (Eigen::Index r = 0; r < table.rows(); ++r) {
     data << names[static_cast<std::size_t>(r)].get<std::string>();
-    for (Eigen::Index c = 0; c < table.cols(); ++c) data << ' ' << (c <= r ? number(std::max(table(r, c), 1e-12)) : "NaN");
+    for (Eigen::Index c = 0; c < table.cols(); ++c)
+      data << ' ' << (c <= r ? number(std::max(table(r, c), 1e-12)) : "NaN");
     data << '\n';
   }
   write_output(out, "fig6_gating.dat", data.str());
   std::ostringstream script;
   script << "set title 'gating weights after all training (mean over trials), log scale'\nset style data histogram\n"
-            "set style histogram cluster gap 1\nset style fill solid 0.8 border -1\nset logscale y\nset yrange [1e-4:1.5]\n"
-            "set ylabel 'weight w_{ks}'\nset xlabel 'task (gating row)'\nset grid ytics\nset key outside right title 'sub-controller'\nplot ";
+            "set style histogram cluster gap 1\nset style fill solid 0.8 border -1\nset logscale y\nset yrange "
+            "[1e-4:1.5]\n"
+            "set ylabel 'weight w_{ks}'\nset xlabel 'task (gating row)'\nset grid ytics\nset key outside right title "
+            "'sub-controller'\nplot ";
   for (Eigen::Index c = 0; c < table.cols(); ++c)
     script << (c ? ", " : "") << "'fig6_gating.dat' using " << c + 2 << (c ? "" : ":xtic(1)") << " title '"
            << names[static_cast<std::size_t>(c)].get<std::string>() << "'";
@@ -125,14 +133,16 @@ void forgetting(const std::string& out, const nlohmann::json& report) {
   data << " (seed " << table["seed"] << ")\n";
   for (std::size_t j = 0; j < table["tasks"].size(); ++j) {
     data << table["tasks"][j].get<std::string>();
-    for (const auto& row : table["rows"]) data << ' ' << number(std::max(double_from_json(row["after_all"][j], "after_all"), 1e-6));
+    for (const auto& row : table["rows"])
+      data << ' ' << number(std::max(double_from_json(row["after_all"][j], "after_all"), 1e-6));
     data << '\n';
   }
   write_output(out, "forgetting.dat", data.str());
   std::ostringstream script;
   script << "set title 'error on each function after all training (seed " << table["seed"]
          << "): does it forget?'\nset style data histogram\nset style histogram cluster gap 1\n"
-            "set style fill solid 0.8 border -1\nset logscale y\nset ylabel 'sum of squared errors'\nset grid ytics\nset key top left\nplot ";
+            "set style fill solid 0.8 border -1\nset logscale y\nset ylabel 'sum of squared errors'\nset grid "
+            "ytics\nset key top left\nplot ";
   std::size_t i = 0;
   for (const auto& row : table["rows"]) {
     script << (i ? ", " : "") << "'forgetting.dat' using " << i + 2 << (i ? "" : ":xtic(1)") << " title '"
@@ -145,8 +155,8 @@ void forgetting(const std::string& out, const nlohmann::json& report) {
 
 }  // namespace
 
-void write_fit_figures(const std::string& out, const FunctionFitting& objective, const std::vector<ScenarioResult>& results,
-                       const nlohmann::json& report) {
+void write_fit_figures(const std::string& out, const FunctionFitting& objective,
+                       const std::vector<ScenarioResult>& results, const nlohmann::json& report) {
   std::vector<std::string> names;
   for (std::size_t j = 0; j < objective.task_count(); ++j) names.push_back(objective.task_name(j));
   learned_vs_target(out, objective, results);
@@ -156,4 +166,4 @@ void write_fit_figures(const std::string& out, const FunctionFitting& objective,
   forgetting(out, report);
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl
