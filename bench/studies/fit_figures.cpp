@@ -1,5 +1,6 @@
 #include "fit_figures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -90,8 +91,19 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
            << ": a bar up to it did not reach the threshold' at graph 0.99, first " << limit
            << " * 1.25 right tc rgb '#d62728' front\n";
   }
-  script << "plot 'fig5_epochs.dat' using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4', '' using 5:6:7 title "
-            "'pretrained on B1-B3' lc rgb '#2ca02c'\n";
+  // Only the scenarios that ran: gnuplot refuses a histogram column of NaN alone.
+  const auto ran = [&](const std::string& scenario) {
+    return std::any_of(results.begin(), results.end(), [&](const ScenarioResult& r) { return r.scenario == scenario; });
+  };
+  std::vector<std::string> plots;
+  if (ran("scratch")) plots.push_back("using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4'");
+  if (ran("pretrained"))
+    plots.push_back(std::string("using 5:6:7") + (plots.empty() ? ":xtic(1)" : "") +
+                    " title 'pretrained on B1-B3' lc rgb '#2ca02c'");
+  if (plots.empty()) return;
+  script << "plot 'fig5_epochs.dat' " << plots[0];
+  for (std::size_t i = 1; i < plots.size(); ++i) script << ", '' " << plots[i];
+  script << '\n';
   render_figure(out, "fig5_epochs", script.str());
 }
 

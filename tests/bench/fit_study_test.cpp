@@ -3,6 +3,7 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/studies/fit.hpp>
+#include <compctl/studies/gnuplot.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -167,6 +168,11 @@ TEST(FitStudy, BaselinesGiveAForgettingTablePerSeedAndTheFilesAreWritten) {
   EXPECT_TRUE(fs::exists(dir / "summary.txt"));
   EXPECT_TRUE(fs::exists(dir / "forgetting.dat"));
   EXPECT_TRUE(fs::exists(dir / "fig6_gating.gp"));
+  // Only the pretrained scenario ran: its epochs figure still renders (a NaN-only scratch column would not).
+  if (gnuplot_available()) {
+    EXPECT_FALSE(fs::exists(dir / "fig5_epochs.gp.log"));  // gnuplot's errors, removed when it succeeds
+    EXPECT_GT(fs::file_size(dir / "fig5_epochs.png"), 0u);
+  }
   fs::remove_all(dir);
 }
 
