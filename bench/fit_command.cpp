@@ -1,7 +1,7 @@
 // compctl fit: the paper's first experiment (incremental learning of periodic functions): flags -> FitSpec ->
 // fit_study() -> fit.json, CSV, summary table and figures (bench/studies/fit.hpp).
-#include <compctl/core/error.hpp>
 #include <compctl/studies/fit.hpp>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 

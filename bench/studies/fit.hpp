@@ -18,10 +18,10 @@ using FitTrialStates = std::map<std::string, std::vector<std::optional<TrialStat
 
 /// What a fit study asks for.
 struct FitSpec {
-  FittingExperiment experiment;                                 ///< the paper's settings unless changed
-  int trials = 25;                                              ///< trial i (0-based) uses seed first_seed + i
-  std::uint64_t first_seed = 1;                                 ///<
-  int threads = 2;                                              ///< trials run in parallel; same bits for any count
+  FittingExperiment experiment;  ///< the paper's settings; optimiser cma-es (compctl fit: rbm-es)
+  int trials = 25;               ///< trial i (0-based) uses seed first_seed + i
+  std::uint64_t first_seed = 1;  ///< trial 0's seed
+  int threads = 2;               ///< trials run in parallel; same bits for any count
   std::vector<std::string> scenarios{"scratch", "pretrained"};  ///< each at most once
   int baselines = 0;             ///< the monolithic baselines on the first this many seeds (needs "pretrained")
   FitTrialStates resume;         ///< a resume: read_fit_checkpoint() of a saved state (empty: start afresh)
