@@ -141,23 +141,19 @@ void check_fit_spec(const FitSpec& spec) {
   if (spec.trials < 1) throw ConfigError("trials", std::to_string(spec.trials), "must be >= 1");
   if (spec.threads < 1) throw ConfigError("threads", std::to_string(spec.threads), "must be >= 1");
   if (spec.scenarios.empty()) throw ConfigError("scenarios", "''", "must name at least one scenario");
-  for (std::size_t i = 0; i < spec.scenarios.size(); ++i) {
-    const std::string& s = spec.scenarios[i];
+  const auto named = [&](const std::string& s) { return std::count(spec.scenarios.begin(), spec.scenarios.end(), s); };
+  for (const auto& s : spec.scenarios) {
     if (s != "scratch" && s != "pretrained")
       throw ConfigError("scenarios", "'" + s + "'", "must be scratch or pretrained");
-    if (std::find(spec.scenarios.begin(), spec.scenarios.begin() + static_cast<std::ptrdiff_t>(i), s) !=
-        spec.scenarios.begin() + static_cast<std::ptrdiff_t>(i))
-      throw ConfigError("scenarios", "'" + s + "'", "is named twice: its trials would count twice");
+    if (named(s) > 1) throw ConfigError("scenarios", "'" + s + "'", "is named twice: its trials would count twice");
   }
   if (spec.baselines < 0 || spec.baselines > spec.trials)
     throw ConfigError("baselines", std::to_string(spec.baselines),
                       "must be in [0, " + std::to_string(spec.trials) + "] (the trials)");
-  if (spec.baselines > 0 &&
-      std::find(spec.scenarios.begin(), spec.scenarios.end(), "pretrained") == spec.scenarios.end())
+  if (spec.baselines > 0 && named("pretrained") == 0)
     throw ConfigError("baselines", std::to_string(spec.baselines), "needs the pretrained scenario");
   for (const auto& [scenario, states] : spec.resume) {
-    if (std::find(spec.scenarios.begin(), spec.scenarios.end(), scenario) == spec.scenarios.end())
-      throw ConfigError("resume", scenario, "is not one of the scenarios");
+    if (named(scenario) == 0) throw ConfigError("resume", scenario, "is not one of the scenarios");
     if (states.size() != static_cast<std::size_t>(spec.trials))
       throw ConfigError("resume." + scenario, std::to_string(states.size()) + " trials",
                         "must list " + std::to_string(spec.trials));
