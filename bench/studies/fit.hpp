@@ -54,7 +54,7 @@ struct FitResult {
   nlohmann::json forgetting_json() const;
 };
 
-/// What fit_study() tells as it goes; every callback may be empty and is called by one thread at a time.
+/// What fit_study() tells as it goes; each may be empty, and is called by one thread at a time (maybe a worker).
 struct FitCallbacks {
   std::function<void(const std::string&)> progress;  ///< a status line that the next one replaces
   std::function<void(const std::string&)> line;      ///< a line to keep
