@@ -36,17 +36,15 @@ SnakeCheckpointing::SnakeCheckpointing(CheckpointSession& session, const SnakeEx
   if (resumed_->finished) session.write(nlohmann::json{{"training", resumed_->to_json()}});
 }
 
-SnakeTrainingOptions SnakeCheckpointing::options(LearnerCallback callback) const {
-  SnakeTrainingOptions options;
-  options.callback = std::move(callback);
-  if (!session_->active()) return options;
-  if (resumed_) options.resume = &*resumed_;
-  options.save_every = session_->checkpoint().every();
+SnakeStudyCallbacks SnakeCheckpointing::callbacks() const {
+  SnakeStudyCallbacks callbacks;
+  if (!session_->active()) return callbacks;
+  callbacks.save_every = session_->checkpoint().every();
   CheckpointSession* session = session_;
-  options.save = [session](const SnakeTrainingState& state) {
+  callbacks.save = [session](const SnakeTrainingState& state) {
     session->write(nlohmann::json{{"training", state.to_json()}});
   };
-  return options;
+  return callbacks;
 }
 
 std::string SnakeCheckpointing::summary() const {

@@ -1,6 +1,7 @@
 #pragma once
 /// compctl snake's checkpoints: the training state, written during and after every style (the flags and session:
 /// bench/checkpointing.hpp). Usage: docs/checkpoints.md.
+#include <compctl/studies/snake.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -35,9 +36,9 @@ class SnakeCheckpointing {
   /// is written again at once, with this resume's settings. The session must outlive this.
   SnakeCheckpointing(CheckpointSession& session, const SnakeExperiment& experiment, std::uint64_t seed);
 
-  /// train_snake()'s options: callback, and when the session is active the resume state and a save into the
-  /// checkpoint every N generations and after every style.
-  SnakeTrainingOptions options(LearnerCallback callback) const;
+  /// snake_study()'s checkpoint hooks: when the session is active, a save into the checkpoint every N generations
+  /// and after every style; none otherwise.
+  SnakeStudyCallbacks callbacks() const;
   /// "checkpoint DIR/checkpoint.json\n" when active, and on resume "resumed with N finished styles and G
   /// generations of STYLE under way\n"; "" when inactive.
   std::string summary() const;

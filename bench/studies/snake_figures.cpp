@@ -1,4 +1,4 @@
-#include "snake_figures.hpp"
+#include <compctl/studies/snake_figures.hpp>
 
 #include <cstdio>
 #include <sstream>
@@ -6,7 +6,7 @@
 #include <compctl/studies/gnuplot.hpp>
 #include <compctl/studies/output.hpp>
 
-namespace compctl::cli {
+namespace compctl {
 namespace {
 
 std::string number(double x) {
@@ -169,4 +169,4 @@ void write_steered_figure(const std::string& out, const std::string& stem, const
   render_figure(out, stem, script.str(), 900, 700);
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl

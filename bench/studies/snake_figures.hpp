@@ -6,7 +6,7 @@
 #include <compctl/tasks/snake_schedule.hpp>
 #include <string>
 
-namespace compctl::cli {
+namespace compctl {
 
 /// Writes fig8_trajectories, fig9_gating and learning_curves (.dat, .gp and .png) into out.
 void write_snake_figures(const std::string& out, const SnakeTrainingResult& result);
@@ -20,4 +20,4 @@ void write_play_figure(const std::string& out, const std::string& title, const S
 void write_steered_figure(const std::string& out, const std::string& stem, const std::string& title,
                           const SnakeSteeredRun& run);
 
-}  // namespace compctl::cli
+}  // namespace compctl

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace compctl::cli {
+namespace compctl {
 
 /// One run of the page, with the name its selector shows.
 struct SnakeReplayRun {
@@ -31,4 +31,4 @@ void write_snake_html(const std::string& path, const std::string& flag, const st
                       const std::vector<SnakeReplayRun>& runs, const CompositionalController& controller,
                       const SnakeDefinition& snake);
 
-}  // namespace compctl::cli
+}  // namespace compctl

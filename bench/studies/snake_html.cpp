@@ -1,11 +1,11 @@
-#include "snake_html.hpp"
+#include <compctl/studies/snake_html.hpp>
 
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <stdexcept>
 
-namespace compctl::cli {
+namespace compctl {
 namespace {
 
 double rounded(double x) { return std::isfinite(x) ? std::round(x * 1e5) / 1e5 : 0.0; }
@@ -240,4 +240,4 @@ void write_snake_html(const std::string& path, const std::string& flag, const st
   }
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl
