@@ -25,23 +25,12 @@ std::optional<std::string> text_of(const Settings& settings, const char* key) {
   return settings.has(key) ? std::optional<std::string>(settings.text(key, "")) : std::nullopt;
 }
 
-// What error messages call the specs' fields: the flag (or --config entry) each comes from.
-SnakeFieldNames field_names(const Settings& settings) {
-  SnakeFieldNames names{{"experiment", settings.source("snake")},
-                        {"controller", settings.source("play")},
-                        {"goal", settings.source("goto")}};
-  for (const char* key : {"styles", "reward_mode", "episodes", "threads", "style", "schedule", "blend", "goal_radius",
-                          "time_limit", "turn_on", "turn_off", "decide_every", "max_turn", "escape_time"})
-    names[key] = settings.source(key);
-  return names;
-}
-
-// With --html FILE.html: the browser replay of runs.
-void write_page(const Settings& settings, const std::string& title, const std::vector<SnakeReplayRun>& runs,
-                const CompositionalController& controller, const SnakeDefinition& snake) {
+// With --html FILE.html: the browser replay of the run(s).
+template <class Result>
+void write_page(const Settings& settings, const Result& result) {
   if (!settings.has("html")) return;
   const std::string path = settings.text("html", "");
-  write_snake_html(path, settings.source("html"), title, runs, controller, snake);
+  write_snake_page(path, settings.source("html"), result);
   std::printf("written %s\n", path.c_str());
 }
 
@@ -57,7 +46,7 @@ SnakeStudySpec study_spec(const Settings& settings) {
   spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   spec.out = settings.text("out", "results/snake");
   spec.replays = settings.has("html");
-  spec.names = field_names(settings);
+  spec.names = [&settings](const std::string& key) { return settings.source(key); };
   return spec;
 }
 
@@ -79,8 +68,7 @@ nlohmann::json train(const Settings& given, const CheckpointFlags& checkpoint, b
   callbacks.line = [&](const std::string& text) { progress.line(text); };
   const SnakeStudyResult result = snake_study(spec, callbacks);
   write_snake_files(spec.out, result);
-  write_page(settings, "training, seed " + std::to_string(spec.seed), result.replays, result.training.controller,
-             result.experiment.locomotion.snake);
+  write_page(settings, result);
   std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
               result.table().c_str(), result.seconds, spec.threads, spec.out.c_str());
   std::printf("%s", checkpointing.summary().c_str());
@@ -106,7 +94,7 @@ SnakePlaySpec play_spec(const Settings& settings) {
   spec.escape_time = settings.number("escape_time");
   if (settings.has("decide_every")) spec.decide_every = settings.integer("decide_every", 1, 1, 1000000);
   spec.replays = settings.has("html");
-  spec.names = field_names(settings);
+  spec.names = [&settings](const std::string& key) { return settings.source(key); };
   return spec;
 }
 
@@ -124,7 +112,7 @@ void play(const Settings& settings, const CheckpointFlags& checkpoint) {
   write_snake_play_files(out, result);
   std::printf("%swritten %s/%s.json and %s.png\n", result.text.c_str(), out.c_str(), result.stem.c_str(),
               result.stem.c_str());
-  write_page(settings, result.page_title, result.replays, result.controller, result.settings.snake);
+  write_page(settings, result);
 }
 
 struct SnakeCommand {

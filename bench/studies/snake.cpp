@@ -7,6 +7,7 @@
 #include <compctl/studies/snake.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -25,10 +26,7 @@ std::string fixed(double x, int decimals) {
   return buffer;
 }
 
-std::string name_of(const SnakeFieldNames& names, const std::string& field) {
-  const auto it = names.find(field);
-  return it == names.end() ? field : it->second;
-}
+std::string name_of(const SnakeFieldNames& names, const std::string& key) { return names ? names(key) : key; }
 
 // The reward mode, checked against its own field name, then written into the episode settings.
 void apply_reward_mode(const std::optional<std::string>& mode, const std::string& field, nlohmann::json& locomotion) {
@@ -76,8 +74,7 @@ Loaded load(const SnakePlaySpec& spec) {
   try {
     file = read_json_file(path);
   } catch (const ConfigError& e) {
-    throw ConfigError(name_of(spec.names, "controller"), "'" + path + "'",
-                      std::string("the controller file: ") + e.what());
+    throw ConfigError(name_of(spec.names, "play"), "'" + path + "'", std::string("the controller file: ") + e.what());
   }
   CompositionalController controller;
   try {
@@ -252,7 +249,7 @@ SnakePlayResult play_schedule(const SnakePlaySpec& spec) {
 // The goal and its rule from spec (angles given in degrees), checked.
 SnakeGoal goal_of(const SnakePlaySpec& spec) {
   const std::string& text = *spec.goal;
-  const std::string field = name_of(spec.names, "goal");
+  const std::string field = name_of(spec.names, "goto");
   const char* why = "must be X,Y in metres (the snake's initial frame: x forward, y left)";
   const auto comma = text.find(',');
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
@@ -298,7 +295,7 @@ SnakePlayResult play_goal(const SnakePlaySpec& spec) {
     throw ConfigError(name_of(spec.names, "escape_time"), fixed(escape, 3), "must be in (0, 3600] seconds");
   const double blend = blend_of(spec);
   const Loaded loaded = load(spec);
-  require_rows(name_of(spec.names, "goal"), nlohmann::json(*spec.goal).dump(), loaded,
+  require_rows(name_of(spec.names, "goto"), nlohmann::json(*spec.goal).dump(), loaded,
                {SnakeStyle::straight, SnakeStyle::left, SnakeStyle::right});
   goal.rule.escape_steps =
       std::max(1, static_cast<int>(std::lround(escape / loaded.objective.settings().snake.control_step)));
@@ -337,7 +334,7 @@ SnakeExperiment plan_snake_study(const SnakeStudySpec& spec) {
   // The experiment: the defaults, then spec.experiment, then the spec's own fields.
   nlohmann::json experiment = spec.experiment;
   if (!experiment.is_object())
-    throw ConfigError(name_of(spec.names, "experiment"), experiment.dump(), "must be a JSON object");
+    throw ConfigError(name_of(spec.names, "snake"), experiment.dump(), "must be a JSON object");
   nlohmann::json learner = nlohmann::json::object();
   if (experiment.contains("learner")) {
     if (!experiment["learner"].is_object())
@@ -390,6 +387,7 @@ SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbac
   result.seed = spec.seed;
   result.threads = spec.threads;
   result.out = spec.out;
+  if (spec.replays) result.page_title = "training, seed " + std::to_string(spec.seed);
   if (spec.replays)
     for (const SnakeStyleResult& s : result.training.styles)
       result.replays.push_back({to_string(s.style) + " (reward " + short_number(s.episode.reward) + ")",
@@ -444,30 +442,35 @@ void write_snake_files(const std::string& dir, const SnakeStudyResult& result) {
   write_output(dir, "summary.txt", result.table());
 }
 
+void write_snake_page(const std::string& path, const std::string& field, const SnakeStudyResult& result) {
+  write_snake_html(path, field, result.page_title, result.replays, result.training.controller,
+                   result.experiment.locomotion.snake);
+}
+
 SnakePlayResult play_snake(const SnakePlaySpec& spec) {
   const SnakeFieldNames& n = spec.names;
   const int modes = (spec.style ? 1 : 0) + (spec.schedule ? 1 : 0) + (spec.goal ? 1 : 0);
   if (modes == 0)
     throw ConfigError(name_of(n, "style"), "missing",
-                      name_of(n, "controller") + " needs the style to replay (straight, left or right), or " +
-                          name_of(n, "schedule") + " or " + name_of(n, "goal"));
+                      name_of(n, "play") + " needs the style to replay (straight, left or right), or " +
+                          name_of(n, "schedule") + " or " + name_of(n, "goto"));
   if (modes > 1)
-    throw ConfigError(name_of(n, "controller"),
-                      name_of(n, "style") + ", " + name_of(n, "schedule") + " and " + name_of(n, "goal") + " together",
+    throw ConfigError(name_of(n, "play"),
+                      name_of(n, "style") + ", " + name_of(n, "schedule") + " and " + name_of(n, "goto") + " together",
                       "needs exactly one of " + name_of(n, "style") + " S, " + name_of(n, "schedule") +
-                          " STYLE:SECONDS,... or " + name_of(n, "goal") + " X,Y");
+                          " STYLE:SECONDS,... or " + name_of(n, "goto") + " X,Y");
   if (spec.blend && spec.style)
     throw ConfigError(name_of(n, "blend"), nlohmann::json(*spec.blend).dump(),
-                      "is for " + name_of(n, "schedule") + " and " + name_of(n, "goal") + " (" + name_of(n, "style") +
+                      "is for " + name_of(n, "schedule") + " and " + name_of(n, "goto") + " (" + name_of(n, "style") +
                           " holds one row)");
   if (!spec.goal) {
     const std::pair<const char*, std::optional<double>> goal_only[] = {
         {"goal_radius", spec.goal_radius}, {"time_limit", spec.time_limit}, {"turn_on", spec.turn_on},
         {"turn_off", spec.turn_off},       {"max_turn", spec.max_turn},     {"escape_time", spec.escape_time}};
     for (const auto& [field, value] : goal_only)
-      if (value) throw ConfigError(name_of(n, field), nlohmann::json(*value).dump(), "is for " + name_of(n, "goal"));
+      if (value) throw ConfigError(name_of(n, field), nlohmann::json(*value).dump(), "is for " + name_of(n, "goto"));
     if (spec.decide_every)
-      throw ConfigError(name_of(n, "decide_every"), std::to_string(*spec.decide_every), "is for " + name_of(n, "goal"));
+      throw ConfigError(name_of(n, "decide_every"), std::to_string(*spec.decide_every), "is for " + name_of(n, "goto"));
   }
   if (spec.schedule) return play_schedule(spec);
   if (spec.goal) return play_goal(spec);
@@ -482,6 +485,10 @@ void write_snake_play_files(const std::string& dir, const SnakePlayResult& resul
     write_play_figure(dir, result.figure_title, *result.episode);
   else if (result.run)
     write_steered_figure(dir, result.stem, result.figure_title, *result.run);
+}
+
+void write_snake_page(const std::string& path, const std::string& field, const SnakePlayResult& result) {
+  write_snake_html(path, field, result.page_title, result.replays, result.controller, result.settings.snake);
 }
 
 }  // namespace compctl

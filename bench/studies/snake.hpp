@@ -7,7 +7,6 @@
 #include <compctl/tasks/snake_schedule.hpp>
 #include <cstdint>
 #include <functional>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -15,8 +14,9 @@
 
 namespace compctl {
 
-/// What an error message calls each spec field (e.g. "styles" -> "--styles"); the field's own name when absent.
-using SnakeFieldNames = std::map<std::string, std::string>;
+/// What an error message calls a setting, by its key in `compctl snake`'s settings (e.g. "styles" -> "--styles"; the
+/// keys of experiment, controller and goal are "snake", "play" and "goto"); the key itself when empty.
+using SnakeFieldNames = std::function<std::string(const std::string& key)>;
 
 /// What a training asks for: SnakeExperiment's settings with the optional fields laid over.
 struct SnakeStudySpec {
@@ -52,7 +52,8 @@ struct SnakeStudyResult {
   std::string out;
   SnakeTrainingResult training;
   double seconds = 0;
-  std::vector<SnakeReplayRun> replays;  ///< with spec.replays: each style's kept episode again, with poses
+  std::string page_title;               ///< with spec.replays: the page and its runs
+  std::vector<SnakeReplayRun> replays;  ///< each style's kept episode again, with poses
 
   /// snake.json (without "build").
   nlohmann::json to_json() const;
@@ -68,6 +69,9 @@ SnakeExperiment plan_snake_study(const SnakeStudySpec& spec);
 SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks = {});
 /// Writes dir/snake.json (with "build"), controller.json, summary.txt and the figures.
 void write_snake_files(const std::string& dir, const SnakeStudyResult& result);
+
+/// Writes the browser replay of result.replays (spec.replays) to path; ConfigError naming field when it cannot.
+void write_snake_page(const std::string& path, const std::string& field, const SnakeStudyResult& result);
 
 /// What a replay of a saved controller asks for: exactly one of style, schedule and goal.
 struct SnakePlaySpec {
@@ -107,5 +111,7 @@ struct SnakePlayResult {
 SnakePlayResult play_snake(const SnakePlaySpec& spec);
 /// Writes dir/<stem>.json (with "build") and the figure <stem>.dat, .gp, .png.
 void write_snake_play_files(const std::string& dir, const SnakePlayResult& result);
+/// Writes the browser replay of result.replays (spec.replays) to path; ConfigError naming field when it cannot.
+void write_snake_page(const std::string& path, const std::string& field, const SnakePlayResult& result);
 
 }  // namespace compctl

@@ -2,6 +2,7 @@
 // control steps per style), its summary, checkpoint hooks, and the replays of its controller.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/studies/snake.hpp>
 #include <filesystem>
@@ -44,6 +45,13 @@ nlohmann::json results_of(const SnakeStudyResult& result) {
   }
   j.erase("settings");
   return j;
+}
+
+// Names as the program's flags: "goal_radius" -> "--goal-radius".
+std::string flag_of(const std::string& key) {
+  std::string flag = "--" + key;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return flag;
 }
 
 // One tiny training on two threads, shared by the tests.
@@ -93,7 +101,7 @@ TEST_F(SnakeStudy, SummaryHasAHeaderAndOneRowPerStyleInTrainingOrder) {
 TEST(SnakeStudySpec, BadStyleIsAConfigErrorNamingTheFieldBeforeAnyWork) {
   SnakeStudySpec spec = tiny_spec(1);
   spec.styles = {"left", "up"};
-  spec.names = {{"styles", "--styles"}};
+  spec.names = flag_of;
   int generations = 0;
   SnakeStudyCallbacks callbacks;
   callbacks.progress = [&](const std::string&) { ++generations; };
@@ -171,7 +179,7 @@ TEST_F(SnakeStudy, PlayReplaysTheTrainedEpisodesBitForBitAndSchedulesAsTheStyle)
 TEST(SnakePlaySpec, ModeErrorsComeBeforeTheControllerFileIsRead) {
   SnakePlaySpec spec;
   spec.controller = "/nonexistent/controller.json";
-  spec.names = {{"style", "--style"}, {"controller", "--play"}};
+  spec.names = flag_of;
   try {
     compctl::play_snake(spec);
     FAIL() << "no mode given, yet it played";
@@ -183,7 +191,6 @@ TEST(SnakePlaySpec, ModeErrorsComeBeforeTheControllerFileIsRead) {
   EXPECT_THROW(compctl::play_snake(spec), ConfigError);
   spec.style.reset();
   spec.goal_radius = 0;  // a bad goal is named before the file is read
-  spec.names["goal_radius"] = "--goal-radius";
   try {
     compctl::play_snake(spec);
     FAIL();
