@@ -31,7 +31,7 @@ struct SnakeStudySpec {
   std::string out;                           ///< the results folder, recorded in snake.json
   bool replays = false;                      ///< also each style's kept episode with the poses a browser page draws
   std::optional<SnakeTrainingState> resume;  ///< go on from this checkpoint state (of the same experiment and seed)
-  SnakeFieldNames names;
+  SnakeFieldNames names;                     ///< what error messages call the fields (empty: their keys)
 };
 
 /// What snake_study() tells as it goes; every member may be empty.
@@ -84,8 +84,8 @@ struct SnakePlaySpec {
   std::optional<double> blend;          ///< schedule, goal: seconds of the move between rows (default 0)
   std::optional<double> goal_radius, time_limit, turn_on, turn_off, max_turn, escape_time;  ///< goal; degrees
   std::optional<std::int64_t> decide_every;                                                 ///< goal
-  bool replays = false;  ///< also the run with the poses a browser page draws
-  SnakeFieldNames names;
+  bool replays = false;   ///< also the run with the poses a browser page draws
+  SnakeFieldNames names;  ///< what error messages call the fields (empty: their keys)
 };
 
 /// A replay's results.
