@@ -387,12 +387,13 @@ SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbac
   result.seed = spec.seed;
   result.threads = spec.threads;
   result.out = spec.out;
-  if (spec.replays) result.page_title = "training, seed " + std::to_string(spec.seed);
-  if (spec.replays)
-    for (const SnakeStyleResult& s : result.training.styles)
-      result.replays.push_back({to_string(s.style) + " (reward " + short_number(s.episode.reward) + ")",
-                                run_snake_style(objective, result.training.controller, s.style,
-                                                experiment.locomotion.episode.control_steps, true)});
+  if (!spec.replays) return result;
+  // Each style's kept episode again, with the segment poses the page draws (the same bits: run_snake_style).
+  result.page_title = "training, seed " + std::to_string(spec.seed);
+  for (const SnakeStyleResult& s : result.training.styles)
+    result.replays.push_back({to_string(s.style) + " (reward " + short_number(s.episode.reward) + ")",
+                              run_snake_style(objective, result.training.controller, s.style,
+                                              experiment.locomotion.episode.control_steps, true)});
   return result;
 }
 
