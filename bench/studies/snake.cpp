@@ -461,7 +461,7 @@ SnakePlayResult play_snake(const SnakePlaySpec& spec) {
                       "needs exactly one of " + name_of(n, "style") + " S, " + name_of(n, "schedule") +
                           " STYLE:SECONDS,... or " + name_of(n, "goto") + " X,Y");
   if (spec.blend && spec.style)
-    throw ConfigError(name_of(n, "blend"), nlohmann::json(*spec.blend).dump(),
+    throw ConfigError(name_of(n, "blend"), value_text(*spec.blend),
                       "is for " + name_of(n, "schedule") + " and " + name_of(n, "goto") + " (" + name_of(n, "style") +
                           " holds one row)");
   if (!spec.goal) {
@@ -469,7 +469,7 @@ SnakePlayResult play_snake(const SnakePlaySpec& spec) {
         {"goal_radius", spec.goal_radius}, {"time_limit", spec.time_limit}, {"turn_on", spec.turn_on},
         {"turn_off", spec.turn_off},       {"max_turn", spec.max_turn},     {"escape_time", spec.escape_time}};
     for (const auto& [field, value] : goal_only)
-      if (value) throw ConfigError(name_of(n, field), nlohmann::json(*value).dump(), "is for " + name_of(n, "goto"));
+      if (value) throw ConfigError(name_of(n, field), value_text(*value), "is for " + name_of(n, "goto"));
     if (spec.decide_every)
       throw ConfigError(name_of(n, "decide_every"), std::to_string(*spec.decide_every), "is for " + name_of(n, "goto"));
   }
