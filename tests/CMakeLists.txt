@@ -66,6 +66,13 @@ add_test(NAME include_directions_accepted
                  -DALLOWED=core,sims -P ${PROJECT_SOURCE_DIR}/cmake/compctl_dependencies.cmake)
 set_tests_properties(include_directions_accepted PROPERTIES LABELS install)
 
+# The include order of .clang-format holds in every source (tools/include_order.sh; CI installs clang-format).
+find_program(COMPCTL_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(COMPCTL_CLANG_FORMAT)
+  add_test(NAME include_order COMMAND bash ${PROJECT_SOURCE_DIR}/tools/include_order.sh ${COMPCTL_CLANG_FORMAT})
+  set_tests_properties(include_order PROPERTIES LABELS install)
+endif()
+
 # The examples run and reach what they promise (their exit code says so).
 foreach(example custom_task custom_optimizer compare_from_code)
   if(TARGET example_${example})

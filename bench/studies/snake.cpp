@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <compctl/studies/format.hpp>
 #include <compctl/studies/output.hpp>
 #include <compctl/studies/snake_figures.hpp>
 
@@ -19,12 +20,6 @@ namespace compctl {
 namespace {
 
 constexpr double kDegree = std::numbers::pi / 180.0;
-
-std::string fixed(double x, int decimals) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, x);
-  return buffer;
-}
 
 std::string name_of(const SnakeFieldNames& names, const std::string& key) { return names ? names(key) : key; }
 
@@ -130,7 +125,7 @@ void require_rows(const std::string& field, const std::string& value, const Load
 double blend_of(const SnakePlaySpec& spec) {
   const double blend = spec.blend.value_or(0.0);
   if (!(std::isfinite(blend) && blend >= 0.0 && blend <= 60.0))
-    throw ConfigError(name_of(spec.names, "blend"), fixed(blend, 3), "must be between 0 and 60 seconds");
+    throw ConfigError(name_of(spec.names, "blend"), fixed_number(blend, 3), "must be between 0 and 60 seconds");
   return blend;
 }
 
@@ -141,7 +136,7 @@ std::string switches_text(const SnakeSteeredRun& run) {
     s += ' ';
     s += to_string(w.to);
     s += '@';
-    s += fixed(w.time, 2);
+    s += fixed_number(w.time, 2);
   }
   return s;
 }
@@ -192,9 +187,9 @@ SnakePlayResult play_style(const SnakePlaySpec& spec) {
   result.figure_title = style_name + " replayed from " + loaded.path + " (reward " + short_number(episode.reward) + ")";
   char text[1024];
   std::snprintf(text, sizeof text, "%-9s %9s %7s %7s %13s %6s\n%-9s %9s %7s %7s %13s %6d%s\n", "style", "reward",
-                "d (m)", "s (m)", "heading (deg)", "steps", style_name.c_str(), fixed(episode.reward, 2).c_str(),
-                fixed(episode.distance, 2).c_str(), fixed(episode.side, 2).c_str(),
-                fixed(episode.heading_degrees, 1).c_str(), episode.steps,
+                "d (m)", "s (m)", "heading (deg)", "steps", style_name.c_str(), fixed_number(episode.reward, 2).c_str(),
+                fixed_number(episode.distance, 2).c_str(), fixed_number(episode.side, 2).c_str(),
+                fixed_number(episode.heading_degrees, 1).c_str(), episode.steps,
                 episode.turn_reached ? "  (turn limit reached)" : "");
   result.text = text;
   if (spec.replays) {
@@ -233,10 +228,10 @@ SnakePlayResult play_schedule(const SnakePlaySpec& spec) {
   std::snprintf(lines, sizeof lines,
                 "schedule %s, blend %s s: %d control steps (%s s)\nswitches: %s\nend: head (%s, %s) m, centre of "
                 "mass (%s, %s) m, heading %s deg\n",
-                text.c_str(), short_number(blend).c_str(), run.steps, fixed(end.time, 2).c_str(),
-                switches_text(run).c_str(), fixed(end.head.x, 2).c_str(), fixed(end.head.y, 2).c_str(),
-                fixed(end.centre_of_mass.x, 2).c_str(), fixed(end.centre_of_mass.y, 2).c_str(),
-                fixed(end.heading * 180.0 / std::numbers::pi, 1).c_str());
+                text.c_str(), short_number(blend).c_str(), run.steps, fixed_number(end.time, 2).c_str(),
+                switches_text(run).c_str(), fixed_number(end.head.x, 2).c_str(), fixed_number(end.head.y, 2).c_str(),
+                fixed_number(end.centre_of_mass.x, 2).c_str(), fixed_number(end.centre_of_mass.y, 2).c_str(),
+                fixed_number(end.heading * 180.0 / std::numbers::pi, 1).c_str());
   result.text = lines;
   if (spec.replays) {
     result.page_title = "schedule " + text;
@@ -292,7 +287,7 @@ SnakePlayResult play_goal(const SnakePlaySpec& spec) {
   SnakeGoal goal = goal_of(spec);
   const double escape = spec.escape_time.value_or(8.0);
   if (!(std::isfinite(escape) && escape > 0.0 && escape <= 3600.0))
-    throw ConfigError(name_of(spec.names, "escape_time"), fixed(escape, 3), "must be in (0, 3600] seconds");
+    throw ConfigError(name_of(spec.names, "escape_time"), fixed_number(escape, 3), "must be in (0, 3600] seconds");
   const double blend = blend_of(spec);
   const Loaded loaded = load(spec);
   require_rows(name_of(spec.names, "goto"), nlohmann::json(*spec.goal).dump(), loaded,
@@ -311,14 +306,14 @@ SnakePlayResult play_goal(const SnakePlaySpec& spec) {
   const SnakeSteeringRecord& end = run.records.back();
   const std::string where = "(" + short_number(goal.position.x) + ", " + short_number(goal.position.y) + ")";
   const std::string outcome =
-      run.arrived ? "arrived at " + fixed(run.arrival_time, 2) + " s" : "not reached in " + fixed(end.time, 2) + " s";
+      run.arrived ? "arrived at " + fixed_number(run.arrival_time, 2) + " s" : "not reached in " + fixed_number(end.time, 2) + " s";
   result.figure_title = "goal " + where + ": " + outcome;
   char lines[2048];
   std::snprintf(lines, sizeof lines,
                 "goal %s m, radius %s m: %s\nswitches: %s\nend: head (%s, %s) m, %s m from the goal, heading %s deg\n",
                 where.c_str(), short_number(goal.radius).c_str(), outcome.c_str(), switches_text(run).c_str(),
-                fixed(end.head.x, 2).c_str(), fixed(end.head.y, 2).c_str(), fixed(run.final_goal_distance, 2).c_str(),
-                fixed(end.heading * 180.0 / std::numbers::pi, 1).c_str());
+                fixed_number(end.head.x, 2).c_str(), fixed_number(end.head.y, 2).c_str(), fixed_number(run.final_goal_distance, 2).c_str(),
+                fixed_number(end.heading * 180.0 / std::numbers::pi, 1).c_str());
   result.text = lines;
   if (spec.replays) {
     result.page_title = "goal " + where;
@@ -381,7 +376,7 @@ SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbac
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (callbacks.line)
     callbacks.line("snake: " + std::to_string(result.training.styles.size()) + " styles trained in " +
-                   fixed(result.seconds, 1) + " s");
+                   fixed_number(result.seconds, 1) + " s");
   result.objective = objective.describe();
   result.evaluator = evaluator.describe();
   result.seed = spec.seed;
@@ -418,11 +413,11 @@ std::string SnakeStudyResult::table() const {
     std::string row;
     for (Eigen::Index i = 0; i < s.training.gating_weights.size(); ++i) {
       if (i) row += ' ';
-      row += fixed(s.training.gating_weights[i], 3);
+      row += fixed_number(s.training.gating_weights[i], 3);
     }
     std::snprintf(line, sizeof line, "%-9s %9s %7s %7s %13s %9llu  %s%s\n", to_string(s.style).c_str(),
-                  fixed(s.episode.reward, 2).c_str(), fixed(s.episode.distance, 2).c_str(),
-                  fixed(s.episode.side, 2).c_str(), fixed(s.episode.heading_degrees, 1).c_str(),
+                  fixed_number(s.episode.reward, 2).c_str(), fixed_number(s.episode.distance, 2).c_str(),
+                  fixed_number(s.episode.side, 2).c_str(), fixed_number(s.episode.heading_degrees, 1).c_str(),
                   static_cast<unsigned long long>(s.training.evaluations), row.c_str(),
                   s.episode.turn_reached ? "  (turn limit reached)" : "");
     out << line;
