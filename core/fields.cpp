@@ -34,8 +34,6 @@ std::string setting_text(const nlohmann::json& value) {
   return value.is_number_float() ? value_text(value.get<double>()) : value.dump();
 }
 
-namespace detail {
-
 void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, const std::vector<std::string>& known) {
   for (const auto& [key, value] : j.items()) {
     bool found = false;
@@ -47,5 +45,4 @@ void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, cons
   }
 }
 
-}  // namespace detail
 }  // namespace compctl

@@ -199,9 +199,11 @@ class FieldChecker {
   const std::string& owner_;
 };
 
-void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, const std::vector<std::string>& known);
-
 }  // namespace detail
+
+/// Throws ConfigError "<owner>.<key>" for a key of the object j that is not in known (for objects that are read
+/// in parts, such as a task family's settings); read_fields() does this itself.
+void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, const std::vector<std::string>& known);
 
 /// Every field of s as a JSON object (visit's order).
 template <typename S>
@@ -224,7 +226,7 @@ void read_fields(const nlohmann::json& j, const std::string& owner, S& s,
   visit(s, reader);
   std::vector<std::string> known = reader.known();
   known.insert(known.end(), also_known.begin(), also_known.end());
-  detail::reject_unknown_keys(j, owner, known);
+  reject_unknown_keys(j, owner, known);
 }
 
 /// Throws ConfigError "<owner>.<name>" for the first field that breaks its rule.

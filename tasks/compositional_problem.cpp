@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer_registry.hpp>
-#include <compctl/core/parameters.hpp>
 
 #include "recurrent_network.hpp"
 #include "table_sub_controller.hpp"
@@ -115,9 +115,9 @@ FitFamily::FitFamily(const std::string& target, const nlohmann::json& settings) 
   const std::string owner = "fit:" + target;
   basis_ = fit_basis_of(target);
   if (!settings.is_object()) throw ConfigError(owner, settings.dump(), "task settings must be a JSON object");
-  reject_unknown_fields(owner, settings,
-                        {"network", "samples", "tau", "basis_learner", "init_lower", "init_upper", "gating_init_lower",
-                         "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
+  reject_unknown_keys(settings, owner,
+                      {"network", "samples", "tau", "basis_learner", "init_lower", "init_upper", "gating_init_lower",
+                       "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
   row_learner_ = LearnerSettings::from_json(region_fields(settings), owner);
   network_ =
       RecurrentNetworkSettings::from_json(settings.value("network", nlohmann::json::object()), owner + ".network");
@@ -185,9 +185,9 @@ SnakeFamily::SnakeFamily(const std::string& style, const nlohmann::json& setting
     throw ConfigError("task", "'" + owner + "'", "unknown style: snake:straight, snake:left or snake:right");
   }
   if (!settings.is_object()) throw ConfigError(owner, settings.dump(), "task settings must be a JSON object");
-  reject_unknown_fields(owner, settings,
-                        {"snake", "cpg", "episode", "table", "tau", "basis_learner", "init_lower", "init_upper",
-                         "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
+  reject_unknown_keys(settings, owner,
+                      {"snake", "cpg", "episode", "table", "tau", "basis_learner", "init_lower", "init_upper",
+                       "gating_init_lower", "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
   nlohmann::json locomotion = nlohmann::json::object();
   for (const char* key : {"snake", "cpg", "episode", "table"})
     if (settings.contains(key)) locomotion[key] = settings[key];

@@ -5,7 +5,6 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/core/parameters.hpp>
 #include <compctl/core/statistics.hpp>
 #include <exception>
 #include <map>
@@ -152,6 +151,13 @@ double FunctionFitting::output_loss(std::size_t task, const Eigen::Ref<const Eig
 // ---------------------------------------------------------------------------------------------------------
 // FittingExperiment
 
+// The experiment's own scalar fields; the nested objects and name lists are read by their own readers.
+template <typename V>
+void visit(FittingExperiment& e, V&& v) {
+  v("tau", e.tau, non_negative());
+  v("scratch_basis", e.scratch_basis);
+}
+
 void FittingExperiment::validate() const {
   learner.validate("fitting.learner");
   network.validate("fitting.network");
@@ -159,8 +165,7 @@ void FittingExperiment::validate() const {
     throw ConfigError("fitting.network.inputs", std::to_string(network.inputs),
                       "the cosine is the one input: must be 1");
   samples.validate();
-  if (!std::isfinite(tau) || tau < 0.0)
-    throw ConfigError("fitting.tau", std::to_string(tau), "must be finite and >= 0");
+  check_fields(*this, "fitting");
   if (basis.empty() && targets.empty()) throw ConfigError("fitting.targets", "[]", "no function to learn");
   for (const auto& name : basis) fitting_target(name);
   for (const auto& name : targets) fitting_target(name);
@@ -181,20 +186,15 @@ nlohmann::json FittingExperiment::to_json() const {
 
 FittingExperiment FittingExperiment::from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw ConfigError("fitting", j.dump(), "must be a JSON object");
-  reject_unknown_fields("fitting", j,
-                        {"learner", "network", "network_parameters", "samples", "tau", "basis", "targets",
-                         "scratch_basis", "epoch", "task_seed"});
   FittingExperiment e;
+  // network_parameters, epoch and task_seed are what to_json() adds for a reader: accepted back, not read.
+  read_fields(j, "fitting", e,
+              {"learner", "network", "network_parameters", "samples", "basis", "targets", "epoch", "task_seed"});
   if (j.contains("learner")) e.learner = LearnerSettings::from_json(j["learner"], "fitting.learner");
   if (j.contains("network")) e.network = RecurrentNetworkSettings::from_json(j["network"], "fitting.network");
   if (j.contains("samples")) e.samples = FittingSamples::from_json(j["samples"]);
-  if (j.contains("tau")) {
-    if (!j["tau"].is_number()) throw ConfigError("fitting.tau", j["tau"].dump(), "must be a number");
-    e.tau = j["tau"].get<double>();
-  }
   if (j.contains("basis")) e.basis = read_names(j["basis"], "basis");
   if (j.contains("targets")) e.targets = read_names(j["targets"], "targets");
-  read_field("fitting", j, "scratch_basis", e.scratch_basis);
   e.validate();
   return e;
 }
@@ -445,9 +445,9 @@ FitTask::FitTask(const std::string& target, const nlohmann::json& settings) : ta
   if (!settings.is_object()) throw ConfigError(owner, settings.dump(), "task settings must be a JSON object");
   static constexpr const char* kRegion[] = {"init_lower", "init_upper", "gating_init_lower", "gating_init_upper",
                                             "lower",      "upper",      "gating_lower",      "gating_upper"};
-  reject_unknown_fields(owner, settings,
-                        {"network", "samples", "tau", "pretrained", "init_lower", "init_upper", "gating_init_lower",
-                         "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
+  reject_unknown_keys(settings, owner,
+                      {"network", "samples", "tau", "pretrained", "init_lower", "init_upper", "gating_init_lower",
+                       "gating_init_upper", "lower", "upper", "gating_lower", "gating_upper"});
   nlohmann::json region = nlohmann::json::object();
   for (const char* key : kRegion)
     if (settings.contains(key)) region[key] = settings[key];

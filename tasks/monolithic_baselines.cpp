@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer_registry.hpp>
-#include <compctl/core/parameters.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
 #include <stdexcept>
@@ -116,35 +116,29 @@ Eigen::Index compositional_parameter_count(Eigen::Index sub_parameters, std::siz
   return n * sub_parameters + n * (n + 1) / 2;
 }
 
+template <typename V>
+void visit(MonolithicSettings& s, V&& v) {
+  v("sequential_neurons", s.sequential_neurons, between(1, 4096));
+  v("selector_neurons", s.selector_neurons, between(1, 4096));
+  v("finetune_radius", s.finetune_radius, positive());
+  v("joint_max_epochs", s.joint_max_epochs);
+}
+
 void MonolithicSettings::validate() const {
   learner.validate("baselines.learner");
-  require(sequential_neurons >= 1 && sequential_neurons <= 4096, "baselines", "sequential_neurons", sequential_neurons,
-          "must be between 1 and 4096");
-  require(selector_neurons >= 1 && selector_neurons <= 4096, "baselines", "selector_neurons", selector_neurons,
-          "must be between 1 and 4096");
-  require(std::isfinite(finetune_radius) && finetune_radius > 0.0, "baselines", "finetune_radius", finetune_radius,
-          "must be finite and > 0");
+  check_fields(*this, "baselines");
 }
 
 nlohmann::json MonolithicSettings::to_json() const {
-  return {{"learner", learner.to_json()},
-          {"sequential_neurons", sequential_neurons},
-          {"selector_neurons", selector_neurons},
-          {"finetune_radius", finetune_radius},
-          {"joint_max_epochs", joint_max_epochs}};
+  nlohmann::json j = fields_to_json(*this);
+  j["learner"] = learner.to_json();
+  return j;
 }
 
 MonolithicSettings MonolithicSettings::from_json(const nlohmann::json& j) {
-  if (j.is_null()) return {};
-  if (!j.is_object()) throw ConfigError("baselines", j.dump(), "must be a JSON object");
-  reject_unknown_fields("baselines", j,
-                        {"learner", "sequential_neurons", "selector_neurons", "finetune_radius", "joint_max_epochs"});
   MonolithicSettings s;
-  if (j.contains("learner")) s.learner = LearnerSettings::from_json(j["learner"], "baselines.learner");
-  read_field("baselines", j, "sequential_neurons", s.sequential_neurons);
-  read_field("baselines", j, "selector_neurons", s.selector_neurons);
-  read_field("baselines", j, "finetune_radius", s.finetune_radius);
-  read_field("baselines", j, "joint_max_epochs", s.joint_max_epochs);
+  read_fields(j, "baselines", s, {"learner"});
+  if (j.is_object() && j.contains("learner")) s.learner = LearnerSettings::from_json(j["learner"], "baselines.learner");
   s.validate();
   return s;
 }

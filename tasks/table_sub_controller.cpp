@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/core/parameters.hpp>
 
 namespace compctl {
 namespace {
@@ -35,25 +35,27 @@ double transform(TableTransform t, double x) {
 
 }  // namespace
 
-std::string table_transform_name(TableTransform t) {
-  switch (t) {
-    case TableTransform::identity:
-      return "identity";
-    case TableTransform::logistic:
-      return "logistic";
-    case TableTransform::tanh:
-      return "tanh";
-    case TableTransform::clip:
-      return "clip";
-  }
-  return "identity";
+// A segment's fields: one list gives its JSON reader, writer and range checks.
+template <typename V>
+void visit(TableSegment& s, V&& v) {
+  static const EnumNames<TableTransform> transforms{{"identity", TableTransform::identity},
+                                                    {"logistic", TableTransform::logistic},
+                                                    {"tanh", TableTransform::tanh},
+                                                    {"clip", TableTransform::clip}};
+  v("count", s.count, between(1, 65536));
+  v("transform", s.transform, transforms);
+  v("scale", s.scale, finite());
+  v("offset", s.offset, finite());
 }
 
-TableTransform table_transform_from_name(const std::string& name, const std::string& field) {
-  for (TableTransform t :
-       {TableTransform::identity, TableTransform::logistic, TableTransform::tanh, TableTransform::clip})
-    if (table_transform_name(t) == name) return t;
-  throw ConfigError(field, "'" + name + "'", "unknown transform; choose identity, logistic, tanh or clip");
+// The table's own settings besides its segments.
+struct TableSettings {
+  int inputs = 0;
+};
+
+template <typename V>
+void visit(TableSettings& s, V&& v) {
+  v("inputs", s.inputs, between(0, 4096));
 }
 
 TableDecode TableDecode::identity(int n) { return TableDecode{{TableSegment{n, TableTransform::identity, 1.0, 0.0}}}; }
@@ -74,26 +76,15 @@ void TableDecode::validate(const std::string& owner) const {
   if (segments.empty()) throw ConfigError(owner + ".segments", "[]", "a table needs at least one segment");
   Eigen::Index total = 0;
   for (std::size_t i = 0; i < segments.size(); ++i) {
-    const TableSegment& s = segments[i];
-    if (s.count < 1 || s.count > 65536)
-      throw ConfigError(indexed(owner, "segments", i) + ".count", std::to_string(s.count),
-                        "must be between 1 and 65536");
-    if (!std::isfinite(s.scale))
-      throw ConfigError(indexed(owner, "segments", i) + ".scale", std::to_string(s.scale), "must be finite");
-    if (!std::isfinite(s.offset))
-      throw ConfigError(indexed(owner, "segments", i) + ".offset", std::to_string(s.offset), "must be finite");
-    total += s.count;
+    check_fields(segments[i], indexed(owner, "segments", i));
+    total += segments[i].count;
   }
   if (total > 65536) throw ConfigError(owner + ".segments", std::to_string(total) + " entries", "at most 65536 in all");
 }
 
 nlohmann::json TableDecode::to_json() const {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& s : segments)
-    a.push_back({{"count", s.count},
-                 {"transform", table_transform_name(s.transform)},
-                 {"scale", double_to_json(s.scale)},
-                 {"offset", double_to_json(s.offset)}});
+  for (const auto& s : segments) a.push_back(fields_to_json(s));
   return a;
 }
 
@@ -104,20 +95,8 @@ TableDecode TableDecode::from_json(const nlohmann::json& j, const std::string& o
     const std::string field = indexed(owner, "segments", i);
     const nlohmann::json& e = j[i];
     if (!e.is_object()) throw ConfigError(field, e.dump(), "a segment must be a JSON object");
-    reject_unknown_fields(field, e, {"count", "transform", "scale", "offset"});
     TableSegment s;
-    read_field(field, e, "count", s.count);
-    std::string name = "identity";
-    read_field(field, e, "transform", name);
-    s.transform = table_transform_from_name(name, field + ".transform");
-    auto number = [&](const char* key, double& target) {
-      const auto it = e.find(key);
-      if (it == e.end()) return;
-      if (!it->is_number()) throw ConfigError(field + "." + key, it->dump(), "must be a number");
-      target = it->get<double>();
-    };
-    number("scale", s.scale);
-    number("offset", s.offset);
+    read_fields(e, field, s);
     d.segments.push_back(s);
   }
   d.validate(owner);
@@ -126,7 +105,7 @@ TableDecode TableDecode::from_json(const nlohmann::json& j, const std::string& o
 
 TableSubController::TableSubController(TableDecode decode, int inputs) : decode_(std::move(decode)), inputs_(inputs) {
   decode_.validate();
-  require(inputs >= 0 && inputs <= 4096, "table", "inputs", inputs, "must be between 0 and 4096");
+  check_fields(TableSettings{inputs}, "table");
   reset_parameters(decode_.size());
 }
 
@@ -153,11 +132,10 @@ Eigen::VectorXd TableSubController::table() const {
 
 TableSubController TableSubController::from_settings(const nlohmann::json& settings) {
   if (!settings.is_object()) throw ConfigError("table", settings.dump(), "table settings must be a JSON object");
-  reject_unknown_fields("table", settings, {"inputs", "segments"});
-  int inputs = 0;
-  read_field("table", settings, "inputs", inputs);
+  TableSettings s;
+  read_fields(settings, "table", s, {"segments"});
   if (!settings.contains("segments")) throw ConfigError("table.segments", "missing", "a table needs its segments");
-  return TableSubController(TableDecode::from_json(settings["segments"]), inputs);
+  return TableSubController(TableDecode::from_json(settings["segments"]), s.inputs);
 }
 
 }  // namespace compctl

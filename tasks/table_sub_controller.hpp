@@ -9,12 +9,8 @@
 
 namespace compctl {
 
+/// What a segment applies to each gene; JSON names "identity", "logistic", "tanh", "clip".
 enum class TableTransform { identity, logistic, tanh, clip };
-
-/// "identity", "logistic", "tanh", "clip".
-std::string table_transform_name(TableTransform t);
-/// Inverse of table_transform_name. Throws ConfigError (field) naming the value otherwise.
-TableTransform table_transform_from_name(const std::string& name, const std::string& field);
 
 struct TableSegment {
   int count = 1;

@@ -3,9 +3,9 @@
 /// it as "test-es", so tests go through make_optimizer() as the product does (switching to "cma-es" is a rename).
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer.hpp>
-#include <compctl/core/parameters.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <mutex>
 
@@ -15,16 +15,19 @@ struct TestEsParameters {
   double sigma = 0.1;
   int lambda = 1;
   static TestEsParameters from_json(const nlohmann::json& j) {
-    reject_unknown_fields("test-es", j, {"sigma", "lambda"});
     TestEsParameters p;
-    read_field("test-es", j, "sigma", p.sigma);
-    read_field("test-es", j, "lambda", p.lambda);
-    require(p.sigma > 0.0, "test-es", "sigma", p.sigma, "must be > 0");
-    require(p.lambda >= 1, "test-es", "lambda", p.lambda, "must be >= 1");
+    read_fields(j, "test-es", p);
+    check_fields(p, "test-es");
     return p;
   }
-  nlohmann::json to_json() const { return {{"sigma", sigma}, {"lambda", lambda}}; }
+  nlohmann::json to_json() const { return fields_to_json(*this); }
 };
+
+template <typename V>
+void visit(TestEsParameters& p, V&& v) {
+  v("sigma", p.sigma, positive());
+  v("lambda", p.lambda, at_least(1));
+}
 
 /// Generation 0 evaluates a uniform sample of the initial region (the parent); later ones lambda children
 /// parent + sigma N(0, I), clipped to the hard bounds. The best child replaces the parent when no worse, and
