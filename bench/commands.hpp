@@ -1,7 +1,6 @@
 #pragma once
 /// The subcommands of the compctl program, one function each that adds it to the application.
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 namespace compctl::cli {
 
@@ -16,15 +15,5 @@ void add_bbob_command(CLI::App& app);
 class Flags;
 /// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.
 void add_problem_flags(CLI::App& command, Flags& flags);
-
-class Settings;
-struct CheckpointFlags;
-/// `compctl fit` in-process: exactly what the command does with these settings (the --config file with the
-/// flags laid over) and checkpoint flags; returns the fit.json it wrote. Throws what the command throws
-/// (ConfigError, StateError, EvaluationError).
-nlohmann::json run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quiet);
-/// `compctl snake` in-process (training or --play); returns the snake.json training wrote, null for --play.
-/// Throws what the command throws (ConfigError, StateError, EvaluationError).
-nlohmann::json run_snake(const Settings& given, const CheckpointFlags& checkpoint, bool quiet);
 
 }  // namespace compctl::cli

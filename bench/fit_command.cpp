@@ -48,15 +48,7 @@ void print_resumed(const FitTrialStates& resume) {
               static_cast<unsigned long long>(epochs));
 }
 
-struct FitCommand {
-  Flags flags;
-  CheckpointFlags checkpoint;
-  bool quiet = false;
-};
-
-}  // namespace
-
-nlohmann::json run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+void run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
   // Trials give the same bits on any thread count, so the threads may change on resume.
   CheckpointSession session(checkpoint, "fit", given, {"out", "threads"});
   const Settings& settings = session.settings();
@@ -82,10 +74,15 @@ nlohmann::json run_fit(const Settings& given, const CheckpointFlags& checkpoint,
               out.c_str());
   if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
   if (session.resuming()) print_resumed(spec.resume);
-  nlohmann::json report = result.to_json();
-  report["build"] = build_info();
-  return report;
 }
+
+struct FitCommand {
+  Flags flags;
+  CheckpointFlags checkpoint;
+  bool quiet = false;
+};
+
+}  // namespace
 
 void add_fit_command(CLI::App& app) {
   auto state = std::make_shared<FitCommand>();

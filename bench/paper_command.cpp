@@ -1,22 +1,15 @@
-// compctl paper: both experiments of the paper in one run (compctl fit, then compctl snake over several seeds, both
-// in-process), at a reduced default size or the paper's (--full), into one results folder with report.md.
-#include <chrono>
-#include <compctl/core/checkpoint.hpp>
+// compctl paper: both experiments of the paper (bench/studies/paper.hpp): flags -> PaperSpec -> paper_study() ->
+// files, with the checkpoint glue: the paper's checkpoint records the snake seeds done, experiment 1 keeps its
+// checkpoint in DIR/fit and snake seed N in DIR/snake-seed-N (as compctl fit and snake would).
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
-#include <compctl/core/search_space.hpp>
-#include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/function_fitting.hpp>
-#include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/studies/output.hpp>
+#include <compctl/studies/paper.hpp>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <optional>
 #include <set>
 
-#include <compctl/studies/output.hpp>
-#include <compctl/studies/paper_report.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
@@ -28,303 +21,156 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The paper's sizes (section IV: 25 trials, 20000 epochs; section V: 600 episodes per style; it shows one snake
-// run, --full runs 25 seeds so that the report shows a distribution).
-constexpr std::int64_t kPaperFitTrials = 25;
-constexpr std::int64_t kPaperMaxEpochs = 20000;
-constexpr std::int64_t kPaperEpisodes = 600;
-constexpr std::int64_t kFullSnakeSeeds = 25;
-// The reduced default: fewer trials and snake seeds, at the paper's epoch limit and episode budget; a few
-// minutes on 2 cores (measured: README, "Reproducing the paper").
-constexpr std::int64_t kReducedFitTrials = 5;
-constexpr std::int64_t kReducedSnakeSeeds = 3;
-
-// The genotype sizes of each experiment's first task with the default networks (56 weights + 1 gating
-// coefficient; 16 table entries + 1), to build the optimiser once while validating.
-constexpr Eigen::Index kFitDimension = 57;
-constexpr Eigen::Index kSnakeDimension = 17;
-
-// The command line as typed (Linux: /proc/self/cmdline), each argument quoted where the shell would need it.
-std::string command_line() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (all.empty()) return "compctl paper (command line not available)";
-  std::string line;
-  std::size_t start = 0;
-  while (start < all.size()) {
-    std::size_t end = all.find('\0', start);
-    if (end == std::string::npos) end = all.size();
-    const std::string arg = all.substr(start, end - start);
-    const bool plain = !arg.empty() && arg.find_first_not_of(
-                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                           "0123456789-_./=:,+@%") == std::string::npos;
-    if (!line.empty()) line += ' ';
-    if (plain) {
-      line += arg;
-    } else {
-      line += '\'';
-      for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      line += '\'';
-    }
-    start = end + 1;
-  }
-  return line;
-}
-
-// The "learner" object of an experiment's JSON (created when absent); ConfigError naming the flag otherwise.
-nlohmann::json& learner_of(nlohmann::json& experiment, const Settings& settings, const std::string& key) {
+// An experiment's settings object with the shared flags laid over its learner: optimiser, parameters, budget.
+nlohmann::json experiment_json(const Settings& settings, const std::string& key, const char* budget,
+                               const char* budget_flag, std::int64_t paper_budget) {
+  nlohmann::json experiment = settings.object(key);
   if (!experiment.contains("learner")) experiment["learner"] = nlohmann::json::object();
-  if (!experiment["learner"].is_object())
-    throw ConfigError(settings.source(key), experiment["learner"].dump(), "'learner' must be a JSON object");
-  return experiment["learner"];
+  nlohmann::json& learner = experiment["learner"];
+  if (!learner.is_object()) throw ConfigError(settings.source(key), learner.dump(), "'learner' must be a JSON object");
+  learner["optimizer"] = settings.text("optimizer", "rbm-es");
+  if (settings.has("optimizer_params")) learner["optimizer_parameters"] = settings.object("optimizer_params");
+  if (settings.has(budget_flag) || !learner.contains(budget))
+    learner[budget] = settings.integer(budget_flag, paper_budget, 1, 100000000);
+  return experiment;
 }
 
-// Builds the experiment's optimiser once, so that a bad name or parameter stops the command before anything
-// is written, with the flag named.
-void check_optimizer(const Settings& settings, const LearnerSettings& learner, Eigen::Index dimension,
-                     const std::string& experiment_key) {
-  try {
-    make_optimizer(learner.optimizer, SearchSpace::unbounded(dimension, -0.5, 0.5), learner.optimizer_parameters, 1);
-  } catch (const ConfigError& e) {
-    const std::string flag = e.field() == "optimizer"           ? settings.source("optimizer")
-                             : settings.has("optimizer_params") ? settings.source("optimizer_params")
-                                                                : settings.source(experiment_key);
-    // The name is the flag's own value: say why once, without the registry's field.
-    std::string why = e.what();
-    const std::string prefix = "'" + e.field() + "' = " + e.value() + ": ";
-    if (e.field() == "optimizer" && why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
-    throw ConfigError(flag, e.value(), why);
+PaperSpec paper_spec(const Settings& settings) {
+  PaperSpec spec;
+  if (settings.has("full") && !settings.values().at("full").is_boolean())
+    throw ConfigError(settings.source("full"), settings.values().at("full").dump(), "must be true or false");
+  spec.full = settings.has("full") && settings.values().at("full").get<bool>();
+  const std::int64_t trials = settings.has("trials") ? settings.integer("trials", 1, 1, 100000) : 0;
+  spec.fit_trials = settings.integer("fit_trials",
+                                     trials      ? trials
+                                     : spec.full ? kPaperFitTrials
+                                                 : kReducedFitTrials,
+                                     1, 100000);
+  spec.snake_seeds = settings.integer("snake_trials",
+                                      trials      ? trials
+                                      : spec.full ? kFullSnakeSeeds
+                                                  : kReducedSnakeSeeds,
+                                      1, 100000);
+  spec.first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX / 2));
+  spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
+  spec.out = settings.text("out", "results/paper");
+  if (spec.out.empty()) throw ConfigError(settings.source("out"), "''", "must name a folder");
+  if (fs::exists(spec.out) && !fs::is_directory(spec.out))
+    throw ConfigError(settings.source("out"), "'" + spec.out + "'", "is a file, not a folder");
+  spec.fit =
+      FittingExperiment::from_json(experiment_json(settings, "fitting", "max_epochs", "max_epochs", kPaperMaxEpochs));
+  spec.snake =
+      SnakeExperiment::from_json(experiment_json(settings, "snake", "max_evaluations", "episodes", kPaperEpisodes));
+  spec.names = [&settings](const std::string& key) { return settings.has(key) ? settings.source(key) : ""; };
+  check_paper_spec(spec);
+  return spec;
+}
+
+// The checkpoint hooks of one paper run; the session of the part under way lives in part_.
+class PaperCheckpointing {
+ public:
+  PaperCheckpointing(CheckpointSession& session, const PaperSpec& spec) : session_(session), spec_(spec) {
+    const std::string fit_dir = part_dir("fit");
+    if (session.active() && !session.resuming() && Checkpoint::exists(fit_dir))
+      throw ConfigError("--checkpoint", "'" + session.folder() + "'",
+                        fit_dir + " holds a checkpoint already: resume it, or choose another folder");
+    session.begin({{"fit", spec.fit.to_json()},
+                   {"fit_trials", spec.fit_trials},
+                   {"snake", spec.snake.to_json()},
+                   {"snake_trials", spec.snake_seeds},
+                   {"first_seed", spec.first_seed}});
+    if (session.resuming())
+      session.checkpoint().restore([&](const nlohmann::json& state) {
+        for (const auto& s : state.at("snake_done")) snake_done_.insert(s.get<std::uint64_t>());
+      });
+    else
+      session.write({{"snake_done", nlohmann::json::array()}});
   }
-}
 
-// Everything the command runs with, resolved and validated.
-struct Plan {
-  bool full = false;
-  std::uint64_t seed = 1;
-  int threads = 2;
-  std::int64_t fit_trials = 0;
-  std::int64_t snake_trials = 0;
-  std::string out;
-  nlohmann::json fitting;  // the fit experiment as compctl fit's --fitting
-  nlohmann::json snake;    // the snake experiment as compctl snake's --snake
-  FittingExperiment fit_experiment;
-  SnakeExperiment snake_experiment;
-};
-
-Plan resolve(const Settings& settings) {
-  Plan plan;
-  if (settings.has("full")) {
-    const nlohmann::json& v = settings.values().at("full");
-    if (!v.is_boolean()) throw ConfigError(settings.source("full"), v.dump(), "must be true or false");
-    plan.full = v.get<bool>();
-  }
-  const std::optional<std::int64_t> trials =
-      settings.has("trials") ? std::optional<std::int64_t>(settings.integer("trials", 1, 1, 100000)) : std::nullopt;
-  plan.fit_trials =
-      settings.integer("fit_trials", trials.value_or(plan.full ? kPaperFitTrials : kReducedFitTrials), 1, 100000);
-  plan.snake_trials =
-      settings.integer("snake_trials", trials.value_or(plan.full ? kFullSnakeSeeds : kReducedSnakeSeeds), 1, 100000);
-  plan.seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX / 2));
-  plan.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
-  plan.out = settings.text("out", "results/paper");
-  if (plan.out.empty()) throw ConfigError(settings.source("out"), "''", "must name a folder");
-  if (fs::exists(plan.out) && !fs::is_directory(plan.out))
-    throw ConfigError(settings.source("out"), "'" + plan.out + "'", "is a file, not a folder");
-  const std::string optimizer = settings.text("optimizer", "rbm-es");
-  std::optional<nlohmann::json> parameters;
-  if (settings.has("optimizer_params")) parameters = settings.object("optimizer_params");
-
-  // Experiment 1: the paper's settings, the --fitting object, then the flags (as compctl fit lays them).
-  plan.fitting = settings.object("fitting");
-  nlohmann::json& fit_learner = learner_of(plan.fitting, settings, "fitting");
-  fit_learner["optimizer"] = optimizer;
-  if (parameters) fit_learner["optimizer_parameters"] = *parameters;
-  if (settings.has("max_epochs") || !fit_learner.contains("max_epochs"))
-    fit_learner["max_epochs"] = settings.integer("max_epochs", kPaperMaxEpochs, 1, 100000000);
-  plan.fit_experiment = FittingExperiment::from_json(plan.fitting);
-  check_optimizer(settings, plan.fit_experiment.learner, kFitDimension, "fitting");
-
-  // Experiment 2: the snake defaults, the --snake object, then the flags (as compctl snake lays them).
-  plan.snake = settings.object("snake");
-  nlohmann::json& snake_learner = learner_of(plan.snake, settings, "snake");
-  snake_learner["optimizer"] = optimizer;
-  if (parameters) snake_learner["optimizer_parameters"] = *parameters;
-  if (settings.has("episodes") || !snake_learner.contains("max_evaluations"))
-    snake_learner["max_evaluations"] = settings.integer("episodes", kPaperEpisodes, 1, 100000000);
-  plan.snake_experiment = SnakeExperiment::from_json(plan.snake);
-  check_optimizer(settings, plan.snake_experiment.learner, kSnakeDimension, "snake");
-  return plan;
-}
-
-// What this run changes relative to the paper, and why.
-nlohmann::json differences(const Plan& plan) {
-  nlohmann::json list = nlohmann::json::array();
-  const LearnerSettings& fit = plan.fit_experiment.learner;
-  if (plan.fit_trials < kPaperFitTrials)
-    list.push_back({{"setting", "fit_trials"},
-                    {"this_run", plan.fit_trials},
-                    {"paper", kPaperFitTrials},
-                    {"why",
-                     "fewer trials per scenario, so that the default run takes minutes on 2 cores; medians and "
-                     "quartiles are noisier"}});
-  if (fit.max_epochs != static_cast<std::uint64_t>(kPaperMaxEpochs))
-    list.push_back({{"setting", "max_epochs"},
-                    {"this_run", fit.max_epochs},
-                    {"paper", kPaperMaxEpochs},
-                    {"why", "a different epoch limit per task: a trial stopped by it counts as not reached"}});
-  if (!fit.threshold || *fit.threshold != 0.9)
-    list.push_back({{"setting", "threshold"},
-                    {"this_run", fit.threshold ? double_to_json(*fit.threshold) : nlohmann::json("none")},
-                    {"paper", 0.9},
-                    {"why", "a different error threshold (set through --fitting)"}});
-  if (plan.snake_trials < kFullSnakeSeeds)
-    list.push_back({{"setting", "snake_trials"},
-                    {"this_run", plan.snake_trials},
-                    {"paper", "1 example run (--full: 25)"},
-                    {"why",
-                     "fewer snake seeds than --full, so that the default run takes minutes; the distribution over "
-                     "seeds is coarse"}});
-  const std::uint64_t episodes = plan.snake_experiment.learner.max_evaluations;
-  if (episodes != static_cast<std::uint64_t>(kPaperEpisodes))
-    list.push_back({{"setting", "episodes"},
-                    {"this_run", episodes},
-                    {"paper", kPaperEpisodes},
-                    {"why", "a different training budget per style than the paper's 600 episodes"}});
-  if (fit.optimizer != "rbm-es")
-    list.push_back({{"setting", "optimizer"},
-                    {"this_run", fit.optimizer},
-                    {"paper", "rbm-es"},
-                    {"why", "another optimiser than the paper's RBM-ES"}});
-  if (fit.optimizer_parameters != nlohmann::json::object())
-    list.push_back({{"setting", "optimizer_params"},
-                    {"this_run", fit.optimizer_parameters},
-                    {"paper", "RBM-ES with the paper's parameters"},
-                    {"why", "optimiser parameters other than the defaults (the paper's, for rbm-es)"}});
-  return list;
-}
-
-// Experiment 1, as `compctl fit --fitting ... --trials N --seed S --threads T --out DIR/fit`, its checkpoint in
-// the paper's checkpoint folder's fit/; returns fit.json.
-nlohmann::json run_experiment1(const Plan& plan, CheckpointSession& session, bool quiet) {
-  Settings fit_settings("");
-  fit_settings.set_flag("fitting", plan.fitting);
-  fit_settings.set_flag("trials", plan.fit_trials);
-  fit_settings.set_flag("seed", plan.seed);
-  fit_settings.set_flag("threads", plan.threads);
-  fit_settings.set_flag("out", (fs::path(plan.out) / "fit").string());
-  CheckpointFlags fit_flags;
-  if (session.active()) {
-    const std::string dir = (fs::path(session.folder()) / "fit").string();
-    fit_flags.default_every = session.checkpoint().every();
-    (session.resuming() && Checkpoint::exists(dir) ? fit_flags.resume : fit_flags.checkpoint) = dir;
-  }
-  return run_fit(fit_settings, fit_flags, quiet);
-}
-
-// The snake.json written for seed before an interruption, when it is there and this run's; nullopt otherwise.
-std::optional<nlohmann::json> snake_run_done_before(const std::string& dir, std::uint64_t seed,
-                                                    const nlohmann::json& identity) {
-  try {
-    nlohmann::json saved = read_json_file((fs::path(dir) / "snake.json").string());
-    if (saved.at("settings").at("seed") == seed && saved.at("experiment") == identity) return saved;
-  } catch (const std::exception&) {
-  }
-  return std::nullopt;
-}
-
-// Experiment 2, one `compctl snake --snake ... --seed S+i --threads T --out DIR/snake/seed-(S+i)` per seed; each
-// finished seed is recorded in the paper's checkpoint (snake_done: the seeds recorded before a resume). Returns each
-// seed's snake.json; folders gets their paths.
-std::vector<nlohmann::json> run_experiment2(const Plan& plan, CheckpointSession& session,
-                                            std::set<std::uint64_t> snake_done, Progress& progress, bool quiet,
-                                            nlohmann::json& folders) {
-  std::vector<nlohmann::json> runs;
-  const nlohmann::json identity = plan.snake_experiment.to_json();
-  for (std::int64_t i = 0; i < plan.snake_trials; ++i) {
-    const std::uint64_t seed = plan.seed + static_cast<std::uint64_t>(i);
-    const std::string folder = "snake/seed-" + std::to_string(seed);
-    const std::string dir = (fs::path(plan.out) / folder).string();
-    folders.push_back(folder);
-    // Written before the interruption; run again when it is not there (another --out) or not this run's.
-    if (snake_done.count(seed))
-      if (auto saved = snake_run_done_before(dir, seed, identity)) {
-        progress.line("paper: snake seed " + std::to_string(seed) + " done before, read from " + dir + "/snake.json");
-        runs.push_back(std::move(*saved));
-        continue;
+  PaperCallbacks callbacks(Progress& progress) {
+    PaperCallbacks c;
+    c.progress = [&progress](const std::string& text) { progress.update(text); };
+    c.line = [&progress](const std::string& text) { progress.line(text); };
+    c.before_fit = [this](FitSpec& fit, FitCallbacks& hooks) {
+      const nlohmann::json settings = {{"fitting", fit.experiment.to_json()},
+                                       {"trials", fit.trials},
+                                       {"seed", fit.first_seed},
+                                       {"threads", fit.threads},
+                                       {"out", (fs::path(spec_.out) / "fit").string()}};
+      if (!open_part("fit", "fit", session_.checkpoint().every(), settings, {"out", "threads"})) return;
+      part_->begin(fit.identity());
+      if (part_->resuming())
+        part_->checkpoint().restore([&](const nlohmann::json& state) { fit.resume = read_fit_checkpoint(fit, state); });
+      fit.save_every = part_->checkpoint().every();
+      hooks.checkpoint = [part = part_.get()](const std::string& state) { part->write_text(state); };
+    };
+    c.after_fit = [this](const FitResult&) { part_.reset(); };
+    c.before_snake = [this, &progress](SnakeStudySpec& snake, SnakeStudyCallbacks& hooks) {
+      std::optional<nlohmann::json> kept = kept_run(snake);
+      if (kept) {
+        progress.line("paper: snake seed " + std::to_string(snake.seed) + " done before, read from " + snake.out +
+                      "/snake.json");
+        return kept;
       }
-    Settings snake_settings("");
-    snake_settings.set_flag("snake", plan.snake);
-    snake_settings.set_flag("seed", seed);
-    snake_settings.set_flag("threads", plan.threads);
-    snake_settings.set_flag("out", dir);
-    CheckpointFlags snake_flags;
-    if (session.active()) {
-      const std::string ck = (fs::path(session.folder()) / ("snake-seed-" + std::to_string(seed))).string();
-      snake_flags.default_every = kSnakeCheckpointEvery;
-      (session.resuming() && Checkpoint::exists(ck) ? snake_flags.resume : snake_flags.checkpoint) = ck;
-    }
-    progress.line("paper: experiment 2 (snake), seed " + std::to_string(seed) + " (" + std::to_string(i + 1) + "/" +
-                  std::to_string(plan.snake_trials) + ")");
-    runs.push_back(run_snake(snake_settings, snake_flags, quiet));
-    snake_done.insert(seed);
-    session.write({{"snake_done", snake_done}});
+      const std::string name = "snake-seed-" + std::to_string(snake.seed);
+      const nlohmann::json settings = {
+          {"snake", snake.experiment}, {"seed", snake.seed}, {"threads", snake.threads}, {"out", snake.out}};
+      if (open_part(name, "snake", kSnakeCheckpointEvery, settings, {"out", "threads", "html"})) {
+        snake_.emplace(*part_, spec_.snake, snake.seed);
+        snake.resume = snake_->resumed();
+        const SnakeStudyCallbacks saving = snake_->callbacks();
+        hooks.save_every = saving.save_every;
+        hooks.save = saving.save;
+      }
+      return kept;
+    };
+    c.after_snake = [this](const SnakeStudyResult& result) {
+      if (!session_.active()) return;
+      prepare_output_folder(result.out);
+      write_snake_files(result.out, result);  // read back by a resume
+      snake_.reset();
+      part_.reset();
+      snake_done_.insert(result.seed);
+      session_.write({{"snake_done", snake_done_}});
+    };
+    return c;
   }
-  return runs;
-}
 
-// The settings of this run and the paper's, side by side (paper.json's "settings" and "paper_sizes").
-nlohmann::json settings_json(const Plan& plan, CheckpointSession& session) {
-  const LearnerSettings& learner = plan.fit_experiment.learner;
-  return {{"full", plan.full},
-          {"seed", plan.seed},
-          {"threads", plan.threads},
-          {"fit_trials", plan.fit_trials},
-          {"max_epochs", learner.max_epochs},
-          {"threshold", learner.threshold ? double_to_json(*learner.threshold) : nlohmann::json("none")},
-          {"snake_trials", plan.snake_trials},
-          {"episodes", plan.snake_experiment.learner.max_evaluations},
-          {"optimizer", learner.optimizer},
-          {"optimizer_params", learner.optimizer_parameters},
-          {"out", plan.out},
-          {"checkpoint", session.active() ? session.folder() : std::string("none")}};
-}
+ private:
+  std::string part_dir(const std::string& name) const { return (fs::path(session_.folder()) / name).string(); }
 
-nlohmann::json paper_sizes_json() {
-  return {{"seed", "not given"},
-          {"fit_trials", kPaperFitTrials},
-          {"max_epochs", kPaperMaxEpochs},
-          {"threshold", 0.9},
-          {"snake_trials", "1 (an example run)"},
-          {"episodes", kPaperEpisodes},
-          {"optimizer", "rbm-es"},
-          {"optimizer_params", "the paper's RBM-ES (compctl's rbm-es defaults)"}};
-}
+  // The part's own checkpoint session (compctl fit's or snake's, with these settings) in the paper's checkpoint
+  // folder; false when inactive.
+  bool open_part(const std::string& name, const std::string& command, std::uint64_t every,
+                 const nlohmann::json& settings, std::set<std::string> free) {
+    if (!session_.active()) return false;
+    CheckpointFlags flags;
+    flags.default_every = every;
+    (session_.resuming() && Checkpoint::exists(part_dir(name)) ? flags.resume : flags.checkpoint) = part_dir(name);
+    Settings given("");
+    for (const auto& [key, value] : settings.items()) given.set_flag(key, value);
+    part_ = std::make_unique<CheckpointSession>(flags, command, given, std::move(free));
+    return true;
+  }
 
-std::string seed_range(std::uint64_t first, std::int64_t count) {
-  return std::to_string(first) + " .. " + std::to_string(first + static_cast<std::uint64_t>(count) - 1);
-}
+  // The snake.json of a seed recorded as done, when it is still there and this run's.
+  std::optional<nlohmann::json> kept_run(const SnakeStudySpec& snake) const {
+    if (!snake_done_.count(snake.seed)) return std::nullopt;
+    try {
+      nlohmann::json saved = read_json_file((fs::path(snake.out) / "snake.json").string());
+      if (saved.at("settings").at("seed") == snake.seed && saved.at("experiment") == spec_.snake.to_json())
+        return saved;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+  }
 
-// Starts or resumes the paper's checkpoint; returns the snake seeds recorded as done (the fit part keeps its own
-// checkpoint in the checkpoint folder's fit/).
-std::set<std::uint64_t> begin_checkpoint(CheckpointSession& session, const Plan& plan) {
-  const std::string fit_checkpoint_dir = session.active() ? (fs::path(session.folder()) / "fit").string() : "";
-  if (session.active() && !session.resuming() && Checkpoint::exists(fit_checkpoint_dir))
-    throw ConfigError("--checkpoint", "'" + session.folder() + "'",
-                      fit_checkpoint_dir + " holds a checkpoint already: resume it, or choose another folder");
-  session.begin({{"fit", plan.fit_experiment.to_json()},
-                 {"fit_trials", plan.fit_trials},
-                 {"snake", plan.snake_experiment.to_json()},
-                 {"snake_trials", plan.snake_trials},
-                 {"first_seed", plan.seed}});
-  std::set<std::uint64_t> snake_done;
-  if (session.resuming())
-    session.checkpoint().restore([&](const nlohmann::json& state) {
-      for (const auto& s : state.at("snake_done")) snake_done.insert(s.get<std::uint64_t>());
-    });
-  else
-    session.write({{"snake_done", nlohmann::json::array()}});
-  return snake_done;
-}
+  CheckpointSession& session_;
+  const PaperSpec& spec_;
+  std::set<std::uint64_t> snake_done_;
+  std::unique_ptr<CheckpointSession> part_;
+  std::optional<SnakeCheckpointing> snake_;
+};
 
 struct PaperCommand {
   Flags flags;
@@ -337,54 +183,21 @@ struct PaperCommand {
     if (full) given.set_flag("full", true);
     // Both experiments give the same bits on any thread count, and the results go where --out says.
     CheckpointSession session(checkpoint, "paper", given, {"out", "threads"});
-    const Plan plan = resolve(session.settings());
-    const std::set<std::uint64_t> snake_done = begin_checkpoint(session, plan);
-    prepare_output_folder(plan.out);
-    prepare_output_folder((fs::path(plan.out) / "snake").string());
+    PaperSpec spec = paper_spec(session.settings());
+    if (session.active()) spec.checkpoint = session.folder();
+    PaperCheckpointing checkpointing(session, spec);
+    prepare_output_folder(spec.out);
     Progress progress(quiet);
-    const auto start = std::chrono::steady_clock::now();
-    progress.line("paper: experiment 1 (fit), " + std::to_string(plan.fit_trials) + " trials per scenario");
-    const nlohmann::json fit = run_experiment1(plan, session, quiet);
-    const auto fit_end = std::chrono::steady_clock::now();
-    nlohmann::json folders = nlohmann::json::array();
-    const std::vector<nlohmann::json> runs = run_experiment2(plan, session, snake_done, progress, quiet, folders);
-    const nlohmann::json snake_summary = snake_seeds_summary(runs);
-    const std::string snake_dir = (fs::path(plan.out) / "snake").string();
-    write_output(snake_dir, "summary.json", snake_summary.dump(1) + "\n");
-    write_output(snake_dir, "summary.csv", snake_seeds_csv(runs));
-    write_snake_rewards_figure(snake_dir, snake_summary);
-    const auto end = std::chrono::steady_clock::now();
-
-    auto seconds = [](auto from, auto to) { return std::chrono::duration<double>(to - from).count(); };
-    const nlohmann::json paper = {
-        {"command", "paper"},
-        {"command_line", command_line()},
-        {"build", build_info()},
-        {"size", plan.full ? "full" : "reduced"},
-        {"settings", settings_json(plan, session)},
-        {"paper_sizes", paper_sizes_json()},
-        {"seeds",
-         {{"fit", seed_range(plan.seed, plan.fit_trials)}, {"snake", seed_range(plan.seed, plan.snake_trials)}}},
-        {"reduced", differences(plan)},
-        {"fit",
-         {{"folder", "fit"},
-          {"experiment", fit.at("experiment")},
-          {"summary", fit.at("summary")},
-          {"table", fit_epochs_table(fit)}}},
-        {"snake",
-         {{"folder", "snake"},
-          {"experiment", runs.front().at("experiment")},
-          {"summary", snake_summary},
-          {"runs", folders}}},
-        {"seconds",
-         {{"fit", seconds(start, fit_end)}, {"snake", seconds(fit_end, end)}, {"total", seconds(start, end)}}}};
-    write_output(plan.out, "paper.json", paper.dump(1) + "\n");
-    write_output(plan.out, "report.md", paper_report_markdown(paper, plan.out));
+    const PaperResult result = paper_study(spec, checkpointing.callbacks(progress));
+    write_paper_files(spec.out, result, this_command_line());
+    std::printf("%s", result.fit.summary_table().c_str());
+    for (const auto& run : result.snake)
+      if (run.result)
+        std::printf("snake seed %llu:\n%s", static_cast<unsigned long long>(run.seed), run.result->table().c_str());
     std::printf(
         "paper: %.1f s in all (experiment 1 %.1f s, experiment 2 %.1f s)\nwritten %s/report.md, paper.json, "
         "fit/ and snake/\n",
-        paper["seconds"]["total"].get<double>(), paper["seconds"]["fit"].get<double>(),
-        paper["seconds"]["snake"].get<double>(), plan.out.c_str());
+        result.fit_seconds + result.snake_seconds, result.fit_seconds, result.snake_seconds, spec.out.c_str());
     if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
   }
 };

@@ -50,7 +50,7 @@ SnakeStudySpec study_spec(const Settings& settings) {
   return spec;
 }
 
-nlohmann::json train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+void train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
   refuse(given,
          {"style", "schedule", "blend", "goto", "goal_radius", "time_limit", "turn_on", "turn_off", "decide_every",
           "max_turn", "escape_time"},
@@ -72,9 +72,6 @@ nlohmann::json train(const Settings& given, const CheckpointFlags& checkpoint, b
   std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
               result.table().c_str(), result.seconds, spec.threads, spec.out.c_str());
   std::printf("%s", checkpointing.summary().c_str());
-  nlohmann::json report = result.to_json();
-  report["build"] = build_info();
-  return report;
 }
 
 SnakePlaySpec play_spec(const Settings& settings) {
@@ -115,6 +112,12 @@ void play(const Settings& settings, const CheckpointFlags& checkpoint) {
   write_page(settings, result);
 }
 
+// Training, or with --play a replay.
+void run_snake(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
+  if (given.has("play")) return play(given, checkpoint);
+  train(given, checkpoint, quiet);
+}
+
 struct SnakeCommand {
   Flags flags;
   CheckpointFlags checkpoint;
@@ -122,12 +125,6 @@ struct SnakeCommand {
 };
 
 }  // namespace
-
-nlohmann::json run_snake(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
-  if (!given.has("play")) return train(given, checkpoint, quiet);
-  play(given, checkpoint);
-  return nullptr;
-}
 
 void add_snake_command(CLI::App& app) {
   auto state = std::make_shared<SnakeCommand>();

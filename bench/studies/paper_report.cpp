@@ -260,7 +260,7 @@ void how_it_was_made(Report& r, const nlohmann::json& paper) {
        << "Both experiments of the paper, run by `compctl paper` at the "
        << (paper.at("size") == "full" ? "paper's sizes (`--full`)" : "reduced default size") << ".\n\n"
        << "## How this was made\n\n"
-       << "- Command: `" << paper.at("command_line").get<std::string>() << "`\n"
+       << "- Command: `" << paper.value("command_line", std::string("(not recorded)")) << "`\n"
        << "- Build: " << paper.at("build").dump() << "\n"
        << "- Wall time: " << fixed_number(number_of(seconds.at("total"), "total"), 1) << " s in all (experiment 1 "
        << fixed_number(number_of(seconds.at("fit"), "fit"), 1) << " s, experiment 2 "

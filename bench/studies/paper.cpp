@@ -1,0 +1,269 @@
+#include "paper.hpp"
+
+#include <chrono>
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/core/search_space.hpp>
+#include <compctl/optimizers/registry.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "output.hpp"
+#include "paper_report.hpp"
+
+namespace compctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The genotype sizes of each experiment's first task with the default networks (56 weights + 1 gating
+// coefficient; 16 table entries + 1), to build the optimiser once while checking.
+constexpr Eigen::Index kFitDimension = 57;
+constexpr Eigen::Index kSnakeDimension = 17;
+
+std::string name_of(const PaperSpec& spec, const std::string& key) { return spec.names ? spec.names(key) : key; }
+
+// Builds the experiment's optimiser once, so that a bad name or parameter stops the run before any work, with the
+// setting named: the optimiser, else its parameters, else the experiment's object.
+void check_optimizer(const PaperSpec& spec, const LearnerSettings& learner, Eigen::Index dimension,
+                     const std::string& experiment_key) {
+  try {
+    make_optimizer(learner.optimizer, SearchSpace::unbounded(dimension, -0.5, 0.5), learner.optimizer_parameters, 1);
+  } catch (const ConfigError& e) {
+    std::string field = e.field() == "optimizer" ? name_of(spec, "optimizer") : name_of(spec, "optimizer_params");
+    if (field.empty()) field = name_of(spec, experiment_key);
+    if (field.empty()) field = experiment_key;
+    // The name is the setting's own value: say why once, without the registry's field.
+    std::string why = e.what();
+    const std::string prefix = "'" + e.field() + "' = " + e.value() + ": ";
+    if (e.field() == "optimizer" && why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+    throw ConfigError(field, e.value(), why);
+  }
+}
+
+std::string seed_range(std::uint64_t first, std::int64_t count) {
+  return std::to_string(first) + " .. " + std::to_string(first + static_cast<std::uint64_t>(count) - 1);
+}
+
+std::string seed_folder(std::uint64_t seed) { return "snake/seed-" + std::to_string(seed); }
+
+void tell(const std::function<void(const std::string&)>& callback, const std::string& text) {
+  if (callback) callback(text);
+}
+
+// Experiment 2: one training per seed, or the snake.json kept from before an interruption.
+std::vector<PaperSnakeRun> run_snake_seeds(const PaperSpec& spec, const PaperCallbacks& callbacks) {
+  std::vector<PaperSnakeRun> runs;
+  for (std::int64_t i = 0; i < spec.snake_seeds; ++i) {
+    PaperSnakeRun run;
+    run.seed = spec.first_seed + static_cast<std::uint64_t>(i);
+    SnakeStudySpec snake = spec.snake_spec(run.seed);
+    SnakeStudyCallbacks hooks;
+    std::optional<nlohmann::json> kept;
+    if (callbacks.before_snake) kept = callbacks.before_snake(snake, hooks);
+    if (kept) {
+      run.json = std::move(*kept);
+    } else {
+      tell(callbacks.line, "paper: experiment 2 (snake), seed " + std::to_string(run.seed) + " (" +
+                               std::to_string(i + 1) + "/" + std::to_string(spec.snake_seeds) + ")");
+      hooks.progress = callbacks.progress;
+      hooks.line = callbacks.line;
+      run.result = snake_study(snake, hooks);
+      run.json = run.result->to_json();
+      if (callbacks.after_snake) callbacks.after_snake(*run.result);
+    }
+    runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
+}  // namespace
+
+FitSpec PaperSpec::fit_spec() const {
+  FitSpec s;
+  s.experiment = fit;
+  s.trials = static_cast<int>(fit_trials);
+  s.first_seed = first_seed;
+  s.threads = threads;
+  return s;
+}
+
+SnakeStudySpec PaperSpec::snake_spec(std::uint64_t seed) const {
+  SnakeStudySpec s;
+  s.experiment = snake.to_json();
+  s.seed = seed;
+  s.threads = threads;
+  s.out = (fs::path(out) / seed_folder(seed)).string();
+  return s;
+}
+
+void check_paper_spec(const PaperSpec& spec) {
+  const auto count = [&](const char* key, std::int64_t n) {
+    if (n < 1)
+      throw ConfigError(name_of(spec, key).empty() ? key : name_of(spec, key), std::to_string(n), "must be >= 1");
+  };
+  count("fit_trials", spec.fit_trials);
+  count("snake_trials", spec.snake_seeds);
+  check_fit_spec(spec.fit_spec());
+  check_optimizer(spec, spec.fit.learner, kFitDimension, "fitting");
+  plan_snake_study(spec.snake_spec(spec.first_seed));
+  check_optimizer(spec, spec.snake.learner, kSnakeDimension, "snake");
+}
+
+PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) {
+  check_paper_spec(spec);
+  PaperResult result;
+  result.spec = spec;
+  const auto start = std::chrono::steady_clock::now();
+  tell(callbacks.line, "paper: experiment 1 (fit), " + std::to_string(spec.fit_trials) + " trials per scenario");
+  FitSpec fit = spec.fit_spec();
+  FitCallbacks fit_callbacks{callbacks.progress, callbacks.line, nullptr};
+  if (callbacks.before_fit) callbacks.before_fit(fit, fit_callbacks);
+  result.fit = fit_study(fit, fit_callbacks);
+  if (callbacks.after_fit) callbacks.after_fit(result.fit);
+  const auto fit_end = std::chrono::steady_clock::now();
+  result.snake = run_snake_seeds(spec, callbacks);
+  const auto end = std::chrono::steady_clock::now();
+  result.fit_seconds = std::chrono::duration<double>(fit_end - start).count();
+  result.snake_seconds = std::chrono::duration<double>(end - fit_end).count();
+  return result;
+}
+
+nlohmann::json PaperResult::settings_json() const {
+  const LearnerSettings& learner = spec.fit.learner;
+  return {{"full", spec.full},
+          {"seed", spec.first_seed},
+          {"threads", spec.threads},
+          {"fit_trials", spec.fit_trials},
+          {"max_epochs", learner.max_epochs},
+          {"threshold", learner.threshold ? double_to_json(*learner.threshold) : nlohmann::json("none")},
+          {"snake_trials", spec.snake_seeds},
+          {"episodes", spec.snake.learner.max_evaluations},
+          {"optimizer", learner.optimizer},
+          {"optimizer_params", learner.optimizer_parameters},
+          {"out", spec.out},
+          {"checkpoint", spec.checkpoint}};
+}
+
+nlohmann::json paper_sizes_json() {
+  return {{"seed", "not given"},
+          {"fit_trials", kPaperFitTrials},
+          {"max_epochs", kPaperMaxEpochs},
+          {"threshold", 0.9},
+          {"snake_trials", "1 (an example run)"},
+          {"episodes", kPaperEpisodes},
+          {"optimizer", "rbm-es"},
+          {"optimizer_params", "the paper's RBM-ES (compctl's rbm-es defaults)"}};
+}
+
+nlohmann::json PaperResult::differences() const {
+  nlohmann::json list = nlohmann::json::array();
+  const auto add = [&](const char* setting, nlohmann::json this_run, nlohmann::json paper, const char* why) {
+    list.push_back(
+        {{"setting", setting}, {"this_run", std::move(this_run)}, {"paper", std::move(paper)}, {"why", why}});
+  };
+  const LearnerSettings& fit = spec.fit.learner;
+  if (spec.fit_trials < kPaperFitTrials)
+    add("fit_trials", spec.fit_trials, kPaperFitTrials,
+        "fewer trials per scenario, so that the default run takes minutes on 2 cores; medians and quartiles are "
+        "noisier");
+  if (fit.max_epochs != static_cast<std::uint64_t>(kPaperMaxEpochs))
+    add("max_epochs", fit.max_epochs, kPaperMaxEpochs,
+        "a different epoch limit per task: a trial stopped by it counts as not reached");
+  if (!fit.threshold || *fit.threshold != 0.9)
+    add("threshold", fit.threshold ? double_to_json(*fit.threshold) : nlohmann::json("none"), 0.9,
+        "a different error threshold (set through --fitting)");
+  if (spec.snake_seeds < kFullSnakeSeeds)
+    add("snake_trials", spec.snake_seeds, "1 example run (--full: 25)",
+        "fewer snake seeds than --full, so that the default run takes minutes; the distribution over seeds is "
+        "coarse");
+  const std::uint64_t episodes = spec.snake.learner.max_evaluations;
+  if (episodes != static_cast<std::uint64_t>(kPaperEpisodes))
+    add("episodes", episodes, kPaperEpisodes, "a different training budget per style than the paper's 600 episodes");
+  if (fit.optimizer != "rbm-es") add("optimizer", fit.optimizer, "rbm-es", "another optimiser than the paper's RBM-ES");
+  if (fit.optimizer_parameters != nlohmann::json::object())
+    add("optimizer_params", fit.optimizer_parameters, "RBM-ES with the paper's parameters",
+        "optimiser parameters other than the defaults (the paper's, for rbm-es)");
+  return list;
+}
+
+nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::string& command_line) const {
+  nlohmann::json runs, folders = nlohmann::json::array();
+  for (const auto& r : snake) {
+    runs.push_back(r.json);
+    folders.push_back(seed_folder(r.seed));
+  }
+  const nlohmann::json fit_json = fit.to_json();
+  nlohmann::json paper = {
+      {"command", "paper"},
+      {"size", spec.full ? "full" : "reduced"},
+      {"settings", settings_json()},
+      {"paper_sizes", paper_sizes_json()},
+      {"seeds",
+       {{"fit", seed_range(spec.first_seed, spec.fit_trials)},
+        {"snake", seed_range(spec.first_seed, spec.snake_seeds)}}},
+      {"reduced", differences()},
+      {"fit",
+       {{"folder", "fit"},
+        {"experiment", fit_json.at("experiment")},
+        {"summary", fit_json.at("summary")},
+        {"table", fit_epochs_table(fit_json)}}},
+      {"snake",
+       {{"folder", "snake"},
+        {"experiment", snake.front().json.at("experiment")},
+        {"summary", snake_seeds_summary(runs.get<std::vector<nlohmann::json>>())},
+        {"runs", folders}}},
+      {"seconds", {{"fit", fit_seconds}, {"snake", snake_seconds}, {"total", fit_seconds + snake_seconds}}}};
+  if (!build.is_null()) paper["build"] = build;
+  if (!command_line.empty()) paper["command_line"] = command_line;
+  return paper;
+}
+
+void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line) {
+  prepare_output_folder(dir);
+  write_fit_files((fs::path(dir) / "fit").string(), result.fit);
+  std::vector<nlohmann::json> runs;
+  for (const auto& r : result.snake) {
+    const std::string seed_dir = (fs::path(dir) / seed_folder(r.seed)).string();
+    if (r.result) prepare_output_folder(seed_dir);
+    if (r.result) write_snake_files(seed_dir, *r.result);
+    runs.push_back(r.json);
+  }
+  const std::string snake_dir = (fs::path(dir) / "snake").string();
+  prepare_output_folder(snake_dir);
+  const nlohmann::json paper = result.to_json(build_info(), command_line);
+  write_output(snake_dir, "summary.json", paper.at("snake").at("summary").dump(1) + "\n");
+  write_output(snake_dir, "summary.csv", snake_seeds_csv(runs));
+  write_snake_rewards_figure(snake_dir, paper.at("snake").at("summary"));
+  write_output(dir, "paper.json", paper.dump(1) + "\n");
+  write_output(dir, "report.md", paper_report_markdown(paper, dir));
+}
+
+std::string this_command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (all.empty()) return "compctl paper (command line not available)";
+  std::string line;
+  std::size_t start = 0;
+  while (start < all.size()) {
+    std::size_t end = all.find('\0', start);
+    if (end == std::string::npos) end = all.size();
+    const std::string arg = all.substr(start, end - start);
+    const bool plain = !arg.empty() && arg.find_first_not_of(
+                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789-_./=:,+@%") == std::string::npos;
+    if (!line.empty()) line += ' ';
+    if (plain) {
+      line += arg;
+    } else {
+      line += '\'';
+      for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      line += '\'';
+    }
+    start = end + 1;
+  }
+  return line;
+}
+
+}  // namespace compctl

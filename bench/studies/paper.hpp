@@ -1,0 +1,91 @@
+#pragma once
+/// The paper reproduction as one call: experiment 1 (fit_study) then experiment 2 (snake_study over seeds), at a
+/// reduced size or the paper's; `compctl paper` is flags -> PaperSpec -> paper_study() -> write_paper_files().
+#include <compctl/studies/fit.hpp>
+#include <compctl/studies/snake.hpp>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace compctl {
+
+/// The paper's sizes (section IV: 25 trials, 20000 epochs; section V: 600 episodes per style; it shows one snake
+/// run, --full runs 25 seeds so that the report shows a distribution) and the reduced default's.
+inline constexpr std::int64_t kPaperFitTrials = 25;
+inline constexpr std::int64_t kPaperMaxEpochs = 20000;
+inline constexpr std::int64_t kPaperEpisodes = 600;
+inline constexpr std::int64_t kFullSnakeSeeds = 25;
+inline constexpr std::int64_t kReducedFitTrials = 5;
+inline constexpr std::int64_t kReducedSnakeSeeds = 3;
+
+/// What a paper run asks for.
+struct PaperSpec {
+  FittingExperiment fit;                          ///< experiment 1 (compctl paper: the paper's, optimiser rbm-es)
+  SnakeExperiment snake;                          ///< experiment 2
+  std::int64_t fit_trials = kReducedFitTrials;    ///< per scenario, seeds first_seed ..
+  std::int64_t snake_seeds = kReducedSnakeSeeds;  ///< snake runs, seeds first_seed ..
+  std::uint64_t first_seed = 1;
+  int threads = 2;                  ///< same bits for any count
+  bool full = false;                ///< recorded: the paper's sizes were asked for
+  std::string out;                  ///< recorded: the results folder
+  std::string checkpoint = "none";  ///< recorded: the checkpoint folder
+  /// What an error message calls a setting by its key (optimizer, optimizer_params, fitting, snake); "" when the
+  /// user did not give it. Empty: the keys.
+  std::function<std::string(const std::string& key)> names;
+
+  /// Experiment 1's FitSpec and seed's SnakeStudySpec, as paper_study() runs them.
+  FitSpec fit_spec() const;
+  SnakeStudySpec snake_spec(std::uint64_t seed) const;
+};
+
+/// What paper_study() tells as it goes, and the hooks of a checkpoint; every member may be empty.
+struct PaperCallbacks {
+  std::function<void(const std::string&)> progress;  ///< a status line that the next one replaces
+  std::function<void(const std::string&)> line;      ///< a line to keep
+  /// Before experiment 1: may set spec.resume and spec.save_every, and callbacks.checkpoint.
+  std::function<void(FitSpec&, FitCallbacks&)> before_fit;
+  std::function<void(const FitResult&)> after_fit;
+  /// Before a seed's training: the snake.json of this seed kept from before an interruption, taken instead of
+  /// training (nullopt: train); may set spec.resume and the save hooks of callbacks.
+  std::function<std::optional<nlohmann::json>(SnakeStudySpec&, SnakeStudyCallbacks&)> before_snake;
+  std::function<void(const SnakeStudyResult&)> after_snake;
+};
+
+/// One snake seed: its training (nullopt when taken from PaperCallbacks::before_snake) and its snake.json.
+struct PaperSnakeRun {
+  std::uint64_t seed = 0;
+  std::optional<SnakeStudyResult> result;
+  nlohmann::json json;
+};
+
+/// Both experiments' results.
+struct PaperResult {
+  PaperSpec spec;
+  FitResult fit;
+  std::vector<PaperSnakeRun> snake;
+  double fit_seconds = 0, snake_seconds = 0;
+
+  /// paper.json's "settings": this run's.
+  nlohmann::json settings_json() const;
+  /// What this run changes relative to the paper, and why (paper.json's "reduced").
+  nlohmann::json differences() const;
+  /// paper.json without "build" and "command_line"; with them when given (non-null build).
+  nlohmann::json to_json(const nlohmann::json& build = nullptr, const std::string& command_line = "") const;
+};
+
+/// paper.json's "paper_sizes": the paper's settings.
+nlohmann::json paper_sizes_json();
+/// Throws ConfigError (bad counts, experiment, optimiser name or parameter) naming the setting as spec.names does.
+void check_paper_spec(const PaperSpec& spec);
+/// Runs both experiments (check_paper_spec() first): the same bits for the same spec, whatever spec.threads.
+PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {});
+/// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
+/// "build") and report.md.
+void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line = "");
+/// This process's command line (Linux: /proc/self/cmdline), each argument quoted where the shell would need it.
+std::string this_command_line();
+
+}  // namespace compctl

@@ -1,0 +1,135 @@
+// paper_study() as a library call (bench/studies/paper.hpp): both experiments at a tiny size (1 fit trial of at
+// most 200 epochs per task, 2 snake seeds of 20 episodes of 20 control steps, CMA-ES), without the program.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <compctl/core/error.hpp>
+#include <compctl/studies/paper.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace compctl {
+namespace {
+
+namespace fs = std::filesystem;
+
+PaperSpec tiny_spec(int threads) {
+  PaperSpec spec;
+  spec.fit.learner.optimizer = "cma-es";
+  spec.fit.learner.max_epochs = 200;
+  spec.snake = SnakeExperiment::from_json(
+      {{"episode", {{"control_steps", 20}}}, {"learner", {{"optimizer", "cma-es"}, {"max_evaluations", 20}}}});
+  spec.fit_trials = 1;
+  spec.snake_seeds = 2;
+  spec.first_seed = 4;
+  spec.threads = threads;
+  return spec;
+}
+
+// paper.json without wall times and the thread count (recorded, not deciding the results).
+nlohmann::json results_of(const PaperResult& result) {
+  nlohmann::json j = result.to_json();
+  j.erase("seconds");
+  j["settings"].erase("threads");
+  return j;
+}
+
+// One run on one thread, shared by the tests.
+class PaperStudy : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    lines_ = new std::vector<std::string>;
+    PaperCallbacks callbacks;
+    callbacks.line = [](const std::string& text) { lines_->push_back(text); };
+    result_ = new PaperResult(paper_study(tiny_spec(1), callbacks));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete lines_;
+  }
+  static PaperResult* result_;
+  static std::vector<std::string>* lines_;
+};
+PaperResult* PaperStudy::result_ = nullptr;
+std::vector<std::string>* PaperStudy::lines_ = nullptr;
+
+TEST_F(PaperStudy, SameBitsForOneAndTwoThreads) {
+  const PaperResult two = paper_study(tiny_spec(2));
+  EXPECT_EQ(results_of(*result_), results_of(two));
+  EXPECT_EQ(result_->fit.trials_csv(), two.fit.trials_csv());
+  ASSERT_EQ(two.snake.size(), 2u);
+  EXPECT_EQ(two.snake[1].seed, 5u);
+  EXPECT_EQ(result_->snake[1].result->controller_json(), two.snake[1].result->controller_json());
+}
+
+TEST_F(PaperStudy, RecordsBothExperimentsAndWhatIsReduced) {
+  const nlohmann::json j = result_->to_json();
+  EXPECT_FALSE(j.contains("build"));
+  EXPECT_FALSE(j.contains("command_line"));
+  EXPECT_EQ(j["seeds"]["fit"], "4 .. 4");
+  EXPECT_EQ(j["seeds"]["snake"], "4 .. 5");
+  EXPECT_EQ(j["fit"]["experiment"]["learner"]["max_epochs"], 200);
+  EXPECT_EQ(j["snake"]["runs"], nlohmann::json({"snake/seed-4", "snake/seed-5"}));
+  std::vector<std::string> reduced;
+  for (const auto& d : j["reduced"]) reduced.push_back(d["setting"]);
+  EXPECT_EQ(reduced, (std::vector<std::string>{"fit_trials", "max_epochs", "snake_trials", "episodes", "optimizer"}));
+  EXPECT_EQ(result_->to_json(nlohmann::json{{"version", "x"}}, "compctl paper")["command_line"], "compctl paper");
+  ASSERT_GE(lines_->size(), 3u);
+  EXPECT_EQ(lines_->front(), "paper: experiment 1 (fit), 1 trials per scenario");
+  EXPECT_NE(std::find(lines_->begin(), lines_->end(), "paper: experiment 2 (snake), seed 5 (2/2)"), lines_->end());
+}
+
+TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
+  const fs::path dir = fs::temp_directory_path() / ("compctl_paper_study_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  write_paper_files(dir.string(), *result_, "compctl paper --tiny");
+  for (const char* file : {"paper.json", "report.md", "fit/fit.json", "fit/fit.csv", "snake/summary.json",
+                           "snake/summary.csv", "snake/seed-4/snake.json", "snake/seed-5/controller.json"})
+    EXPECT_TRUE(fs::is_regular_file(dir / file)) << file;
+  std::ifstream in(dir / "report.md");
+  std::stringstream report;
+  report << in.rdbuf();
+  for (const char* section :
+       {"## How this was made", "## Settings and seeds", "## Experiment 1: incremental learning of periodic functions",
+        "### Gating table (Fig. 6)", "## Experiment 2: locomotion styles of a planar snake", "## Does it reproduce?",
+        "- Command: `compctl paper --tiny`"})
+    EXPECT_NE(report.str().find(section), std::string::npos) << section;
+  fs::remove_all(dir);
+}
+
+TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
+  PaperSpec spec = tiny_spec(1);
+  spec.fit.learner.optimizer = "no-such-optimizer";
+  spec.snake.learner.optimizer = "no-such-optimizer";
+  bool worked = false;
+  PaperCallbacks callbacks;
+  callbacks.line = [&](const std::string&) { worked = true; };
+  callbacks.before_fit = [&](FitSpec&, FitCallbacks&) { worked = true; };
+  try {
+    paper_study(spec, callbacks);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "optimizer");
+    EXPECT_NE(e.value().find("no-such-optimizer"), std::string::npos) << e.value();
+  }
+  EXPECT_FALSE(worked);
+
+  spec = tiny_spec(1);
+  spec.snake.learner.optimizer_parameters = {{"no_such_parameter", 1}};
+  spec.names = [](const std::string& key) { return key == "snake" ? std::string("--snake") : std::string(); };
+  try {
+    paper_study(spec, callbacks);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "--snake");
+  }
+  EXPECT_FALSE(worked);
+}
+
+}  // namespace
+}  // namespace compctl
