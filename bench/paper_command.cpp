@@ -1,20 +1,15 @@
 // compctl paper: both experiments of the paper (bench/studies/paper.hpp): flags -> PaperSpec -> paper_study() ->
-// files, with the checkpoint glue: the paper's checkpoint records the snake seeds done, experiment 1 keeps its
-// checkpoint in DIR/fit and snake seed N in DIR/snake-seed-N (as compctl fit and snake would).
+// files; its checkpoints: bench/paper_checkpoint.hpp.
 #include <compctl/core/error.hpp>
-#include <compctl/core/json.hpp>
 #include <compctl/studies/output.hpp>
 #include <compctl/studies/paper.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <set>
 
-#include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
-#include "progress.hpp"
-#include "snake_checkpoint.hpp"
+#include "paper_checkpoint.hpp"
 
 namespace compctl::cli {
 namespace {
@@ -65,112 +60,6 @@ PaperSpec paper_spec(const Settings& settings) {
   check_paper_spec(spec);
   return spec;
 }
-
-// The checkpoint hooks of one paper run; the session of the part under way lives in part_.
-class PaperCheckpointing {
- public:
-  PaperCheckpointing(CheckpointSession& session, const PaperSpec& spec) : session_(session), spec_(spec) {
-    const std::string fit_dir = part_dir("fit");
-    if (session.active() && !session.resuming() && Checkpoint::exists(fit_dir))
-      throw ConfigError("--checkpoint", "'" + session.folder() + "'",
-                        fit_dir + " holds a checkpoint already: resume it, or choose another folder");
-    session.begin({{"fit", spec.fit.to_json()},
-                   {"fit_trials", spec.fit_trials},
-                   {"snake", spec.snake.to_json()},
-                   {"snake_trials", spec.snake_seeds},
-                   {"first_seed", spec.first_seed}});
-    if (session.resuming())
-      session.checkpoint().restore([&](const nlohmann::json& state) {
-        for (const auto& s : state.at("snake_done")) snake_done_.insert(s.get<std::uint64_t>());
-      });
-    else
-      session.write({{"snake_done", nlohmann::json::array()}});
-  }
-
-  PaperCallbacks callbacks(Progress& progress) {
-    PaperCallbacks c;
-    c.progress = [&progress](const std::string& text) { progress.update(text); };
-    c.line = [&progress](const std::string& text) { progress.line(text); };
-    c.before_fit = [this](FitSpec& fit, FitCallbacks& hooks) {
-      const nlohmann::json settings = {{"fitting", fit.experiment.to_json()},
-                                       {"trials", fit.trials},
-                                       {"seed", fit.first_seed},
-                                       {"threads", fit.threads},
-                                       {"out", (fs::path(spec_.out) / "fit").string()}};
-      if (!open_part("fit", "fit", session_.checkpoint().every(), settings, {"out", "threads"})) return;
-      part_->begin(fit.identity());
-      if (part_->resuming())
-        part_->checkpoint().restore([&](const nlohmann::json& state) { fit.resume = read_fit_checkpoint(fit, state); });
-      fit.save_every = part_->checkpoint().every();
-      hooks.checkpoint = [part = part_.get()](const std::string& state) { part->write_text(state); };
-    };
-    c.after_fit = [this](const FitResult&) { part_.reset(); };
-    c.before_snake = [this, &progress](SnakeStudySpec& snake, SnakeStudyCallbacks& hooks) {
-      std::optional<nlohmann::json> kept = kept_run(snake);
-      if (kept) {
-        progress.line("paper: snake seed " + std::to_string(snake.seed) + " done before, read from " + snake.out +
-                      "/snake.json");
-        return kept;
-      }
-      const std::string name = "snake-seed-" + std::to_string(snake.seed);
-      const nlohmann::json settings = {
-          {"snake", snake.experiment}, {"seed", snake.seed}, {"threads", snake.threads}, {"out", snake.out}};
-      if (open_part(name, "snake", kSnakeCheckpointEvery, settings, {"out", "threads", "html"})) {
-        snake_.emplace(*part_, spec_.snake, snake.seed);
-        snake.resume = snake_->resumed();
-        const SnakeStudyCallbacks saving = snake_->callbacks();
-        hooks.save_every = saving.save_every;
-        hooks.save = saving.save;
-      }
-      return kept;
-    };
-    c.after_snake = [this](const SnakeStudyResult& result) {
-      if (!session_.active()) return;
-      prepare_output_folder(result.out);
-      write_snake_files(result.out, result);  // read back by a resume
-      snake_.reset();
-      part_.reset();
-      snake_done_.insert(result.seed);
-      session_.write({{"snake_done", snake_done_}});
-    };
-    return c;
-  }
-
- private:
-  std::string part_dir(const std::string& name) const { return (fs::path(session_.folder()) / name).string(); }
-
-  // The part's own checkpoint session (compctl fit's or snake's, with these settings) in the paper's checkpoint
-  // folder; false when inactive.
-  bool open_part(const std::string& name, const std::string& command, std::uint64_t every,
-                 const nlohmann::json& settings, std::set<std::string> free) {
-    if (!session_.active()) return false;
-    CheckpointFlags flags;
-    flags.default_every = every;
-    (session_.resuming() && Checkpoint::exists(part_dir(name)) ? flags.resume : flags.checkpoint) = part_dir(name);
-    Settings given("");
-    for (const auto& [key, value] : settings.items()) given.set_flag(key, value);
-    part_ = std::make_unique<CheckpointSession>(flags, command, given, std::move(free));
-    return true;
-  }
-
-  // The snake.json of a seed recorded as done, when it is still there and this run's.
-  std::optional<nlohmann::json> kept_run(const SnakeStudySpec& snake) const {
-    if (!snake_done_.count(snake.seed)) return std::nullopt;
-    try {
-      nlohmann::json saved = read_json_file((fs::path(snake.out) / "snake.json").string());
-      if (saved.at("settings").at("seed") == snake.seed && saved.at("experiment") == spec_.snake.to_json())
-        return saved;
-    } catch (const std::exception&) {
-    }
-    return std::nullopt;
-  }
-
-  CheckpointSession& session_;
-  const PaperSpec& spec_;
-  std::set<std::uint64_t> snake_done_;
-  std::unique_ptr<CheckpointSession> part_;
-  std::optional<SnakeCheckpointing> snake_;
-};
 
 struct PaperCommand {
   Flags flags;

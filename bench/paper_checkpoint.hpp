@@ -1,0 +1,44 @@
+#pragma once
+/// compctl paper's checkpoints: the paper's checkpoint records the snake seeds done ("snake_done"); experiment 1
+/// keeps its checkpoint in DIR/fit and snake seed N in DIR/snake-seed-N, as compctl fit and snake would.
+#include <compctl/studies/paper.hpp>
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "checkpointing.hpp"
+#include "progress.hpp"
+#include "snake_checkpoint.hpp"
+
+namespace compctl::cli {
+
+/// The checkpoint hooks of one paper run (none when the session is inactive).
+class PaperCheckpointing {
+ public:
+  /// Begins or resumes the paper's checkpoint. Throws ConfigError when a fresh checkpoint folder holds a fit
+  /// checkpoint already, or as CheckpointSession::begin() does. session and spec must outlive this.
+  PaperCheckpointing(CheckpointSession& session, const PaperSpec& spec);
+
+  /// paper_study()'s callbacks: progress lines, and the checkpoint of each part.
+  PaperCallbacks callbacks(Progress& progress);
+
+ private:
+  void before_fit(FitSpec& fit, FitCallbacks& hooks);
+  std::optional<nlohmann::json> before_snake(SnakeStudySpec& snake, SnakeStudyCallbacks& hooks, Progress& progress);
+  void after_snake(const SnakeStudyResult& result);
+  std::string part_dir(const std::string& name) const;
+  bool open_part(const std::string& name, const std::string& command, std::uint64_t every,
+                 const nlohmann::json& settings, std::set<std::string> free);
+  std::optional<nlohmann::json> kept_run(const SnakeStudySpec& snake) const;
+
+  CheckpointSession& session_;
+  const PaperSpec& spec_;
+  std::set<std::uint64_t> snake_done_;
+  std::unique_ptr<CheckpointSession> part_;  // the checkpoint of the part under way
+  std::optional<SnakeCheckpointing> snake_;
+};
+
+}  // namespace compctl::cli
