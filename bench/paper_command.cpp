@@ -36,16 +36,11 @@ PaperSpec paper_spec(const Settings& settings) {
     throw ConfigError(settings.source("full"), settings.values().at("full").dump(), "must be true or false");
   spec.full = settings.has("full") && settings.values().at("full").get<bool>();
   const std::int64_t trials = settings.has("trials") ? settings.integer("trials", 1, 1, 100000) : 0;
-  spec.fit_trials = settings.integer("fit_trials",
-                                     trials      ? trials
-                                     : spec.full ? kPaperFitTrials
-                                                 : kReducedFitTrials,
-                                     1, 100000);
-  spec.snake_seeds = settings.integer("snake_trials",
-                                      trials      ? trials
-                                      : spec.full ? kFullSnakeSeeds
-                                                  : kReducedSnakeSeeds,
-                                      1, 100000);
+  const auto size = [&](const char* key, std::int64_t full_size, std::int64_t reduced_size) {
+    return settings.integer(key, trials > 0 ? trials : (spec.full ? full_size : reduced_size), 1, 100000);
+  };
+  spec.fit_trials = size("fit_trials", kPaperFitTrials, kReducedFitTrials);
+  spec.snake_seeds = size("snake_trials", kFullSnakeSeeds, kReducedSnakeSeeds);
   spec.first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX / 2));
   spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   spec.out = settings.text("out", "results/paper");
