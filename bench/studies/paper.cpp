@@ -115,6 +115,7 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) 
   check_paper_spec(spec);
   PaperResult result;
   result.spec = spec;
+  result.spec.names = nullptr;  // may refer to the caller's settings, which the result can outlive
   const auto start = std::chrono::steady_clock::now();
   tell(callbacks.line, "paper: experiment 1 (fit), " + std::to_string(spec.fit_trials) + " trials per scenario");
   FitSpec fit = spec.fit_spec();

@@ -63,7 +63,7 @@ struct PaperSnakeRun {
 
 /// Both experiments' results.
 struct PaperResult {
-  PaperSpec spec;
+  PaperSpec spec;  ///< as run (without names)
   FitResult fit;
   std::vector<PaperSnakeRun> snake;
   double fit_seconds = 0, snake_seconds = 0;
