@@ -6,7 +6,8 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/search_space.hpp>
 #include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/fitting_trials.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <cstdio>
 #include <filesystem>

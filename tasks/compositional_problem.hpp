@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "function_fitting.hpp"
+#include "fit_task.hpp"
+#include "fitting_objective.hpp"
 #include "incremental_learner.hpp"
+#include "recurrent_network.hpp"
 #include "snake_locomotion.hpp"
 #include "task_family.hpp"
 

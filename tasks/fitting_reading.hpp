@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "function_fitting.hpp"
+#include "fitting_objective.hpp"
 
 namespace compctl {
 

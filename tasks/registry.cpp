@@ -4,7 +4,7 @@
 #include <compctl/core/registry.hpp>
 
 #include "bbob_task.hpp"
-#include "function_fitting.hpp"
+#include "fit_task.hpp"
 #include "snake_table_task.hpp"
 #include "test_functions.hpp"
 

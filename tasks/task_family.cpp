@@ -4,7 +4,8 @@
 #include <compctl/core/registry.hpp>
 
 #include "compositional_problem.hpp"
-#include "function_fitting.hpp"
+#include "fit_task.hpp"
+#include "fitting_objective.hpp"
 #include "registry.hpp"
 
 namespace compctl {

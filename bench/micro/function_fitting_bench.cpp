@@ -4,8 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
+#include <compctl/tasks/recurrent_network.hpp>
 
 namespace compctl {
 namespace {

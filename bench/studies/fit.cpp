@@ -6,6 +6,8 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/statistics.hpp>
+#include <compctl/tasks/fitting_results.hpp>
+#include <compctl/tasks/fitting_trials.hpp>
 #include <cstdio>
 #include <mutex>
 #include <sstream>

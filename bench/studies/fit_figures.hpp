@@ -5,7 +5,8 @@
 #include <string>
 #include <vector>
 
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
+#include <compctl/tasks/fitting_scenario.hpp>
 
 namespace compctl {
 

@@ -6,7 +6,10 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
+#include <compctl/tasks/fitting_scenario.hpp>
+#include <compctl/tasks/fitting_trials.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
 #include <mutex>
 

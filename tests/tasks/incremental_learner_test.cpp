@@ -4,8 +4,9 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
+#include <compctl/tasks/recurrent_network.hpp>
 #include <tuple>
 
 #include "test_es.hpp"

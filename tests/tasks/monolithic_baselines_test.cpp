@@ -2,7 +2,8 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
-#include <compctl/tasks/function_fitting.hpp>
+#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
 #include <compctl/tasks/monolithic_baselines.hpp>
 #include <tuple>
 

@@ -1,0 +1,81 @@
+#include "fitting_experiment.hpp"
+
+#include <cmath>
+#include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
+#include <compctl/core/json.hpp>
+#include <compctl/core/parameters.hpp>
+
+namespace compctl {
+namespace {
+
+std::vector<std::string> read_names(const nlohmann::json& j, const char* field) {
+  const std::string where = std::string("fitting.") + field;
+  if (!j.is_array()) throw ConfigError(where, j.dump(), "must be an array of target names");
+  std::vector<std::string> names;
+  for (const auto& e : j) {
+    if (!e.is_string()) throw ConfigError(where, e.dump(), "must be a target name");
+    names.push_back(e.get<std::string>());
+  }
+  return names;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// FittingExperiment
+
+void FittingExperiment::validate() const {
+  learner.validate("fitting.learner");
+  network.validate("fitting.network");
+  if (network.inputs != 1)
+    throw ConfigError("fitting.network.inputs", std::to_string(network.inputs),
+                      "the cosine is the one input: must be 1");
+  samples.validate();
+  if (!std::isfinite(tau) || tau < 0.0)
+    throw ConfigError("fitting.tau", std::to_string(tau), "must be finite and >= 0");
+  if (basis.empty() && targets.empty()) throw ConfigError("fitting.targets", "[]", "no function to learn");
+  for (const auto& name : basis) fitting_target(name);
+  for (const auto& name : targets) fitting_target(name);
+}
+
+nlohmann::json FittingExperiment::to_json() const {
+  return {{"learner", learner.to_json()},
+          {"network", network.to_json()},
+          {"network_parameters", network.parameter_count()},
+          {"samples", samples.to_json()},
+          {"tau", double_to_json(tau)},
+          {"basis", basis},
+          {"targets", targets},
+          {"scratch_basis", scratch_basis},
+          {"epoch", "one generation of the optimiser"},
+          {"task_seed", "IncrementalLearner::task_seed(trial seed, index in basis + targets)"}};
+}
+
+FittingExperiment FittingExperiment::from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw ConfigError("fitting", j.dump(), "must be a JSON object");
+  reject_unknown_fields("fitting", j,
+                        {"learner", "network", "network_parameters", "samples", "tau", "basis", "targets",
+                         "scratch_basis", "epoch", "task_seed"});
+  FittingExperiment e;
+  if (j.contains("learner")) e.learner = LearnerSettings::from_json(j["learner"], "fitting.learner");
+  if (j.contains("network")) e.network = RecurrentNetworkSettings::from_json(j["network"], "fitting.network");
+  if (j.contains("samples")) e.samples = FittingSamples::from_json(j["samples"]);
+  if (j.contains("tau")) {
+    if (!j["tau"].is_number()) throw ConfigError("fitting.tau", j["tau"].dump(), "must be a number");
+    e.tau = j["tau"].get<double>();
+  }
+  if (j.contains("basis")) e.basis = read_names(j["basis"], "basis");
+  if (j.contains("targets")) e.targets = read_names(j["targets"], "targets");
+  read_field("fitting", j, "scratch_basis", e.scratch_basis);
+  e.validate();
+  return e;
+}
+
+FunctionFitting FittingExperiment::objective() const {
+  std::vector<std::string> all = basis;
+  all.insert(all.end(), targets.begin(), targets.end());
+  return FunctionFitting(all, samples);
+}
+
+}  // namespace compctl
