@@ -8,7 +8,7 @@
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/fitting_experiment.hpp>
 #include <compctl/tasks/fitting_trials.hpp>
-#include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/tasks/snake_experiment.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

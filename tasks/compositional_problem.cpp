@@ -9,6 +9,8 @@
 #include <compctl/core/parameters.hpp>
 
 #include "recurrent_network.hpp"
+#include "snake_controller_file.hpp"
+#include "snake_locomotion.hpp"
 #include "table_sub_controller.hpp"
 
 namespace compctl {

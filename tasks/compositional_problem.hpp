@@ -11,7 +11,8 @@
 #include "fitting_objective.hpp"
 #include "incremental_learner.hpp"
 #include "recurrent_network.hpp"
-#include "snake_locomotion.hpp"
+#include "snake_experiment.hpp"
+#include "snake_locomotion_settings.hpp"
 #include "task_family.hpp"
 
 namespace compctl {

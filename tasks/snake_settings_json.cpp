@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <compctl/core/error.hpp>
 #include <compctl/core/fields.hpp>
 
 namespace compctl {
@@ -98,5 +99,24 @@ SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j) {
   return read<SnakeEpisodeSettings>(j, "episode");
 }
 CpgTableRange cpg_table_range_from_json(const nlohmann::json& j) { return read<CpgTableRange>(j, "table"); }
+
+std::string indexed(const char* name, std::size_t i) {
+  std::string s = name;
+  s += '[';
+  s += std::to_string(i);
+  s += ']';
+  return s;
+}
+
+void reject_unknown(const nlohmann::json& j, std::initializer_list<const char*> known) {
+  for (const auto& [key, value] : j.items()) {
+    bool found = false;
+    for (const char* k : known) found = found || key == k;
+    if (found) continue;
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw ConfigError(key, value.dump(), "unknown setting; known: " + list);
+  }
+}
 
 }  // namespace compctl

@@ -2,7 +2,10 @@
 /// JSON for the snake's settings structs, so that snake tasks can describe themselves and be rebuilt from
 /// the task registry. Every field is optional when reading (missing fields keep the struct's default);
 /// unknown fields and wrong types are errors. Angles are radians, as in the structs.
+#include <cstddef>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include <compctl/sims/snake_definition.hpp>
 
@@ -26,5 +29,11 @@ void validate_snake_definition(const SnakeDefinition& definition);
 CpgSettings cpg_settings_from_json(const nlohmann::json& j);
 SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j);
 CpgTableRange cpg_table_range_from_json(const nlohmann::json& j);
+
+/// "name[i]", for errors naming an element.
+std::string indexed(const char* name, std::size_t i);
+/// Throws ConfigError (the key, its value, the known list) for a field of j not in known; for top-level fields,
+/// which carry no owner prefix ("styles", "tau"), as the nested objects name theirs ("snake.").
+void reject_unknown(const nlohmann::json& j, std::initializer_list<const char*> known);
 
 }  // namespace compctl

@@ -2,7 +2,8 @@
 // three-style controller (no training, so these are fast), and one tiny training for its page.
 #include <gtest/gtest.h>
 
-#include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/tasks/snake_controller_file.hpp>
+#include <compctl/tasks/snake_locomotion_settings.hpp>
 #include <compctl/tasks/table_sub_controller.hpp>
 #include <filesystem>
 #include <fstream>

@@ -7,7 +7,11 @@
 #include <compctl/tasks/cpg_table.hpp>
 #include <compctl/tasks/incremental_learner.hpp>
 #include <compctl/tasks/recurrent_network.hpp>
+#include <compctl/tasks/snake_controller_file.hpp>
+#include <compctl/tasks/snake_experiment.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
+#include <compctl/tasks/snake_locomotion_settings.hpp>
+#include <compctl/tasks/snake_training.hpp>
 #include <limits>
 #include <string>
 
