@@ -7,9 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "function_fitting.hpp"
+#include "fit_task.hpp"
+#include "fitting_objective.hpp"
 #include "incremental_learner.hpp"
-#include "snake_locomotion.hpp"
+#include "recurrent_network.hpp"
+#include "snake_experiment.hpp"
+#include "snake_locomotion_settings.hpp"
 #include "task_family.hpp"
 
 namespace compctl {
