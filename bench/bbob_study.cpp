@@ -277,7 +277,8 @@ void BbobSpec::validate() {
   for (const auto& info : registered_optimizers()) known.push_back(info.name);
   for (const auto& o : optimizers)
     if (std::find(known.begin(), known.end(), o) == known.end())
-      throw ConfigError("optimizers", o, "unknown optimiser; `compctl list` shows them all");
+      throw ConfigError("optimizers", o,
+                        "unknown optimiser" + did_you_mean(o, known) + "; `compctl list` shows them all");
   for (int f : functions)
     if (f < 1 || f > 24) throw ConfigError("functions", std::to_string(f), "bbob functions are 1..24");
   for (int d : dimensions)

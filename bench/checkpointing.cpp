@@ -10,12 +10,14 @@ namespace compctl::cli {
 void add_checkpoint_flags(CLI::App& command, CheckpointFlags& flags, std::uint64_t default_every,
                           const std::string& unit) {
   flags.default_every = default_every;
-  command.add_option("--checkpoint", flags.checkpoint,
-                     "write the whole state to DIR/checkpoint.json every N " + unit +
-                         " and after each completed unit; refuses a DIR that holds a checkpoint already");
-  command.add_option("--resume", flags.resume,
-                     "go on from DIR/checkpoint.json with its settings (and write further checkpoints there); "
-                     "the results equal an uninterrupted run's");
+  flags.checkpoint_option =
+      command.add_option("--checkpoint", flags.checkpoint,
+                         "write the whole state to DIR/checkpoint.json every N " + unit +
+                             " and after each completed unit; refuses a DIR that holds a checkpoint already");
+  flags.resume_option =
+      command.add_option("--resume", flags.resume,
+                         "go on from DIR/checkpoint.json with its settings (and write further checkpoints there); "
+                         "the results equal an uninterrupted run's");
   flags.every_option =
       command.add_option("--checkpoint-every", flags.every,
                          "checkpoint interval in " + unit + " (default " + std::to_string(default_every) + ")");
@@ -25,7 +27,12 @@ CheckpointSession::CheckpointSession(const CheckpointFlags& flags, std::string c
                                      std::set<std::string> free)
     : command_(std::move(command)), given_(given), settings_(given), free_(std::move(free)) {
   const bool every_given = flags.every_option && flags.every_option->count() > 0;
-  if (every_given && flags.every == 0) throw ConfigError("--checkpoint-every", "0", "must be at least 1");
+  // CLI11 reads "-1" into an unsigned as 2^64 - 1; the text given tells.
+  if (every_given && (flags.every == 0 || flags.every_option->results().front().find('-') != std::string::npos))
+    throw ConfigError("--checkpoint-every", flags.every_option->results().front(), "must be at least 1");
+  for (const CLI::Option* folder : {flags.checkpoint_option, flags.resume_option})
+    if (folder && folder->count() > 0 && folder->results().front().empty())
+      throw ConfigError(folder->get_name(), "''", "must name a folder");
   if (flags.checkpoint.empty() && flags.resume.empty()) {
     if (every_given)
       throw ConfigError("--checkpoint-every", std::to_string(flags.every), "needs --checkpoint DIR or --resume DIR");
@@ -133,7 +140,15 @@ nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimize
 
 RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
   optimizer.load_state(state.at("optimizer"));
-  return RunResult::from_json(state.at("run"));
+  RunResult run = RunResult::from_json(state.at("run"));
+  // A run under way has no stop reason yet, a finished one has: "finished" written mid-run would skip the rest.
+  if (state.contains("finished")) {
+    if (!state["finished"].is_boolean()) throw StateError("'finished' must be true or false");
+    if (state["finished"].get<bool>() != (run.stop_reason != StopReason::none))
+      throw StateError(std::string("'finished' = ") + (state["finished"].get<bool>() ? "true" : "false") +
+                       " contradicts run.stop_reason = " + std::string(stop_name(run.stop_reason)));
+  }
+  return run;
 }
 
 }  // namespace compctl::cli

@@ -23,6 +23,8 @@ struct CheckpointFlags {
   std::uint64_t every = 0;
   std::uint64_t default_every = 50;
   CLI::Option* every_option = nullptr;
+  CLI::Option* checkpoint_option = nullptr;  ///< to tell --checkpoint '' from no --checkpoint
+  CLI::Option* resume_option = nullptr;
 };
 
 /// Adds --checkpoint, --resume and --checkpoint-every (default default_every, counted in `unit`).

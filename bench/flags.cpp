@@ -1,6 +1,8 @@
 #include "flags.hpp"
 
 #include <algorithm>
+#include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
 #include <nlohmann/json.hpp>
 
 namespace compctl::cli {
@@ -48,10 +50,18 @@ Settings Flags::settings() const {
       settings.set_flag(key, flag.text);
       continue;
     }
-    // Text that is not JSON stays text, so that the reader names the flag and the value it refuses.
-    nlohmann::json value = nlohmann::json::parse(flag.text, nullptr, /*allow_exceptions=*/false);
-    if (value.is_discarded()) value = flag.text;
-    settings.set_flag(key, value);
+    // A number's text that is not JSON stays text, so that the reader names the flag and the value it refuses
+    // ("must be an integer"); anything else parse_json refuses (too deep, a key twice, 1e999) names the flag.
+    std::string name = key;
+    std::replace(name.begin(), name.end(), '_', '-');
+    nlohmann::json value;
+    try {
+      value = parse_json(flag.text, "--" + name, flag.text);
+    } catch (const ConfigError& e) {
+      if (flag.type == FlagType::json || e.why().rfind("is not valid JSON", 0) != 0) throw;
+      value = flag.text;
+    }
+    settings.set_flag(key, std::move(value));
   }
   return settings;
 }

@@ -1,6 +1,7 @@
 #include "settings.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include <compctl/core/error.hpp>
@@ -24,7 +25,8 @@ void Settings::reject_unknown(const std::vector<std::string>& known) const {
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError(source(key), value.dump(), "unknown setting; this command knows: " + list);
+      throw ConfigError(source(key), value.dump(),
+                        "unknown setting" + did_you_mean(key, known) + "; this command knows: " + list);
     }
   }
 }
@@ -49,13 +51,22 @@ std::int64_t Settings::integer(const std::string& key, std::int64_t fallback, st
                                std::int64_t max) const {
   if (!has(key)) return fallback;
   const auto& v = values_.at(key);
-  // 1e6 is accepted for a million evaluations, but 2.5 is not an integer.
-  if (!v.is_number() ||
-      (v.is_number_float() && v.get<double>() != static_cast<double>(static_cast<std::int64_t>(v.get<double>()))))
-    throw ConfigError(source(key), v.dump(), "must be an integer");
-  const auto x = v.is_number_float() ? static_cast<std::int64_t>(v.get<double>()) : v.get<std::int64_t>();
-  if (x < min || x > max)
-    throw ConfigError(source(key), v.dump(), "must be between " + std::to_string(min) + " and " + std::to_string(max));
+  // 1e6 is accepted for a million evaluations, but 2.5 is not an integer. Each kind of number is compared
+  // with the range in its own type, so that no cast is out of range (1e19 and 2^63 are no int64).
+  const std::string range = "must be between " + std::to_string(min) + " and " + std::to_string(max);
+  if (v.is_number_unsigned()) {
+    const std::uint64_t u = v.get<std::uint64_t>();
+    if (max < 0 || u > static_cast<std::uint64_t>(max)) throw ConfigError(source(key), v.dump(), range);
+  }
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || d != std::floor(d)) throw ConfigError(source(key), v.dump(), "must be an integer");
+    // Within [-2^63, 2^63) the cast below is exact; the range check follows in int64.
+    if (d < -0x1p63 || d >= 0x1p63) throw ConfigError(source(key), v.dump(), range);
+  }
+  if (!v.is_number()) throw ConfigError(source(key), v.dump(), "must be an integer");
+  const std::int64_t x = v.is_number_float() ? static_cast<std::int64_t>(v.get<double>()) : v.get<std::int64_t>();
+  if (x < min || x > max) throw ConfigError(source(key), v.dump(), range);
   return x;
 }
 

@@ -7,8 +7,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "error.hpp"
 #include "json.hpp"
@@ -123,15 +121,15 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
   const std::string file = (fs::path(dir) / kFileName).string();
   if (!exists(dir)) throw ConfigError("resume", quoted(dir), "holds no checkpoint (" + file + " does not exist)");
   std::shared_ptr<const int> lock = lock_folder(dir);
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError("checkpoint", quoted(file), "cannot be opened");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  nlohmann::json j = nlohmann::json::parse(buffer.str(), nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded())
-    throw ConfigError("checkpoint", quoted(file),
-                      "is corrupt (not valid JSON, e.g. truncated); it was left as it is: repair or remove it, or "
-                      "start again in another folder");
+  nlohmann::json j;
+  try {
+    j = parse_json(read_text_file(file, "checkpoint"), "checkpoint", quoted(file));
+  } catch (const ConfigError& e) {
+    throw ConfigError(
+        "checkpoint", quoted(file),
+        "is corrupt (" + e.why() +
+            "; e.g. truncated); it was left as it is: repair or remove it, or start again in another folder");
+  }
   if (!j.is_object() || j.value("format", std::string()) != kFormat)
     throw ConfigError("checkpoint", quoted(file),
                       std::string("is not a compctl checkpoint (no \"format\": \"") + kFormat + "\")");

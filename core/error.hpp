@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace compctl {
 
@@ -10,18 +11,29 @@ namespace compctl {
 /// given (a bound missed by 1e-17 is not shown as equal to it).
 std::string value_text(double value);
 
+/// text cut to its first 100 characters with "... (N characters)" when longer: what an error message quotes of
+/// a value, so that a 50 MB value is not repeated whole.
+std::string quoted_prefix(const std::string& text);
+
+/// "; did you mean 'x'?" for the known name closest to given (edit distance at most a third of its length, at
+/// least 2), or "" when none is close: the one "did you mean" of every unknown-name error.
+std::string did_you_mean(const std::string& given, const std::vector<std::string>& known);
+
 /// A bad setting: an out-of-range parameter, an unknown name, a malformed file. The command line maps
 /// it to exit code 2.
 class ConfigError : public std::invalid_argument {
  public:
-  /// field: dotted path of the setting ("cma-es.popsize"); value: what was given, as text; why: the rule.
-  ConfigError(std::string field, std::string value, const std::string& why);
+  /// field: dotted path of the setting ("cma-es.popsize"); value: what was given, as text; why: the rule. Field
+  /// and value are cut by quoted_prefix().
+  ConfigError(std::string field, const std::string& value, std::string why);
   const std::string& field() const { return field_; }
   const std::string& value() const { return value_; }
+  const std::string& why() const { return why_; }
 
  private:
   std::string field_;
   std::string value_;
+  std::string why_;
 };
 
 /// A candidate's evaluation threw. Carries the candidate's index in its batch and the original message.

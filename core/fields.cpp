@@ -1,6 +1,10 @@
 #include "fields.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <limits>
+#include <sstream>
 
 namespace compctl {
 
@@ -30,6 +34,26 @@ Rule open_interval(double lo, double hi, std::string text) {
   return {[lo, hi](double x) { return std::isfinite(x) && x > lo && x < hi; }, std::move(text)};
 }
 
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page)
+                               : std::numeric_limits<double>::infinity();
+}
+
+void require_memory(double bytes, const std::string& field, const std::string& value, const std::string& hint) {
+  const double have = physical_memory_bytes();
+  if (bytes <= have) return;
+  const auto gb = [](double b) {
+    std::ostringstream out;
+    out.precision(3);
+    out << b / 1e9 << " GB";
+    return out.str();
+  };
+  throw ConfigError(field, value,
+                    "needs about " + gb(bytes) + " of memory, more than this machine's " + gb(have) +
+                        (hint.empty() ? "" : ": " + hint));
+}
+
 std::string setting_text(const nlohmann::json& value) {
   return value.is_number_float() ? value_text(value.get<double>()) : value.dump();
 }
@@ -43,7 +67,8 @@ void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, cons
     if (found) continue;
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw ConfigError(owner + "." + key, value.dump(), "unknown setting; known: " + list);
+    throw ConfigError(owner + "." + key, value.dump(),
+                      "unknown setting" + did_you_mean(key, known) + "; known: " + list);
   }
 }
 

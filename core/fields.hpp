@@ -49,6 +49,13 @@ void require(bool ok, const std::string& field, const T& value, const std::strin
   if (!ok) throw ConfigError(field, setting_text(nlohmann::json(value)), rule);
 }
 
+/// The machine's physical memory in bytes (what no allocation can exceed).
+double physical_memory_bytes();
+
+/// ConfigError field = value: "needs about X GB of memory, this machine has Y GB" (then hint) when bytes is
+/// more than the machine's physical memory: checked before allocating, instead of std::bad_alloc naming nothing.
+void require_memory(double bytes, const std::string& field, const std::string& value, const std::string& hint);
+
 namespace detail {
 
 template <typename T>

@@ -1,12 +1,14 @@
 #include "json.hpp"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
-#include <unistd.h>
+#include <vector>
 
 #include "error.hpp"
 
@@ -27,6 +29,12 @@ double double_from_json(const nlohmann::json& j, const std::string& field) {
     if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
   }
   throw StateError("'" + field + "' must be a number, got " + j.dump());
+}
+
+std::uint64_t count_from_json(const nlohmann::json& j, const std::string& field) {
+  if (!j.is_number_unsigned())
+    throw StateError("'" + field + "' must be an integer >= 0, got " + quoted_prefix(j.dump()));
+  return j.get<std::uint64_t>();
 }
 
 nlohmann::json vector_to_json(const Eigen::VectorXd& v) {
@@ -81,16 +89,56 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   }
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError("file", "'" + path + "'", "cannot be opened");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+nlohmann::json parse_json(const std::string& text, const std::string& field, const std::string& value) {
+  using Event = nlohmann::json::parse_event_t;
+  // The keys of each object being read, innermost last: nlohmann keeps the last of two equal keys silently.
+  std::vector<std::set<std::string>> keys;
+  const auto check = [&](int depth, Event event, nlohmann::json& parsed) {
+    if ((event == Event::object_start || event == Event::array_start) && depth >= kMaxJsonDepth)
+      throw ConfigError(
+          field, value,
+          "nests deeper than " + std::to_string(kMaxJsonDepth) + " levels of arrays and objects (the limit)");
+    if (event == Event::object_start) keys.emplace_back();
+    if (event == Event::object_end) keys.pop_back();
+    if (event == Event::key && !keys.back().insert(parsed.get<std::string>()).second)
+      throw ConfigError(field, value,
+                        "gives the key \"" + quoted_prefix(parsed.get<std::string>()) +
+                            "\" twice in one object (which one counts would be a guess)");
+    return true;
+  };
   try {
-    return nlohmann::json::parse(buffer.str());
+    return nlohmann::json::parse(text, check);
   } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError("file", "'" + path + "'", std::string("is not valid JSON: ") + e.what());
+    throw ConfigError(field, value, std::string("is not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // 1e999: nlohmann's text is "[json.exception.out_of_range.406] number overflow parsing '1e999'".
+    const std::string what = e.what();
+    const std::size_t start = what.find("] ");
+    throw ConfigError(field, value,
+                      "holds a number beyond a double's range (" +
+                          (start == std::string::npos ? what : what.substr(start + 2)) + ")");
   }
+}
+
+std::string read_text_file(const std::string& path, const std::string& field) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(field, "'" + path + "'", "cannot be opened");
+  std::string text;
+  std::vector<char> piece(std::size_t{1} << 16);
+  while (in) {
+    in.read(piece.data(), static_cast<std::streamsize>(piece.size()));
+    text.append(piece.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxJsonFileBytes)
+      throw ConfigError(
+          field, "'" + path + "'",
+          "is larger than " + std::to_string(kMaxJsonFileBytes >> 20) + " MiB (the limit of a file compctl reads)");
+  }
+  if (in.bad()) throw ConfigError(field, "'" + path + "'", "cannot be read");
+  return text;
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  return parse_json(read_text_file(path, "file"), "file", "'" + path + "'");
 }
 
 }  // namespace compctl

@@ -14,7 +14,8 @@ Optimizer::Optimizer(SearchSpace space, std::uint64_t seed) : space_(std::move(s
 
 Population Optimizer::ask() {
   if (stop_reason_ != StopReason::none)
-    throw std::logic_error(name() + ": ask() after the optimiser stopped (" + std::string(stop_message(stop_reason_)) + ")");
+    throw std::logic_error(name() + ": ask() after the optimiser stopped (" + std::string(stop_message(stop_reason_)) +
+                           ")");
   return do_ask();
 }
 
@@ -68,8 +69,8 @@ void Optimizer::load_state(const nlohmann::json& state) {
     rng_ = Rng::from_json(state.at("rng"));
     best_ = {vector_from_json(state.at("best").at("x"), "best.x"),
              double_from_json(state.at("best").at("fitness"), "best.fitness")};
-    evaluations_ = state.at("evaluations").get<std::uint64_t>();
-    non_finite_ = state.at("non_finite").get<std::uint64_t>();
+    evaluations_ = count_from_json(state.at("evaluations"), "evaluations");
+    non_finite_ = count_from_json(state.at("non_finite"), "non_finite");
     stop_reason_ = stop_from_name(state.at("stop_reason").get<std::string>());
     do_load_state(state.at("state"));
   } catch (const StateError&) {

@@ -26,7 +26,8 @@ std::unique_ptr<Optimizer> make_optimizer(const std::string& name, const SearchS
       throw ConfigError("optimizer", "'" + name + "'",
                         "no optimiser is registered: call compctl::register_builtin_optimizers() first "
                         "(compctl/optimizers/registry.hpp)");
-    throw ConfigError("optimizer", "'" + name + "'", "unknown optimiser; `compctl list` shows them all");
+    throw ConfigError("optimizer", "'" + name + "'",
+                      "unknown optimiser" + did_you_mean(name, registry().keys()) + "; `compctl list` shows them all");
   }
   if (!parameters.is_null() && !parameters.is_object())
     throw ConfigError(name, parameters.dump(), "optimiser parameters must be a JSON object");

@@ -14,7 +14,8 @@ void reject_unknown_fields(const std::string& owner, const nlohmann::json& overr
     if (!ok) {
       std::string list;
       for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-      throw ConfigError(owner + "." + key, value.dump(), "unknown parameter; known: " + list);
+      throw ConfigError(owner + "." + key, value.dump(),
+                        "unknown parameter" + did_you_mean(key, {known.begin(), known.end()}) + "; known: " + list);
     }
   }
 }

@@ -37,6 +37,14 @@ class Registry {
     return infos;
   }
 
+  /// The keys, sorted (for "did you mean" in errors).
+  std::vector<std::string> keys() const {
+    std::lock_guard lock(mutex_);
+    std::vector<std::string> keys;
+    for (const auto& entry : by_key_) keys.push_back(entry.first);
+    return keys;
+  }
+
   /// A copy of the info (so that its factory runs outside the lock), or nothing.
   std::optional<Info> find(const std::string& key) const {
     std::lock_guard lock(mutex_);

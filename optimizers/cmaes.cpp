@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 #include <limits>
 #include <numeric>
@@ -16,6 +17,17 @@ namespace {
 // would no longer fit comfortably in memory.
 constexpr double kMaxSamples = 1e8;
 constexpr double kMaxLambda = 1e6;
+
+// Refuses, before anything is allocated, a dimension and population whose matrices cannot fit in memory: the full
+// covariance keeps about five n x n matrices (C, B, B*D, the eigensolver's two), every variant three n x lambda
+// sample matrices.
+void require_cmaes_memory(Eigen::Index n, double lambda, bool separable, const std::string& name) {
+  const double dim = static_cast<double>(n);
+  const double bytes = 8.0 * ((separable ? 4.0 * dim : 5.0 * dim * dim) + 3.0 * dim * lambda);
+  require_memory(bytes, name + ".dimension, " + name + ".popsize", std::to_string(n) + ", " + value_text(lambda),
+                 separable ? "choose a smaller population (popsize)"
+                           : "sep-cma-es keeps a diagonal covariance, its memory linear in the dimension");
+}
 
 double median_of(std::vector<double> v) {
   const std::size_t mid = v.size() / 2;
@@ -124,6 +136,7 @@ Cmaes::Cmaes(SearchSpace space, CmaesParameters parameters, std::uint64_t seed, 
       parameters_(parameters.resolved(this->space(), name_)),
       transform_(this->space().lower, this->space().upper),
       n_(this->space().dimension()) {
+  require_cmaes_memory(n_, *parameters_.popsize, parameters_.separable, name_);
   start_run(*parameters_.popsize, *parameters_.mu, *parameters_.sigma0, 0);
 }
 
@@ -441,10 +454,14 @@ void Cmaes::do_load_state(const nlohmann::json& state) {
       throw StateError(name_ + ": saved '" + field + "' is " + std::to_string(m.rows()) + " x " +
                        std::to_string(m.cols()) + ", expected " + std::to_string(rows) + " x " + std::to_string(cols));
   };
+  const auto require_state = [&](bool ok, const std::string& field, const std::string& value, const std::string& rule) {
+    if (!ok) throw StateError(name_ + ": saved '" + field + "' = " + value + ": " + rule);
+  };
   const int lambda = run.at("lambda").get<int>(), mu = run.at("mu").get<int>();
-  if (lambda < 2 || mu < 1 || mu > lambda)
+  if (lambda < 2 || lambda > kMaxLambda || mu < 1 || mu > lambda)
     throw StateError(name_ + ": saved lambda " + std::to_string(lambda) + " / mu " + std::to_string(mu) +
-                     " are invalid");
+                     " are invalid (need 2 <= lambda <= " + value_text(kMaxLambda) + ", 1 <= mu <= lambda)");
+  require_cmaes_memory(n_, lambda, parameters_.separable, name_);
   CmaesStrategy strategy = CmaesStrategy::make(n_, lambda, mu, parameters_.active, parameters_.separable);
   Eigen::VectorXd mean = vector_from_json(run.at("mean"), "run.mean");
   Eigen::MatrixXd c = matrix_from_json(run.at("C"), "run.C");
@@ -464,23 +481,41 @@ void Cmaes::do_load_state(const nlohmann::json& state) {
     z = matrix_from_json(state.at("pending_z"), "pending_z");
     expect(n_, lambda, z, "pending_z");
   }
+  // A damaged file can be valid JSON: check what the update equations assume before taking any of it.
+  const double sigma = double_from_json(run.at("sigma"), "run.sigma");
+  require_state(std::isfinite(sigma) && sigma > 0.0, "run.sigma", value_text(sigma), "must be finite and > 0");
+  require_state(mean.allFinite(), "run.mean", "[...]", "must be finite");
+  require_state(pc.allFinite() && ps.allFinite(), "run.pc, run.ps", "[...]", "must be finite");
+  require_state(d.allFinite() && (d.array() > 0.0).all(), "run.D", "[...]", "must be finite and > 0");
+  require_state(c.allFinite() && b.allFinite(), "run.C, run.B", "[...]", "must be finite");
+  if (parameters_.separable) {
+    require_state((c.array() > 0.0).all(), "run.C", "[...]", "the diagonal covariance must be > 0");
+  } else {
+    const double scale = c.cwiseAbs().maxCoeff();
+    require_state((c - c.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale, "run.C", "[...]", "must be symmetric");
+    require_state((c.diagonal().array() > 0.0).all(), "run.C", "[...]", "must have a positive diagonal");
+  }
+  const std::uint64_t generation = count_from_json(run.at("generation"), "run.generation");
+  const std::uint64_t eigen_generation = count_from_json(run.at("eigen_generation"), "run.eigen_generation");
+  require_state(eigen_generation <= generation, "run.eigen_generation", std::to_string(eigen_generation),
+                "must be <= run.generation (" + std::to_string(generation) + ")");
   const std::string regime = restarts.at("regime").get<std::string>();
   if (regime != "first" && regime != "small" && regime != "large")
     throw StateError(name_ + ": unknown restart regime '" + regime + "'");
 
   strategy_ = std::move(strategy);
   mean_ = std::move(mean);
-  sigma_ = double_from_json(run.at("sigma"), "run.sigma");
+  sigma_ = sigma;
   c_ = std::move(c);
   b_ = std::move(b);
   d_ = std::move(d);
   bd_ = parameters_.separable ? Eigen::MatrixXd(0, 0) : Eigen::MatrixXd(b_ * d_.asDiagonal());
   pc_ = std::move(pc);
   ps_ = std::move(ps);
-  generation_ = run.at("generation").get<std::uint64_t>();
-  eigen_generation_ = run.at("eigen_generation").get<std::uint64_t>();
-  run_evaluations_ = run.at("evaluations").get<std::uint64_t>();
-  max_generations_ = run.at("max_generations").get<std::uint64_t>();
+  generation_ = generation;
+  eigen_generation_ = eigen_generation;
+  run_evaluations_ = count_from_json(run.at("evaluations"), "run.evaluations");
+  max_generations_ = count_from_json(run.at("max_generations"), "run.max_generations");
   best_history_ = deque_from_json(run.at("best_history"), "run.best_history");
   stagnation_best_ = deque_from_json(run.at("stagnation_best"), "run.stagnation_best");
   stagnation_median_ = deque_from_json(run.at("stagnation_median"), "run.stagnation_median");
@@ -489,8 +524,8 @@ void Cmaes::do_load_state(const nlohmann::json& state) {
   run_index_ = restarts.at("runs").get<int>();
   small_runs_ = restarts.at("small_runs").get<int>();
   regime_ = regime == "first" ? Regime::first : regime == "small" ? Regime::small : Regime::large;
-  small_budget_ = restarts.at("small_budget").get<std::uint64_t>();
-  large_budget_ = restarts.at("large_budget").get<std::uint64_t>();
+  small_budget_ = count_from_json(restarts.at("small_budget"), "restarts.small_budget");
+  large_budget_ = count_from_json(restarts.at("large_budget"), "restarts.large_budget");
   last_run_stop_ = stop_from_name(restarts.at("last_run_stop").get<std::string>());
   pending_ = false;
   asked_.clear();

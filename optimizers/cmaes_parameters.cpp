@@ -17,6 +17,14 @@ const EnumNames<CmaesRestarts>& restarts_names() {
   return names;
 }
 
+// A step beyond 1e100 overflows candidates and their fitness to inf (a sphere's is sigma^2 n): finite is not enough.
+constexpr double kMaxSigma0 = 1e100;
+
+Rule sigma0_rule() {
+  return {[](double x) { return std::isfinite(x) && x > 0.0 && x <= kMaxSigma0; },
+          "must be finite, > 0 and <= 1e100 (a larger step overflows every candidate and its fitness to inf)"};
+}
+
 }  // namespace
 
 // The parameters' one field list (core/fields.hpp): JSON both ways, unknown keys, ranges.
@@ -24,7 +32,7 @@ template <typename V>
 void visit(CmaesParameters& p, V&& v) {
   v("popsize", p.popsize, between(2, kMaxPopsize));
   v("mu", p.mu, at_least(1));
-  v("sigma0", p.sigma0, positive());
+  v("sigma0", p.sigma0, sigma0_rule());
   v("active", p.active);
   v("separable", p.separable);
   v("restarts", p.restarts, restarts_names());
@@ -79,7 +87,14 @@ CmaesParameters CmaesParameters::resolved(const SearchSpace& space, const std::s
   const double n = static_cast<double>(space.dimension());
   if (!r.popsize) r.popsize = 4 + static_cast<int>(std::floor(3.0 * std::log(n)));
   if (!r.mu) r.mu = *r.popsize / 2;
-  if (!r.sigma0) r.sigma0 = 0.25 * (space.init_upper - space.init_lower).mean();
+  if (!r.sigma0) {
+    r.sigma0 = 0.25 * (space.init_upper - space.init_lower).mean();
+    if (!sigma0_rule().ok(*r.sigma0))
+      throw ConfigError(owner + ".sigma0", value_text(*r.sigma0),
+                        "defaults to a quarter of the task's initial range (init_upper - init_lower), too wide here: "
+                        "narrow the task's init_lower / init_upper, or set sigma0; " +
+                            sigma0_rule().text);
+  }
   if (!r.tolstagnation) {
     const double t = 100.0 + 100.0 * std::pow(n, 1.5) / *r.popsize;
     r.tolstagnation = t < 1e9 ? static_cast<int>(t) : 1000000000;

@@ -35,7 +35,9 @@ std::vector<TaskInfo> registered_tasks() { return registry().all(); }
 
 std::unique_ptr<Task> make_task(const std::string& name, const nlohmann::json& settings) {
   const std::optional<TaskInfo> info = registry().find(name);
-  if (!info) throw ConfigError("task", "'" + name + "'", "unknown task; `compctl list` shows them all");
+  if (!info)
+    throw ConfigError("task", "'" + name + "'",
+                      "unknown task" + did_you_mean(name, registry().keys()) + "; `compctl list` shows them all");
   if (!settings.is_null() && !settings.is_object())
     throw ConfigError(name, settings.dump(), "task settings must be a JSON object");
   return info->make(settings.is_null() ? nlohmann::json::object() : settings);
