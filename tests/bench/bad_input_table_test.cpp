@@ -95,6 +95,23 @@ void make_fixtures(const fs::path& d) {
   with_run_field("ck_lambda", "lambda", 1000000000);
   with_run_field("ck_lambda_one", "lambda", 1);
   with_run_field("ck_lambda_text", "lambda", "many");
+  with_run_field("ck_sigma_negative", "sigma", -1);
+  with_run_field("ck_sigma_zero", "sigma", 0);
+  with_run_field("ck_sigma_nan", "sigma", "nan");
+  with_run_field("ck_generation_negative", "generation", -5);
+  nlohmann::json j = checkpoint;
+  j["state"]["optimizer"]["state"]["run"]["mean"][0] = "nan";
+  damaged_copy(good, d / "ck_mean_nan", j.dump());
+  j = checkpoint;
+  j["state"]["optimizer"]["state"]["run"]["C"][0][1] =
+      j["state"]["optimizer"]["state"]["run"]["C"][0][1].get<double>() + 1;
+  damaged_copy(good, d / "ck_covariance_asymmetric", j.dump());
+  j = checkpoint;
+  j["state"]["optimizer"]["state"]["run"]["C"][0][1] = "nan";
+  damaged_copy(good, d / "ck_covariance_nan", j.dump());
+  j = checkpoint;
+  j["state"]["finished"] = false;
+  damaged_copy(good, d / "ck_finished_false", j.dump());
   damaged_copy(good, d / "ck_truncated", text.substr(0, text.size() / 2));
   damaged_copy(good, d / "ck_empty", "");
   damaged_copy(good, d / "ck_array", "[]");
