@@ -32,7 +32,7 @@ double double_from_json(const nlohmann::json& j, const std::string& field) {
 }
 
 std::uint64_t count_from_json(const nlohmann::json& j, const std::string& field) {
-  if (!j.is_number_unsigned())
+  if (!j.is_number_integer() || (!j.is_number_unsigned() && j.get<std::int64_t>() < 0))
     throw StateError("'" + field + "' must be an integer >= 0, got " + quoted_prefix(j.dump()));
   return j.get<std::uint64_t>();
 }
