@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 // The envelope fields every version-1 file must have, with a check of their type.
-void require(const nlohmann::json& j, const char* field, bool ok, const std::string& file) {
+void require_envelope_field(const nlohmann::json& j, const char* field, bool ok, const std::string& file) {
   if (!j.contains(field) || !ok)
     throw ConfigError("checkpoint", quoted(file),
                       std::string("is not a usable checkpoint: field '") + field + "' is missing or of the wrong type");
@@ -133,22 +133,22 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
   if (!j.is_object() || j.value("format", std::string()) != kFormat)
     throw ConfigError("checkpoint", quoted(file),
                       std::string("is not a compctl checkpoint (no \"format\": \"") + kFormat + "\")");
-  require(j, "version", j.contains("version") && j["version"].is_number_integer(), file);
+  require_envelope_field(j, "version", j.contains("version") && j["version"].is_number_integer(), file);
   if (j["version"].get<std::int64_t>() != kVersion)
     throw ConfigError(
         "checkpoint", quoted(file),
         "has format version " + j["version"].dump() + "; this build reads version " + std::to_string(kVersion));
-  require(j, "command", j.contains("command") && j["command"].is_string(), file);
+  require_envelope_field(j, "command", j.contains("command") && j["command"].is_string(), file);
   if (j["command"].get<std::string>() != command)
     throw ConfigError(
         "checkpoint", quoted(file),
         "was written by 'compctl " + j["command"].get<std::string>() + "', not 'compctl " + command + "'");
-  require(j, "settings", j.contains("settings") && j["settings"].is_object(), file);
-  require(j, "identity", j.contains("identity"), file);
-  require(j, "every", j.contains("every") && j["every"].is_number_unsigned() && j["every"].get<std::uint64_t>() > 0,
-          file);
-  require(j, "writes", j.contains("writes") && j["writes"].is_number_unsigned(), file);
-  require(j, "state", j.contains("state"), file);
+  require_envelope_field(j, "settings", j.contains("settings") && j["settings"].is_object(), file);
+  require_envelope_field(j, "identity", j.contains("identity"), file);
+  require_envelope_field(
+      j, "every", j.contains("every") && j["every"].is_number_unsigned() && j["every"].get<std::uint64_t>() > 0, file);
+  require_envelope_field(j, "writes", j.contains("writes") && j["writes"].is_number_unsigned(), file);
+  require_envelope_field(j, "state", j.contains("state"), file);
   Checkpoint c;
   c.lock_ = std::move(lock);
   c.dir_ = dir;

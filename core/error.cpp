@@ -75,4 +75,14 @@ EvaluationError::EvaluationError(std::size_t index, const std::string& original_
       index_(index),
       original_(original_message) {}
 
+std::string exception_message(const std::exception_ptr& error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "unknown exception";
+  }
+}
+
 }  // namespace compctl

@@ -1,6 +1,7 @@
 #pragma once
 /// Errors that compctl throws. Every message names what was wrong and the value that made it wrong.
 #include <cstddef>
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,10 @@ std::string quoted_prefix(const std::string& text);
 /// "; did you mean 'x'?" for the known name closest to given (edit distance at most a third of its length, at
 /// least 2), or "" when none is close: the one "did you mean" of every unknown-name error.
 std::string did_you_mean(const std::string& given, const std::vector<std::string>& known);
+
+/// The what() of the exception error holds, "unknown exception" for one that is not a std::exception: how the
+/// evaluators pass on an exception caught on a thread or rank.
+std::string exception_message(const std::exception_ptr& error);
 
 /// A bad setting: an out-of-range parameter, an unknown name, a malformed file. The command line maps
 /// it to exit code 2.

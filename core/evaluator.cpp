@@ -17,16 +17,6 @@
 namespace compctl {
 namespace {
 
-std::string message_of(const std::exception_ptr& error) {
-  try {
-    std::rethrow_exception(error);
-  } catch (const std::exception& e) {
-    return e.what();
-  } catch (...) {
-    return "unknown exception";
-  }
-}
-
 using Clock = std::chrono::steady_clock;
 
 // A region is opened only for batches that cost more than this many times a region's overhead.
@@ -53,7 +43,7 @@ void evaluate_one(const Task& task, const Population& candidates, std::size_t k,
 
 void rethrow_first(const std::vector<std::exception_ptr>& errors) {
   for (std::size_t i = 0; i < errors.size(); ++i)
-    if (errors[i]) throw EvaluationError(i, message_of(errors[i]));
+    if (errors[i]) throw EvaluationError(i, exception_message(errors[i]));
 }
 
 }  // namespace

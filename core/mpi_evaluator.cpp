@@ -122,16 +122,6 @@ std::string mpi_error_text(int code) {
   return std::string(text, static_cast<std::size_t>(length));
 }
 
-std::string message_of(const std::exception_ptr& error) {
-  try {
-    std::rethrow_exception(error);
-  } catch (const std::exception& e) {
-    return e.what();
-  } catch (...) {
-    return "unknown exception";
-  }
-}
-
 std::string seconds_text(double seconds) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", seconds);
@@ -240,7 +230,7 @@ std::vector<char> evaluate_chunk(WorkerTask& current, const std::vector<char>& b
   out.put(failed < count ? first + failed : kNoIndex);
   out.put(total_seconds);
   out.put_doubles(fitness.data(), fitness.size());
-  if (failed < count) out.put_text(message_of(errors[failed]));
+  if (failed < count) out.put_text(exception_message(errors[failed]));
   return std::move(out.bytes());
 }
 
