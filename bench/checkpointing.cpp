@@ -151,4 +151,33 @@ RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
   return run;
 }
 
+RunCheckpoint::RunCheckpoint(CheckpointSession& session) : session_(session) {
+  if (session.active()) history_.emplace(session.folder());
+}
+
+std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions& options) {
+  std::optional<RunResult> finished;
+  if (!session_.resuming()) return finished;
+  session_.checkpoint().restore([&](const nlohmann::json& state) {
+    RunResult so_far = restore_run_state(state, optimizer);
+    so_far.history = history_->restore(state.at("history_length").get<std::size_t>());
+    if (state.at("finished").get<bool>())
+      finished = std::move(so_far);
+    else
+      options.resume = std::move(so_far);
+  });
+  return finished;
+}
+
+void RunCheckpoint::save(const RunResult& so_far, const Optimizer& optimizer, bool done) {
+  if (!session_.active() || (!done && !session_.due(so_far.generations))) return;
+  history_->append(so_far.history);
+  RunResult head = so_far;
+  head.history.clear();
+  nlohmann::json state = run_state_json(head, optimizer);
+  state["history_length"] = so_far.history.size();
+  state["finished"] = done;
+  session_.write(state);
+}
+
 }  // namespace compctl::cli

@@ -103,4 +103,19 @@ nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimize
 /// as RunOptions::resume. Throws StateError or a JSON error on malformed content.
 RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer);
 
+/// One run's checkpoint (optimize): the state without its history, and the history in a HistoryLog, so that a
+/// write costs the state, not the whole history.
+class RunCheckpoint {
+ public:
+  explicit RunCheckpoint(CheckpointSession& session);
+  /// On resume: the finished run, or the run under way put into options.resume.
+  std::optional<RunResult> restore(Optimizer& optimizer, RunOptions& options);
+  /// Writes the state when due (done: always).
+  void save(const RunResult& so_far, const Optimizer& optimizer, bool done);
+
+ private:
+  CheckpointSession& session_;
+  std::optional<HistoryLog> history_;
+};
+
 }  // namespace compctl::cli

@@ -12,8 +12,4 @@ void add_snake_command(CLI::App& app);
 void add_paper_command(CLI::App& app);
 void add_bbob_command(CLI::App& app);
 
-class Flags;
-/// The flags optimize and compare share: task, dimension, seed, threads, budget, output folder.
-void add_problem_flags(CLI::App& command, Flags& flags);
-
 }  // namespace compctl::cli

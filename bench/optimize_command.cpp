@@ -1,3 +1,4 @@
+// compctl optimize: one optimiser on one task (the run loop, core/run.hpp), with checkpoints; writes run.json.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -16,27 +17,51 @@
 namespace compctl::cli {
 namespace {
 
-struct ProblemFlag {
-  const char* name;
-  FlagType type;
-  const char* help;
+// Everything a run needs, resolved and validated before anything is written.
+struct OptimizePlan {
+  std::unique_ptr<Task> task;
+  std::unique_ptr<Evaluator> evaluator;
+  Budget budget;
+  std::uint64_t seed = 1;
+  std::string name;
+  std::unique_ptr<Optimizer> optimizer;
+  std::string out;
+  nlohmann::json resolved;  // run.json's "settings"
 };
-constexpr ProblemFlag kProblemFlags[] = {
-    {"task", FlagType::text, "task name (`compctl list`), default sphere"},
-    {"dim", FlagType::integer, "task dimension (test functions), default 10"},
-    {"task-settings", FlagType::json, "task settings as a JSON object, e.g. '{\"init_lower\":-5}'"},
-    {"seed", FlagType::integer, "run seed (the optimiser's and the evaluations' streams derive from it), default 1"},
-    {"threads", FlagType::integer, "evaluation threads, default 2 (with mpi: threads per worker rank, default 1)"},
-    {"evaluator", FlagType::text, "serial, openmp or mpi (under mpiexec), default openmp"},
-    {"max-evals", FlagType::integer, "evaluation budget (default 10000 x dimension when no other budget is set)"},
-    {"max-generations", FlagType::integer, "generation budget"},
-    {"target", FlagType::number,
-     "stop once the best fitness (minimised; a snake-table task's is minus its reward) is <= this (default: the "
-     "task's known optimum + 1e-8 where one is known, compare --task fit:* 0.9; optimize --target null: none); with "
-     "compare --task snake:*, the "
-     "final reward a trial must reach to succeed (no stop)"},
-    {"max-seconds", FlagType::number, "wall-time budget"},
-};
+
+OptimizePlan resolve_plan(const Settings& settings) {
+  OptimizePlan plan;
+  plan.task = resolve_task(settings);
+  plan.evaluator = resolve_evaluator(settings);
+  plan.budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(plan.task->dimension()));
+  // Like compare: without a target a run stops at the task's known optimum + 1e-8, where one is known.
+  if (!settings.has("target"))
+    if (const std::optional<double> optimum = plan.task->known_optimum()) plan.budget.target = *optimum + 1e-8;
+  plan.budget.validate();
+  plan.seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
+  plan.name = settings.text("optimizer", "cma-es");
+  plan.optimizer =
+      make_optimizer(plan.name, plan.task->search_space(), optimizer_parameters(settings, plan.name, false), plan.seed);
+  plan.out = settings.text("out", "results/optimize");
+  plan.resolved = {{"task", plan.task->describe()},
+                   {"optimizer", plan.name},
+                   {"optimizer_parameters", plan.optimizer->parameters()},
+                   {"seed", plan.seed},
+                   {"evaluator", plan.evaluator->describe()},
+                   {"budget", plan.budget.to_json()}};
+  return plan;
+}
+
+void print_summary(const OptimizePlan& plan, const RunResult& result) {
+  std::printf(
+      "optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
+      "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
+      plan.name.c_str(), plan.task->name().c_str(), static_cast<long long>(plan.task->dimension()), result.best.fitness,
+      static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
+      std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
+      result.seconds);
+  std::printf("written      %s/run.json\n", plan.out.c_str());
+}
 
 struct OptimizeCommand {
   Flags flags;
@@ -47,81 +72,33 @@ struct OptimizeCommand {
     Settings given = flags.settings();
     // The output folder and the evaluator may change on resume: they do not change the results.
     CheckpointSession session(checkpoint, "optimize", given, {"out", "threads", "evaluator"});
-    const Settings& settings = session.settings();
-    // Resolve and validate everything before anything is written.
-    const std::unique_ptr<Task> task = resolve_task(settings);
-    const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
-    Budget budget = resolve_budget(settings, 10000 * static_cast<std::uint64_t>(task->dimension()));
-    // Like compare: without a target a run stops at the task's known optimum + 1e-8, where one is known.
-    if (!settings.has("target"))
-      if (const std::optional<double> optimum = task->known_optimum()) budget.target = *optimum + 1e-8;
-    budget.validate();
-    const auto seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
-    const std::string name = settings.text("optimizer", "cma-es");
-    const std::unique_ptr<Optimizer> optimizer =
-        make_optimizer(name, task->search_space(), optimizer_parameters(settings, name, false), seed);
-    const std::string out = settings.text("out", "results/optimize");
-    nlohmann::json resolved = {{"task", task->describe()},
-                               {"optimizer", name},
-                               {"optimizer_parameters", optimizer->parameters()},
-                               {"seed", seed},
-                               {"evaluator", evaluator->describe()},
-                               {"budget", budget.to_json()}};
-    nlohmann::json identity = resolved;
+    const OptimizePlan plan = resolve_plan(session.settings());
+    nlohmann::json identity = plan.resolved;
     identity.erase("evaluator");
     session.begin(identity);
-
+    RunCheckpoint run_checkpoint(session);
     RunOptions options;
-    options.budget = budget;
-    std::optional<RunResult> finished;
-    // The history goes to its own append-only file, so that a write costs the state, not the whole history.
-    std::optional<HistoryLog> history;
-    if (session.active()) history.emplace(session.folder());
-    auto state_of = [&](const RunResult& so_far, const Optimizer& o, bool done) {
-      history->append(so_far.history);
-      RunResult head = so_far;
-      head.history.clear();
-      nlohmann::json state = run_state_json(head, o);
-      state["history_length"] = so_far.history.size();
-      state["finished"] = done;
-      return state;
-    };
-    if (session.resuming())
-      session.checkpoint().restore([&](const nlohmann::json& state) {
-        RunResult so_far = restore_run_state(state, *optimizer);
-        so_far.history = history->restore(state.at("history_length").get<std::size_t>());
-        if (state.at("finished").get<bool>())
-          finished = std::move(so_far);
-        else
-          options.resume = std::move(so_far);
-      });
-    prepare_output_folder(out);
+    options.budget = plan.budget;
+    const std::optional<RunResult> finished = run_checkpoint.restore(*plan.optimizer, options);
+    prepare_output_folder(plan.out);
 
     Progress progress(quiet);
-    options.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
-      if (session.due(so_far.generations)) session.write(state_of(so_far, o, false));
-    });
+    const std::string what = plan.name + " on " + plan.task->name();
+    options.state_callbacks.push_back(
+        [&](const RunResult& so_far, const Optimizer& o) { run_checkpoint.save(so_far, o, false); });
     options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
-      progress.update(name + " on " + task->name() + ": generation " + std::to_string(r.generation) + ", " +
-                      std::to_string(r.evaluations) + " evaluations, best " + short_number(r.best_fitness));
+      progress.update(what + ": generation " + std::to_string(r.generation) + ", " + std::to_string(r.evaluations) +
+                      " evaluations, best " + short_number(r.best_fitness));
       return true;
     });
-    const RunResult result = finished ? *finished : compctl::run(*optimizer, *task, *evaluator, options);
-    if (session.active()) session.write(state_of(result, *optimizer, true));
-    progress.line(name + " on " + task->name() + ": " + std::string(stop_message(result.stop_reason)));
+    const RunResult result = finished ? *finished : compctl::run(*plan.optimizer, *plan.task, *plan.evaluator, options);
+    run_checkpoint.save(result, *plan.optimizer, true);
+    progress.line(what + ": " + std::string(stop_message(result.stop_reason)));
 
-    nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", resolved}};
+    nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", plan.resolved}};
     report.update(result.to_json());
-    write_output(out, "run.json", report.dump(1) + "\n");
-
-    std::printf(
-        "optimizer    %s\ntask         %s (dimension %lld)\nbest         %.10g\nevaluations  %llu\n"
-        "generations  %llu\nstop         %s (%s)\nseconds      %.3f\n",
-        name.c_str(), task->name().c_str(), static_cast<long long>(task->dimension()), result.best.fitness,
-        static_cast<unsigned long long>(result.evaluations), static_cast<unsigned long long>(result.generations),
-        std::string(stop_name(result.stop_reason)).c_str(), std::string(stop_message(result.stop_reason)).c_str(),
-        result.seconds);
-    std::printf("written      %s/run.json\n", out.c_str());
+    write_output(plan.out, "run.json", report.dump(1) + "\n");
+    print_summary(plan, result);
     if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
     if (session.resuming())
       std::printf("resumed      from generation %llu\n",
@@ -130,10 +107,6 @@ struct OptimizeCommand {
 };
 
 }  // namespace
-
-void add_problem_flags(CLI::App& command, Flags& flags) {
-  for (const auto& [name, type, help] : kProblemFlags) flags.add(command, name, type, help);
-}
 
 void add_optimize_command(CLI::App& app) {
   auto state = std::make_shared<OptimizeCommand>();

@@ -70,8 +70,10 @@ Budget resolve_budget(const Settings& settings, std::uint64_t default_evals) {
   budget.max_generations = static_cast<std::uint64_t>(settings.integer("max_generations", 0, 0, INT64_MAX));
   budget.target = settings.number("target");
   budget.max_seconds = settings.number("max_seconds", 0.0);
-  if (budget.max_seconds < 0.0) throw ConfigError(settings.source("max_seconds"), std::to_string(budget.max_seconds), "must be >= 0");
-  if (!budget.max_evaluations && !budget.max_generations && budget.max_seconds == 0.0) budget.max_evaluations = default_evals;
+  if (budget.max_seconds < 0.0)
+    throw ConfigError(settings.source("max_seconds"), std::to_string(budget.max_seconds), "must be >= 0");
+  if (!budget.max_evaluations && !budget.max_generations && budget.max_seconds == 0.0)
+    budget.max_evaluations = default_evals;
   return budget;
 }
 
@@ -80,6 +82,36 @@ nlohmann::json optimizer_parameters(const Settings& settings, const std::string&
   if (!keyed_by_name) return all;
   const auto it = all.find(optimizer);
   return it == all.end() ? nlohmann::json::object() : *it;
+}
+
+namespace {
+
+struct ProblemFlag {
+  const char* name;
+  FlagType type;
+  const char* help;
+};
+constexpr ProblemFlag kProblemFlags[] = {
+    {"task", FlagType::text, "task name (`compctl list`), default sphere"},
+    {"dim", FlagType::integer, "task dimension (test functions), default 10"},
+    {"task-settings", FlagType::json, "task settings as a JSON object, e.g. '{\"init_lower\":-5}'"},
+    {"seed", FlagType::integer, "run seed (the optimiser's and the evaluations' streams derive from it), default 1"},
+    {"threads", FlagType::integer, "evaluation threads, default 2 (with mpi: threads per worker rank, default 1)"},
+    {"evaluator", FlagType::text, "serial, openmp or mpi (under mpiexec), default openmp"},
+    {"max-evals", FlagType::integer, "evaluation budget (default 10000 x dimension when no other budget is set)"},
+    {"max-generations", FlagType::integer, "generation budget"},
+    {"target", FlagType::number,
+     "stop once the best fitness (minimised; a snake-table task's is minus its reward) is <= this (default: the "
+     "task's known optimum + 1e-8 where one is known, compare --task fit:* 0.9; optimize --target null: none); with "
+     "compare --task snake:*, the "
+     "final reward a trial must reach to succeed (no stop)"},
+    {"max-seconds", FlagType::number, "wall-time budget"},
+};
+
+}  // namespace
+
+void add_problem_flags(CLI::App& command, Flags& flags) {
+  for (const auto& [name, type, help] : kProblemFlags) flags.add(command, name, type, help);
 }
 
 }  // namespace compctl::cli

@@ -11,6 +11,7 @@
 #include <compctl/core/task.hpp>
 #include <compctl/tasks/task_family.hpp>
 
+#include "flags.hpp"
 #include "settings.hpp"
 
 namespace compctl::cli {
@@ -28,5 +29,7 @@ Budget resolve_budget(const Settings& settings, std::uint64_t default_evals);
 /// "optimizer_params" for one optimiser: either the parameters themselves (one optimiser) or an object
 /// keyed by optimiser name (several).
 nlohmann::json optimizer_parameters(const Settings& settings, const std::string& optimizer, bool keyed_by_name);
+/// The flags optimize and compare share: task, dimension, seed, threads, evaluator, budget.
+void add_problem_flags(CLI::App& command, Flags& flags);
 
 }  // namespace compctl::cli
