@@ -65,7 +65,8 @@ void reject_unknown_keys(const nlohmann::json& j, const std::string& owner, cons
     if (found) continue;
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw ConfigError(owner + "." + key, value.dump(),
+    // An empty owner: top-level keys, named as they are ("styles", not ".styles").
+    throw ConfigError(owner.empty() ? key : owner + "." + key, value.dump(),
                       "unknown setting" + did_you_mean(key, known) + "; known: " + list);
   }
 }

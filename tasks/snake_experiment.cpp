@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 
 #include "snake_settings_json.hpp"
@@ -43,8 +44,9 @@ nlohmann::json SnakeExperiment::to_json() const {
 
 SnakeExperiment SnakeExperiment::from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw ConfigError("snake settings", j.dump(), "must be a JSON object");
-  reject_unknown(j, {"snake", "cpg", "episode", "table", "styles", "learner", "tau", "episode_budget", "task_seed",
-                     "initial_regions"});
+  reject_unknown_keys(j, "",
+                      {"snake", "cpg", "episode", "table", "styles", "learner", "tau", "episode_budget", "task_seed",
+                       "initial_regions"});
   SnakeExperiment e;
   nlohmann::json locomotion = nlohmann::json::object();
   for (const char* key : {"snake", "cpg", "episode", "table", "styles"})

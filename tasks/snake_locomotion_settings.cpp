@@ -1,6 +1,7 @@
 #include "snake_locomotion_settings.hpp"
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/fields.hpp>
 
 #include "snake_settings_json.hpp"
 
@@ -53,7 +54,7 @@ nlohmann::json SnakeLocomotionSettings::to_json() const {
 
 SnakeLocomotionSettings SnakeLocomotionSettings::from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw ConfigError("locomotion", j.dump(), "must be a JSON object");
-  reject_unknown(j, {"snake", "cpg", "episode", "table", "styles"});
+  reject_unknown_keys(j, "", {"snake", "cpg", "episode", "table", "styles"});
   SnakeLocomotionSettings s;
   if (j.contains("snake")) s.snake = snake_definition_from_json(j["snake"]);
   if (j.contains("cpg")) s.cpg = cpg_settings_from_json(j["cpg"]);

@@ -108,15 +108,4 @@ std::string indexed(const char* name, std::size_t i) {
   return s;
 }
 
-void reject_unknown(const nlohmann::json& j, std::initializer_list<const char*> known) {
-  for (const auto& [key, value] : j.items()) {
-    bool found = false;
-    for (const char* k : known) found = found || key == k;
-    if (found) continue;
-    std::string list;
-    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    throw ConfigError(key, value.dump(), "unknown setting; known: " + list);
-  }
-}
-
 }  // namespace compctl

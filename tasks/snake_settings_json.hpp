@@ -32,8 +32,5 @@ CpgTableRange cpg_table_range_from_json(const nlohmann::json& j);
 
 /// "name[i]", for errors naming an element.
 std::string indexed(const char* name, std::size_t i);
-/// Throws ConfigError (the key, its value, the known list) for a field of j not in known; for top-level fields,
-/// which carry no owner prefix ("styles", "tau"), as the nested objects name theirs ("snake.").
-void reject_unknown(const nlohmann::json& j, std::initializer_list<const char*> known);
 
 }  // namespace compctl
