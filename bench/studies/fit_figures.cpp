@@ -8,17 +8,12 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/statistics.hpp>
 
+#include "format.hpp"
 #include "gnuplot.hpp"
 #include "output.hpp"
 
 namespace compctl {
 namespace {
-
-std::string number(double x) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.10g", x);
-  return buffer;
-}
 
 // Fig. 4: every function of the first pretrained trial (or the first scratch trial), target dashed.
 void learned_vs_target(const std::string& out, const FunctionFitting& objective,
@@ -32,10 +27,10 @@ void learned_vs_target(const std::string& out, const FunctionFitting& objective,
        << ")\n";
   const Eigen::VectorXd& phases = objective.phases();
   for (Eigen::Index t = 0; t < phases.size(); ++t) {
-    data << t << ' ' << number(phases[t]);
+    data << t << ' ' << data_number(phases[t]);
     for (const auto& task : trial->tasks)
-      data << ' ' << number(objective.target(task.task)[t]) << ' '
-           << number(task.outputs.size() ? task.outputs(0, t) : NAN);
+      data << ' ' << data_number(objective.target(task.task)[t]) << ' '
+           << data_number(task.outputs.size() ? task.outputs(0, t) : NAN);
     data << '\n';
   }
   write_output(out, "fig4_learned_vs_target.dat", data.str());
@@ -69,9 +64,9 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
         if (r.scenario == scenario)
           for (const auto& t : r.tasks)
             if (t.name == name) epochs.push_back(static_cast<double>(t.epochs));
-      data << ' ' << number(median(epochs)) << ' '
-           << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.25)) << ' '
-           << number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.75));
+      data << ' ' << data_number(median(epochs)) << ' '
+           << data_number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.25)) << ' '
+           << data_number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.75));
     }
     data << '\n';
   }
@@ -81,10 +76,10 @@ void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& resu
             "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.6 border -1\nset logscale y\n"
             "set ylabel 'epochs'\nset grid ytics\nset key top left\n";
   if (epoch_limit.is_number() && epoch_limit.get<double>() > 0.0) {
-    const std::string limit = number(epoch_limit.get<double>());
+    const std::string limit = data_number(epoch_limit.get<double>());
     // Up to the next power of ten with room for the label, so that the log axis keeps its decade labels.
     const double top = std::pow(10.0, std::ceil(std::log10(epoch_limit.get<double>() * 1.5)));
-    script << "set yrange [*:" << number(top) << "]\n"
+    script << "set yrange [*:" << data_number(top) << "]\n"
            << "set arrow from graph 0, first " << limit << " to graph 1, first " << limit
            << " nohead dt 2 lw 2 lc rgb '#d62728' front\n"
            << "set label 'epoch limit " << limit
@@ -118,7 +113,7 @@ void gating_table(const std::string& out, const nlohmann::json& report) {
   for (Eigen::Index r = 0; r < table.rows(); ++r) {
     data << names[static_cast<std::size_t>(r)].get<std::string>();
     for (Eigen::Index c = 0; c < table.cols(); ++c)
-      data << ' ' << (c <= r ? number(std::max(table(r, c), 1e-12)) : "NaN");
+      data << ' ' << (c <= r ? data_number(std::max(table(r, c), 1e-12)) : "NaN");
     data << '\n';
   }
   write_output(out, "fig6_gating.dat", data.str());
@@ -146,7 +141,7 @@ void forgetting(const std::string& out, const nlohmann::json& report) {
   for (std::size_t j = 0; j < table["tasks"].size(); ++j) {
     data << table["tasks"][j].get<std::string>();
     for (const auto& row : table["rows"])
-      data << ' ' << number(std::max(double_from_json(row["after_all"][j], "after_all"), 1e-6));
+      data << ' ' << data_number(std::max(double_from_json(row["after_all"][j], "after_all"), 1e-6));
     data << '\n';
   }
   write_output(out, "forgetting.dat", data.str());

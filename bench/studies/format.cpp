@@ -12,6 +12,12 @@ std::string short_number(double x) {
   return buffer;
 }
 
+std::string data_number(double x) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.10g", x);
+  return buffer;
+}
+
 std::string fixed_number(double x, int decimals) {
   if (std::isnan(x)) return "-";
   char buffer[48];

@@ -3,24 +3,20 @@
 #include <cstdio>
 #include <sstream>
 
+#include <compctl/studies/format.hpp>
 #include <compctl/studies/gnuplot.hpp>
 #include <compctl/studies/output.hpp>
 
 namespace compctl {
 namespace {
 
-std::string number(double x) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.10g", x);
-  return buffer;
-}
-
 // One gnuplot data block: x_head y_head x_com y_com per control step, the start first.
 void trajectory_block(std::ostringstream& data, const SnakeEpisodeResult& e) {
   for (std::size_t i = 0; i < e.head_trajectory.size(); ++i) {
-    data << number(e.head_trajectory[i].x) << ' ' << number(e.head_trajectory[i].y);
+    data << data_number(e.head_trajectory[i].x) << ' ' << data_number(e.head_trajectory[i].y);
     if (i < e.centre_of_mass_trajectory.size())
-      data << ' ' << number(e.centre_of_mass_trajectory[i].x) << ' ' << number(e.centre_of_mass_trajectory[i].y);
+      data << ' ' << data_number(e.centre_of_mass_trajectory[i].x) << ' '
+           << data_number(e.centre_of_mass_trajectory[i].y);
     data << '\n';
   }
 }
@@ -69,7 +65,7 @@ void gating(const std::string& out, const SnakeTrainingResult& result) {
   data << "# task (gating row), then the gating weight w_ks of each sub-controller s (0 for s > k, eq. 3)\n";
   for (Eigen::Index r = 0; r < table.rows(); ++r) {
     data << result.controller.task_name(static_cast<std::size_t>(r));
-    for (Eigen::Index c = 0; c < table.cols(); ++c) data << ' ' << number(table(r, c));
+    for (Eigen::Index c = 0; c < table.cols(); ++c) data << ' ' << data_number(table(r, c));
     data << '\n';
   }
   write_output(out, "fig9_gating.dat", data.str());
@@ -94,7 +90,7 @@ void learning_curves(const std::string& out, const SnakeTrainingResult& result) 
   for (const auto& s : result.styles) {
     data << "# " << to_string(s.style) << '\n';
     for (const auto& r : s.training.history) {
-      data << r.evaluations << ' ' << number(-r.best_fitness) << ' ' << number(-r.generation_best) << '\n';
+      data << r.evaluations << ' ' << data_number(-r.best_fitness) << ' ' << data_number(-r.generation_best) << '\n';
       any = true;
     }
     data << "\n\n";
@@ -140,19 +136,20 @@ void write_steered_figure(const std::string& out, const std::string& stem, const
   std::ostringstream data;
   data << "# block 0: x_head y_head x_com y_com (m, the snake's initial frame), one line per control step\n";
   for (const SnakeSteeringRecord& r : run.records)
-    data << number(r.head.x) << ' ' << number(r.head.y) << ' ' << number(r.centre_of_mass.x) << ' '
-         << number(r.centre_of_mass.y) << '\n';
+    data << data_number(r.head.x) << ' ' << data_number(r.head.y) << ' ' << data_number(r.centre_of_mass.x) << ' '
+         << data_number(r.centre_of_mass.y) << '\n';
   data << "\n\n# block 1: switches: x_head y_head time new_style (the head where the new style begins)\n";
   for (const SnakeSwitch& s : run.switches) {
     const SnakeSteeringRecord& r = run.records[static_cast<std::size_t>(s.step - 1)];
-    data << number(r.head.x) << ' ' << number(r.head.y) << ' ' << number(s.time) << ' ' << to_string(s.to) << '\n';
+    data << data_number(r.head.x) << ' ' << data_number(r.head.y) << ' ' << data_number(s.time) << ' '
+         << to_string(s.to) << '\n';
   }
   write_output(out, stem + ".dat", data.str());
   std::ostringstream script;
   script << "set title '" << title << "'\n" << axes_preamble();
   if (run.goal)
-    script << "set object 1 circle at " << number(run.goal->position.x) << ',' << number(run.goal->position.y)
-           << " size " << number(run.goal->radius) << " fc rgb '#2ca02c' fs transparent solid 0.3 border lc rgb "
+    script << "set object 1 circle at " << data_number(run.goal->position.x) << ',' << data_number(run.goal->position.y)
+           << " size " << data_number(run.goal->radius) << " fc rgb '#2ca02c' fs transparent solid 0.3 border lc rgb "
            << "'#2ca02c'\n";
   script << "plot '" << stem << ".dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' title 'head', '' index 0 "
          << "using 3:4 with lines dt 3 lc rgb '#1f77b4' title 'centre of mass'";
@@ -163,8 +160,8 @@ void write_steered_figure(const std::string& out, const std::string& stem, const
          << "index 0 every ::" << run.records.size() - 1 << "::" << run.records.size() - 1
          << " using 1:2 with points pt 6 ps 1.8 lc rgb 'black' title 'end (head)'";
   if (run.goal)
-    script << ", '+' every ::0::0 using (" << number(run.goal->position.x) << "):(" << number(run.goal->position.y)
-           << ") with points pt 3 ps 2 lc rgb '#2ca02c' title 'goal'";
+    script << ", '+' every ::0::0 using (" << data_number(run.goal->position.x) << "):("
+           << data_number(run.goal->position.y) << ") with points pt 3 ps 2 lc rgb '#2ca02c' title 'goal'";
   script << '\n';
   render_figure(out, stem, script.str(), 900, 700);
 }
