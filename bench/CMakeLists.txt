@@ -4,8 +4,7 @@ add_subdirectory(studies)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(compctl_cli ${cli_sources})
 set_target_properties(compctl_cli PROPERTIES OUTPUT_NAME compctl RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-# OpenMP: compctl bbob runs its problems in parallel (the libraries keep -fopenmp to themselves).
-target_link_libraries(compctl_cli PRIVATE compctl::compctl compctl_studies CLI11::CLI11 OpenMP::OpenMP_CXX)
+target_link_libraries(compctl_cli PRIVATE compctl::compctl compctl_studies CLI11::CLI11)
 compctl_warnings(compctl_cli)
 install(TARGETS compctl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

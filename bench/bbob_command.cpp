@@ -5,7 +5,7 @@
 
 #include <compctl/core/error.hpp>
 
-#include "bbob_study.hpp"
+#include <compctl/studies/bbob.hpp>
 #include "commands.hpp"
 #include "flags.hpp"
 #include "progress.hpp"

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 namespace compctl::cli {
@@ -64,6 +66,32 @@ Settings Flags::settings() const {
     settings.set_flag(key, std::move(value));
   }
   return settings;
+}
+
+std::string this_command_line() {
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (all.empty()) return "compctl paper (command line not available)";
+  std::string line;
+  std::size_t start = 0;
+  while (start < all.size()) {
+    std::size_t end = all.find('\0', start);
+    if (end == std::string::npos) end = all.size();
+    const std::string arg = all.substr(start, end - start);
+    const bool plain = !arg.empty() && arg.find_first_not_of(
+                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789-_./=:,+@%") == std::string::npos;
+    if (!line.empty()) line += ' ';
+    if (plain) {
+      line += arg;
+    } else {
+      line += '\'';
+      for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      line += '\'';
+    }
+    start = end + 1;
+  }
+  return line;
 }
 
 }  // namespace compctl::cli

@@ -44,4 +44,7 @@ class Flags {
 /// Adds --config FILE.json to command.
 void add_config_flag(CLI::App& command, Flags& flags);
 
+/// This process's command line (Linux: /proc/self/cmdline), each argument quoted where the shell would need it.
+std::string this_command_line();
+
 }  // namespace compctl::cli

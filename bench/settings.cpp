@@ -6,6 +6,7 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/names.hpp>
 
 namespace compctl::cli {
 
@@ -104,11 +105,7 @@ std::vector<std::string> Settings::list(const std::string& key, const std::strin
 
 std::vector<std::string> Settings::names(const std::string& key, const std::string& fallback) const {
   const std::vector<std::string> items = list(key, fallback);
-  std::string joined;
-  for (const auto& item : items) joined += (joined.empty() ? "" : ",") + item;
-  for (auto it = items.begin(); it != items.end(); ++it)
-    if (std::find(items.begin(), it, *it) != it)
-      throw ConfigError(source(key), "'" + joined + "'", "names " + *it + " twice");
+  require_distinct(items, source(key));
   return items;
 }
 

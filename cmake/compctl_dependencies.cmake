@@ -9,8 +9,7 @@ endif()
 
 # compctl_check_includes(folder [allowed folders...]) for the folder of the calling CMakeLists.txt.
 function(compctl_check_includes folder)
-  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
-                                    ${CMAKE_CURRENT_SOURCE_DIR}/detail/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/detail/*.cpp)
+  file(GLOB_RECURSE files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   compctl_check_include_files("${folder}" "${ARGN}" ${files})
 endfunction()
 
@@ -35,7 +34,7 @@ function(compctl_check_include_files folder allowed)
 endfunction()
 
 if(CMAKE_SCRIPT_MODE_FILE AND FOLDER_DIR)
-  file(GLOB files ${FOLDER_DIR}/*.hpp ${FOLDER_DIR}/*.cpp)
+  file(GLOB_RECURSE files ${FOLDER_DIR}/*.hpp ${FOLDER_DIR}/*.cpp)
   string(REPLACE "," ";" allowed "${ALLOWED}")
   compctl_check_include_files("${FOLDER}" "${allowed}" ${files})
 endif()

@@ -1,6 +1,6 @@
-# compctl_library(NAME folder): one library per top-level folder, sources found by glob so that adding a
-# concept means adding its .hpp/.cpp pair and nothing else. Headers install under include/compctl/<folder>/,
-# except those under <folder>/detail/ (internal: the sources include them, users never need to).
+# compctl_library(NAME folder): one library per top-level folder, sources found by glob (sub-folders too, such
+# as tasks/controllers/) so that adding a concept means adding its .hpp/.cpp pair and nothing else. Headers
+# install under include/compctl/<folder>/ at their path in the folder (detail/ holds internal ones).
 
 # The flags of compctl's own code (libraries, tests, examples, the program), never of a project that uses the
 # installed package: warnings, and the same build gives the same bytes (no FMA contraction, never -ffast-math).
@@ -24,9 +24,8 @@ include(${CMAKE_CURRENT_LIST_DIR}/compctl_dependencies.cmake)
 # compctl_library(name folder [USES folders its sources may include...] [INTERNAL headers not installed...])
 function(compctl_library name folder)
   cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "USES;INTERNAL")
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-  file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
-  file(GLOB detail_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/detail/*.hpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  file(GLOB_RECURSE headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
   foreach(internal ${arg_INTERNAL})
     list(REMOVE_ITEM headers ${CMAKE_CURRENT_SOURCE_DIR}/${internal})
   endforeach()
@@ -41,10 +40,11 @@ function(compctl_library name folder)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/compctl)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/compctl/${folder} SYMBOLIC)
   compctl_warnings(${name})
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/compctl/${folder})
-  if(detail_headers)
-    install(FILES ${detail_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/compctl/${folder}/detail)
-  endif()
+  foreach(header ${headers})
+    file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${header})
+    get_filename_component(subfolder ${relative} DIRECTORY)
+    install(FILES ${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/compctl/${folder}/${subfolder})
+  endforeach()
   compctl_install_component(${name} ${folder})
   compctl_check_includes(${folder} ${arg_USES})
 endfunction()

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/names.hpp>
 
 #include "sub_controller_registry.hpp"
 
@@ -11,14 +12,6 @@ namespace {
 
 constexpr const char* kFormat = "compctl.compositional_controller";
 constexpr int kVersion = 1;
-
-std::string indexed(const char* name, std::size_t i) {
-  std::string s = name;
-  s += '[';
-  s += std::to_string(i);
-  s += ']';
-  return s;
-}
 
 void check_tau(double tau) {
   if (!std::isfinite(tau) || tau < 0.0) throw ConfigError("tau", std::to_string(tau), "must be finite and >= 0");

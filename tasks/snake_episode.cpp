@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/json.hpp>
 #include <compctl/sims/snake_simulation.hpp>
 
 namespace compctl {
@@ -120,6 +121,23 @@ SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const Cp
 SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const CpgSettings& cpg,
                                      const SnakeEpisodeSettings& settings, const CpgTable& table, SnakeStyle style) {
   return run_snake_episode(definition, cpg, settings, table.amplitudes, table.offsets, style);
+}
+
+nlohmann::json to_json(const SnakeEpisodeResult& episode) {
+  const auto points = [](const std::vector<Vec2>& path) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const Vec2& p : path) a.push_back({p.x, p.y});
+    return a;
+  };
+  return {{"reward", double_to_json(episode.reward)},
+          {"distance", double_to_json(episode.distance)},
+          {"side", double_to_json(episode.side)},
+          {"forward", double_to_json(episode.forward)},
+          {"heading_degrees", double_to_json(episode.heading_degrees)},
+          {"steps", episode.steps},
+          {"turn_reached", episode.turn_reached},
+          {"head_trajectory", points(episode.head_trajectory)},
+          {"centre_of_mass_trajectory", points(episode.centre_of_mass_trajectory)}};
 }
 
 }  // namespace compctl

@@ -1,6 +1,7 @@
 #pragma once
 /// One snake episode as a pure function: a fresh SnakeSimulation driven by a Cpg with a fixed table (R, X), scored
 /// with the paper's reward. Frames, reward and forward mode: docs/snake.md.
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <span>
 #include <string>
@@ -61,6 +62,9 @@ struct SnakeEpisodeResult {
   std::vector<Vec2> centre_of_mass_trajectory;
   friend bool operator==(const SnakeEpisodeResult&, const SnakeEpisodeResult&) = default;
 };
+
+/// reward, distance, side, forward, heading_degrees, steps, turn_reached and both trajectories as [[x, y], ...].
+nlohmann::json to_json(const SnakeEpisodeResult& episode);
 
 /// The reward of a displacement (d, f, s in metres) for a style under settings' mode and constants.
 double snake_reward(SnakeStyle style, double distance, double forward, double side,

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <compctl/core/names.hpp>
 #include <limits>
 #include <span>
 #include <stdexcept>

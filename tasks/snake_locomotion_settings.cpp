@@ -2,6 +2,7 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/fields.hpp>
+#include <compctl/core/names.hpp>
 
 #include "snake_settings_json.hpp"
 

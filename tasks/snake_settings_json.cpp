@@ -100,12 +100,4 @@ SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j) {
 }
 CpgTableRange cpg_table_range_from_json(const nlohmann::json& j) { return read<CpgTableRange>(j, "table"); }
 
-std::string indexed(const char* name, std::size_t i) {
-  std::string s = name;
-  s += '[';
-  s += std::to_string(i);
-  s += ']';
-  return s;
-}
-
 }  // namespace compctl

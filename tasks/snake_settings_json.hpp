@@ -30,7 +30,4 @@ CpgSettings cpg_settings_from_json(const nlohmann::json& j);
 SnakeEpisodeSettings snake_episode_settings_from_json(const nlohmann::json& j);
 CpgTableRange cpg_table_range_from_json(const nlohmann::json& j);
 
-/// "name[i]", for errors naming an element.
-std::string indexed(const char* name, std::size_t i);
-
 }  // namespace compctl

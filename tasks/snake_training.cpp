@@ -8,16 +8,6 @@
 #include "snake_locomotion.hpp"
 
 namespace compctl {
-namespace {
-
-nlohmann::json points_json(const std::vector<Vec2>& points) {
-  nlohmann::json a = nlohmann::json::array();
-  for (const Vec2& p : points) a.push_back({p.x, p.y});
-  return a;
-}
-
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------------------
 // Results
 
@@ -31,24 +21,18 @@ nlohmann::json SnakeStyleResult::to_json(bool with_timings) const {
     }
   }
   table["units"] = "rad";
-  return {{"style", to_string(style)},
-          {"row", training.row},
-          {"reward", double_to_json(episode.reward)},
-          {"distance", double_to_json(episode.distance)},
-          {"side", double_to_json(episode.side)},
-          {"forward", double_to_json(episode.forward)},
-          {"heading_degrees", double_to_json(episode.heading_degrees)},
-          {"steps", episode.steps},
-          {"turn_reached", episode.turn_reached},
-          {"episodes", training.evaluations},
-          {"epochs", training.epochs},
-          {"gating_weights", vector_to_json(training.gating_weights)},
-          {"gating_coefficients", vector_to_json(training.gating_coefficients)},
-          {"mixed_table", table},
-          {"head_trajectory", points_json(episode.head_trajectory)},
-          {"centre_of_mass_trajectory", points_json(episode.centre_of_mass_trajectory)},
-          {"reward_after_all", double_to_json(reward_after_all)},
-          {"training", training.to_json(with_timings)}};
+  // The episode's own fields (the keys sort the same, so the file reads as before) and the training's.
+  nlohmann::json j = compctl::to_json(episode);
+  j["style"] = to_string(style);
+  j["row"] = training.row;
+  j["episodes"] = training.evaluations;
+  j["epochs"] = training.epochs;
+  j["gating_weights"] = vector_to_json(training.gating_weights);
+  j["gating_coefficients"] = vector_to_json(training.gating_coefficients);
+  j["mixed_table"] = table;
+  j["reward_after_all"] = double_to_json(reward_after_all);
+  j["training"] = training.to_json(with_timings);
+  return j;
 }
 
 nlohmann::json SnakeTrainingResult::to_json(bool with_timings) const {

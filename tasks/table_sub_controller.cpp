@@ -5,19 +5,10 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/names.hpp>
 
 namespace compctl {
 namespace {
-
-std::string indexed(const std::string& owner, const char* name, std::size_t i) {
-  std::string s = owner;
-  s += '.';
-  s += name;
-  s += '[';
-  s += std::to_string(i);
-  s += ']';
-  return s;
-}
 
 double transform(TableTransform t, double x) {
   switch (t) {
@@ -76,7 +67,7 @@ void TableDecode::validate(const std::string& owner) const {
   if (segments.empty()) throw ConfigError(owner + ".segments", "[]", "a table needs at least one segment");
   Eigen::Index total = 0;
   for (std::size_t i = 0; i < segments.size(); ++i) {
-    check_fields(segments[i], indexed(owner, "segments", i));
+    check_fields(segments[i], indexed(owner + ".segments", i));
     total += segments[i].count;
   }
   if (total > 65536) throw ConfigError(owner + ".segments", std::to_string(total) + " entries", "at most 65536 in all");
@@ -92,7 +83,7 @@ TableDecode TableDecode::from_json(const nlohmann::json& j, const std::string& o
   if (!j.is_array()) throw ConfigError(owner + ".segments", j.dump(), "must be an array of segments");
   TableDecode d;
   for (std::size_t i = 0; i < j.size(); ++i) {
-    const std::string field = indexed(owner, "segments", i);
+    const std::string field = indexed(owner + ".segments", i);
     const nlohmann::json& e = j[i];
     if (!e.is_object()) throw ConfigError(field, e.dump(), "a segment must be a JSON object");
     TableSegment s;

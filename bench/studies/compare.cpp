@@ -8,6 +8,7 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/names.hpp>
 #include <compctl/core/statistics.hpp>
 #include <compctl/optimizers/registry.hpp>
 
@@ -51,10 +52,7 @@ void check_optimizer_names(const CompareSpec& spec) {
   std::string listed;
   for (const auto& name : spec.optimizers) listed += (listed.empty() ? "" : ",") + name;
   if (spec.optimizers.empty()) throw ConfigError("optimizers", "''", "must name at least one optimiser");
-  for (std::size_t i = 0; i < spec.optimizers.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (spec.optimizers[i] == spec.optimizers[j])
-        throw ConfigError("optimizers", "'" + listed + "'", "names " + spec.optimizers[i] + " twice");
+  require_distinct(spec.optimizers, "optimizers");
   if (!spec.optimizer_parameters.is_object())
     throw ConfigError("optimizer_params", spec.optimizer_parameters.dump(),
                       "must be an object keyed by optimiser name");

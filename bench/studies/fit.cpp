@@ -5,6 +5,7 @@
 #include <chrono>
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
+#include <compctl/core/names.hpp>
 #include <compctl/core/statistics.hpp>
 #include <compctl/tasks/fitting_results.hpp>
 #include <compctl/tasks/fitting_trials.hpp>
@@ -143,12 +144,11 @@ void check_fit_spec(const FitSpec& spec) {
   if (spec.trials < 1) throw ConfigError("trials", std::to_string(spec.trials), "must be >= 1");
   if (spec.threads < 1) throw ConfigError("threads", std::to_string(spec.threads), "must be >= 1");
   if (spec.scenarios.empty()) throw ConfigError("scenarios", "''", "must name at least one scenario");
-  const auto named = [&](const std::string& s) { return std::count(spec.scenarios.begin(), spec.scenarios.end(), s); };
-  for (const auto& s : spec.scenarios) {
+  for (const auto& s : spec.scenarios)
     if (s != "scratch" && s != "pretrained")
       throw ConfigError("scenarios", "'" + s + "'", "must be scratch or pretrained");
-    if (named(s) > 1) throw ConfigError("scenarios", "'" + s + "'", "is named twice: its trials would count twice");
-  }
+  require_distinct(spec.scenarios, "scenarios");
+  const auto named = [&](const std::string& s) { return std::count(spec.scenarios.begin(), spec.scenarios.end(), s); };
   if (spec.baselines < 0 || spec.baselines > spec.trials)
     throw ConfigError("baselines", std::to_string(spec.baselines),
                       "must be in [0, " + std::to_string(spec.trials) + "] (the trials)");

@@ -5,9 +5,9 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/search_space.hpp>
 #include <compctl/optimizers/registry.hpp>
+#include <compctl/tasks/recurrent_network.hpp>
+#include <compctl/tasks/table_sub_controller.hpp>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "output.hpp"
 #include "paper_report.hpp"
@@ -16,11 +16,6 @@ namespace compctl {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The genotype sizes of each experiment's first task with the default networks (56 weights + 1 gating
-// coefficient; 16 table entries + 1), to build the optimiser once while checking.
-constexpr Eigen::Index kFitDimension = 57;
-constexpr Eigen::Index kSnakeDimension = 17;
 
 std::string name_of(const PaperSpec& spec, const std::string& key) { return spec.names ? spec.names(key) : key; }
 
@@ -106,9 +101,10 @@ void check_paper_spec(const PaperSpec& spec) {
   count("fit_trials", spec.fit_trials);
   count("snake_trials", spec.snake_seeds);
   check_fit_spec(spec.fit_spec());
-  check_optimizer(spec, spec.fit.learner, kFitDimension, "fitting");
+  // Each experiment's first task: its sub-controller's parameters and one gating coefficient.
+  check_optimizer(spec, spec.fit.learner, RecurrentNetwork(spec.fit.network).parameter_count() + 1, "fitting");
   plan_snake_study(spec.snake_spec(spec.first_seed));
-  check_optimizer(spec, spec.snake.learner, kSnakeDimension, "snake");
+  check_optimizer(spec, spec.snake.learner, spec.snake.locomotion.prototype().parameter_count() + 1, "snake");
 }
 
 PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) {
@@ -239,32 +235,6 @@ void write_paper_files(const std::string& dir, const PaperResult& result, const 
   write_snake_rewards_figure(snake_dir, paper.at("snake").at("summary"));
   write_output(dir, "paper.json", paper.dump(1) + "\n");
   write_output(dir, "report.md", paper_report_markdown(paper, dir));
-}
-
-std::string this_command_line() {
-  std::ifstream in("/proc/self/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (all.empty()) return "compctl paper (command line not available)";
-  std::string line;
-  std::size_t start = 0;
-  while (start < all.size()) {
-    std::size_t end = all.find('\0', start);
-    if (end == std::string::npos) end = all.size();
-    const std::string arg = all.substr(start, end - start);
-    const bool plain = !arg.empty() && arg.find_first_not_of(
-                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                           "0123456789-_./=:,+@%") == std::string::npos;
-    if (!line.empty()) line += ' ';
-    if (plain) {
-      line += arg;
-    } else {
-      line += '\'';
-      for (char c : arg) line += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      line += '\'';
-    }
-    start = end + 1;
-  }
-  return line;
 }
 
 }  // namespace compctl

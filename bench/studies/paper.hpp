@@ -85,7 +85,5 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks =
 /// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
 /// "build") and report.md.
 void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line = "");
-/// This process's command line (Linux: /proc/self/cmdline), each argument quoted where the shell would need it.
-std::string this_command_line();
 
 }  // namespace compctl

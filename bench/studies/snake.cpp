@@ -38,23 +38,6 @@ void apply_reward_mode(const std::optional<std::string>& mode, const std::string
   locomotion["episode"]["reward_mode"] = *mode;
 }
 
-nlohmann::json episode_json(const SnakeEpisodeResult& e) {
-  auto points = [](const std::vector<Vec2>& path) {
-    nlohmann::json a = nlohmann::json::array();
-    for (const Vec2& p : path) a.push_back({p.x, p.y});
-    return a;
-  };
-  return {{"reward", double_to_json(e.reward)},
-          {"distance", double_to_json(e.distance)},
-          {"side", double_to_json(e.side)},
-          {"forward", double_to_json(e.forward)},
-          {"heading_degrees", double_to_json(e.heading_degrees)},
-          {"steps", e.steps},
-          {"turn_reached", e.turn_reached},
-          {"head_trajectory", points(e.head_trajectory)},
-          {"centre_of_mass_trajectory", points(e.centre_of_mass_trajectory)}};
-}
-
 // A saved controller and the snake it was trained on: the file's own settings, laid under spec.snake and
 // spec.reward_mode.
 struct Loaded {
@@ -184,7 +167,7 @@ SnakePlayResult play_style(const SnakePlaySpec& spec) {
   result.report["style"] = style_name;
   result.report["row"] = row;
   result.report["gating_weights"] = vector_to_json(controller.gating_weights(row));
-  result.report["episode"] = episode_json(episode);
+  result.report["episode"] = to_json(episode);
   result.figure_title = style_name + " replayed from " + loaded.path + " (reward " + short_number(episode.reward) + ")";
   char text[1024];
   std::snprintf(text, sizeof text, "%-9s %9s %7s %7s %13s %6s\n%-9s %9s %7s %7s %13s %6d%s\n", "style", "reward",
@@ -306,14 +289,15 @@ SnakePlayResult play_goal(const SnakePlaySpec& spec) {
   result.report["run"] = to_json(run, loaded.controller);
   const SnakeSteeringRecord& end = run.records.back();
   const std::string where = "(" + short_number(goal.position.x) + ", " + short_number(goal.position.y) + ")";
-  const std::string outcome =
-      run.arrived ? "arrived at " + fixed_number(run.arrival_time, 2) + " s" : "not reached in " + fixed_number(end.time, 2) + " s";
+  const std::string outcome = run.arrived ? "arrived at " + fixed_number(run.arrival_time, 2) + " s"
+                                          : "not reached in " + fixed_number(end.time, 2) + " s";
   result.figure_title = "goal " + where + ": " + outcome;
   char lines[2048];
   std::snprintf(lines, sizeof lines,
                 "goal %s m, radius %s m: %s\nswitches: %s\nend: head (%s, %s) m, %s m from the goal, heading %s deg\n",
                 where.c_str(), short_number(goal.radius).c_str(), outcome.c_str(), switches_text(run).c_str(),
-                fixed_number(end.head.x, 2).c_str(), fixed_number(end.head.y, 2).c_str(), fixed_number(run.final_goal_distance, 2).c_str(),
+                fixed_number(end.head.x, 2).c_str(), fixed_number(end.head.y, 2).c_str(),
+                fixed_number(run.final_goal_distance, 2).c_str(),
                 fixed_number(end.heading * 180.0 / std::numbers::pi, 1).c_str());
   result.text = lines;
   if (spec.replays) {

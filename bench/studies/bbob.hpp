@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-namespace compctl::cli {
+namespace compctl {
 
+/// What a bbob campaign asks for.
 struct BbobSpec {
   std::vector<std::string> optimizers{"cma-es"};
   nlohmann::json optimizer_params = nlohmann::json::object();  ///< parameters keyed by optimiser name
@@ -38,6 +39,7 @@ struct BbobRun {
   static BbobRun from_json(const nlohmann::json& j);
 };
 
+/// A campaign's runs.
 struct BbobResult {
   std::vector<BbobRun> runs;  ///< sorted by optimiser (spec order), function, dimension, instance
   double seconds = 0.0;
@@ -55,4 +57,4 @@ BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& p
 /// Returns the names of the files written.
 std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResult& result, const std::string& dir);
 
-}  // namespace compctl::cli
+}  // namespace compctl

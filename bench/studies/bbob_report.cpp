@@ -1,4 +1,4 @@
-// write_bbob_report (bbob_study.hpp): runtime ECDFs, the aRT table and report.md from a bbob campaign.
+// write_bbob_report (bbob.hpp): runtime ECDFs, the aRT table and report.md from a bbob campaign.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,11 +7,12 @@
 
 #include <compctl/tasks/bbob_functions.hpp>
 
-#include <compctl/studies/gnuplot.hpp>
-#include <compctl/studies/output.hpp>
-#include "bbob_study.hpp"
+#include "bbob.hpp"
+#include "format.hpp"
+#include "gnuplot.hpp"
+#include "output.hpp"
 
-namespace compctl::cli {
+namespace compctl {
 namespace {
 
 constexpr const char* kGroupNames[] = {"all functions",         "separable (f1-f5)",
@@ -70,6 +71,65 @@ std::string file_safe(const std::string& s) {
   return out;
 }
 
+// One dimension's and function group's ECDF figure, every optimiser's curve in it; returns its file name in
+// figures (.png, or .gp without gnuplot), empty when no run falls in the group.
+std::string ecdf_figure(const BbobSpec& spec, const BbobResult& result, int d, int group, const std::string& figures) {
+  std::string plots;
+  for (const auto& o : spec.optimizers) {
+    std::vector<BbobRun> runs;
+    for (const auto& r : result.runs)
+      if (r.optimizer == o && r.dimension == d && in_group(r.function, group)) runs.push_back(r);
+    if (runs.empty()) continue;
+    std::size_t pairs = 0;
+    double fraction = 0.0;
+    const std::string data = "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group) + "_" + file_safe(o) + ".dat";
+    write_output(figures, data, ecdf_data(runs, spec.budget_multiplier, pairs, fraction));
+    plots += std::string(plots.empty() ? "plot " : ", ") + "'" + data + "' using 1:2 with steps lw 2 title '" + o +
+             " (" + short_number(100.0 * fraction) + "%)' noenhanced";
+  }
+  if (plots.empty()) return "";
+  const std::string stem = "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group);
+  const std::string script =
+      "set title 'bbob " + std::string(kGroupNames[group]) + ", " + std::to_string(d) +
+      "-D, 51 targets 10^{2..-8}'\nset logscale x\nset xrange [1:" + short_number(spec.budget_multiplier) +
+      "]\nset yrange [0:1]\nset xlabel 'evaluations / dimension'\nset ylabel 'fraction of "
+      "(function, instance, target) pairs'\nset key left top\nset grid\n" +
+      plots + "\n";
+  return stem + (render_figure(figures, stem, script, 700, 500) ? ".png" : ".gp");
+}
+
+// The aRT table at the final target 1e-8 (aRT / dimension and successes per optimiser) as markdown; writes
+// dir/aRT.csv with the same table in evaluations and aRT to 1e-1.
+std::string art_table(const BbobSpec& spec, const BbobResult& result, const std::string& dir) {
+  const std::size_t final_target = bbob_targets().size() - 1;
+  const std::size_t target_1e_1 = 15;  // 10^(2 - 15/5) = 1e-1
+  std::ostringstream md, csv;
+  md << "## Average runtime (aRT) to f_opt + 1e-8, in evaluations / dimension, with successes / runs\n\n| f | D |";
+  csv << "optimizer,function,dimension,art_evaluations,successes,runs,art_1e-1_evaluations\n";
+  for (const auto& o : spec.optimizers) md << " " << o << " |";
+  md << "\n|---|---|";
+  for (std::size_t o = 0; o < spec.optimizers.size(); ++o) md << "---|";
+  md << "\n";
+  for (int f : spec.functions)
+    for (int d : spec.dimensions) {
+      md << "| f" << f << " " << BbobFunction::name_of(f) << " | " << d << " |";
+      for (const auto& o : spec.optimizers) {
+        std::vector<const BbobRun*> runs;
+        for (const auto& r : result.runs)
+          if (r.optimizer == o && r.function == f && r.dimension == d) runs.push_back(&r);
+        const Art a = average_runtime(runs, final_target);
+        const Art loose = average_runtime(runs, target_1e_1);
+        md << " " << (a.successes ? short_number(a.art / d) : std::string("inf")) << " (" << a.successes << "/"
+           << a.runs << ") |";
+        csv << o << "," << f << "," << d << "," << (a.successes ? short_number(a.art) : "inf") << "," << a.successes
+            << "," << a.runs << "," << (loose.successes ? short_number(loose.art) : "inf") << "\n";
+      }
+      md << "\n";
+    }
+  write_output(dir, "aRT.csv", csv.str());
+  return md.str();
+}
+
 }  // namespace
 
 std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResult& result, const std::string& dir) {
@@ -88,79 +148,26 @@ std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResul
      << "Runtime ECDFs: the fraction of (function, instance, target) pairs, 51 targets f - f_opt = 10^2 .. 10^-8, "
         "reached within x evaluations / dimension. Each run counts once (no bootstrapped simulated restarts, unlike "
         "cocopp); the COCO-format data in the optimiser folders gives cocopp's own figures.\n\n";
-
-  const auto targets = bbob_targets();
-  const std::size_t final_target = targets.size() - 1;
   for (int d : spec.dimensions) {
     md << "## " << d << "-D\n\n";
     for (int group = 0; group <= 5; ++group) {
-      std::string plots;
-      std::string legend;
-      bool any = false;
-      for (const auto& o : spec.optimizers) {
-        std::vector<BbobRun> runs;
-        for (const auto& r : result.runs)
-          if (r.optimizer == o && r.dimension == d && in_group(r.function, group)) runs.push_back(r);
-        if (runs.empty()) continue;
-        any = true;
-        std::size_t pairs = 0;
-        double fraction = 0.0;
-        const std::string data =
-            "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group) + "_" + file_safe(o) + ".dat";
-        write_output(figures, data, ecdf_data(runs, spec.budget_multiplier, pairs, fraction));
-        plots += std::string(plots.empty() ? "plot " : ", ") + "'" + data + "' using 1:2 with steps lw 2 title '" + o +
-                 " (" + short_number(100.0 * fraction) + "%)' noenhanced";
-      }
-      if (!any) continue;
-      const std::string stem = "ecdf_d" + std::to_string(d) + "_g" + std::to_string(group);
-      const std::string script =
-          "set title 'bbob " + std::string(kGroupNames[group]) + ", " + std::to_string(d) +
-          "-D, 51 targets 10^{2..-8}'\nset logscale x\nset xrange [1:" + short_number(spec.budget_multiplier) +
-          "]\nset yrange [0:1]\nset xlabel 'evaluations / dimension'\nset ylabel 'fraction of "
-          "(function, instance, target) pairs'\nset key left top\nset grid\n" +
-          plots + "\n";
-      const bool png = render_figure(figures, stem, script, 700, 500);
-      written.push_back("figures/" + stem + (png ? ".png" : ".gp"));
-      if (png) md << "![" << kGroupNames[group] << ", " << d << "-D](figures/" << stem << ".png)\n";
+      const std::string figure = ecdf_figure(spec, result, d, group, figures);
+      if (figure.empty()) continue;
+      written.push_back("figures/" + figure);
+      if (figure.ends_with(".png")) md << "![" << kGroupNames[group] << ", " << d << "-D](figures/" << figure << ")\n";
     }
     md << "\n";
   }
-
-  // The aRT table at the final target 1e-8: aRT / dimension and successes per optimiser.
-  md << "## Average runtime (aRT) to f_opt + 1e-8, in evaluations / dimension, with successes / runs\n\n| f | D |";
-  std::ostringstream csv;
-  csv << "optimizer,function,dimension,art_evaluations,successes,runs,art_1e-1_evaluations\n";
-  for (const auto& o : spec.optimizers) md << " " << o << " |";
-  md << "\n|---|---|";
-  for (std::size_t o = 0; o < spec.optimizers.size(); ++o) md << "---|";
-  md << "\n";
-  const std::size_t target_1e_1 = 15;  // 10^(2 - 15/5) = 1e-1
-  for (int f : spec.functions)
-    for (int d : spec.dimensions) {
-      md << "| f" << f << " " << BbobFunction::name_of(f) << " | " << d << " |";
-      for (const auto& o : spec.optimizers) {
-        std::vector<const BbobRun*> runs;
-        for (const auto& r : result.runs)
-          if (r.optimizer == o && r.function == f && r.dimension == d) runs.push_back(&r);
-        const Art a = average_runtime(runs, final_target);
-        const Art loose = average_runtime(runs, target_1e_1);
-        md << " " << (a.successes ? short_number(a.art / d) : std::string("inf")) << " (" << a.successes << "/"
-           << a.runs << ") |";
-        csv << o << "," << f << "," << d << "," << (a.successes ? short_number(a.art) : "inf") << "," << a.successes
-            << "," << a.runs << "," << (loose.successes ? short_number(loose.art) : "inf") << "\n";
-      }
-      md << "\n";
-    }
+  md << art_table(spec, result, dir);
   md << "\naRT.csv has the same table in evaluations, and aRT to 1e-1.\n\n"
      << "## COCO's format\n\nEach optimiser's folder holds `bbobexp_f<F>.info` and "
         "`data_f<F>/bbobexp_f<F>_DIM<D>.{dat,tdat,rdat}` "
         "as COCO's bbob logger writes them, under coco/; on a machine with cocopp: `python -m cocopp "
      << dir << "/coco/*`.\n";
-  write_output(dir, "aRT.csv", csv.str());
   write_output(dir, "report.md", md.str());
   written.push_back("aRT.csv");
   written.push_back("report.md");
   return written;
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl

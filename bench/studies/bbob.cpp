@@ -1,4 +1,4 @@
-#include "bbob_study.hpp"
+#include "bbob.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -13,14 +13,16 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/names.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/bbob_task.hpp>
 
-#include <compctl/studies/output.hpp>
+#include "format.hpp"
+#include "output.hpp"
 
-namespace compctl::cli {
+namespace compctl {
 namespace {
 
 constexpr double kFinalTarget = 1e-8;
@@ -233,6 +235,107 @@ std::vector<int> range(int from, int to) {
   return v;
 }
 
+// Every problem, in the order of the results: optimiser (spec order), function, dimension, instance.
+std::vector<Job> jobs_of(const BbobSpec& spec) {
+  std::vector<Job> jobs;
+  for (const auto& o : spec.optimizers)
+    for (int f : spec.functions)
+      for (int d : spec.dimensions)
+        for (int i : spec.instances) jobs.push_back({o, f, d, i});
+  return jobs;
+}
+
+// A resume: the problems whose part files an earlier run left in out are taken from them.
+void read_finished_parts(const BbobSpec& spec, const std::vector<Job>& jobs, std::vector<ProblemOutput>& outputs,
+                         std::vector<char>& resumed) {
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    const std::string path = part_path(spec, jobs[k]);
+    if (!std::filesystem::exists(path)) continue;
+    const auto j = read_json_file(path);
+    outputs[k] = {BbobRun::from_json(j.at("run")), j.at("dat").get<std::string>(), j.at("tdat").get<std::string>(),
+                  j.at("rdat").get<std::string>(), j.at("info").get<std::string>()};
+    resumed[k] = 1;
+  }
+}
+
+// Runs the problems not resumed, in parallel, each saved to its part file as it ends; the first failure (in job
+// order) is thrown once all have ended.
+void run_open_jobs(const BbobSpec& spec, const std::vector<Job>& jobs, const std::vector<char>& resumed,
+                   std::vector<ProblemOutput>& outputs, const std::function<void(int, int)>& progress) {
+  std::vector<std::string> errors(jobs.size());
+  int done = 0;
+  const int total = static_cast<int>(jobs.size());
+  // Problems are independent and each one's seeds depend on the problem alone, so the schedule does not
+  // change a single bit of the results.
+#pragma omp parallel for num_threads(spec.threads) schedule(dynamic, 1)
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    if (!resumed[k]) {
+      try {
+        outputs[k] = run_problem(spec, jobs[k].optimizer, jobs[k].function, jobs[k].dimension, jobs[k].instance);
+        write_file_atomically(part_path(spec, jobs[k]), outputs[k].to_json().dump());
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+      }
+    }
+#pragma omp critical(bbob_progress)
+    {
+      ++done;
+      if (progress) progress(done, total);
+    }
+  }
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!errors[k].empty())
+      throw EvaluationError(0, jobs[k].optimizer + " on bbob f" + std::to_string(jobs[k].function) + " " +
+                                   std::to_string(jobs[k].dimension) + "-D instance " +
+                                   std::to_string(jobs[k].instance) + ": " + errors[k]);
+}
+
+// COCO's layout, per optimiser: bbobexp_f<F>.info (one block per dimension) and data_f<F>/bbobexp_f<F>_DIM<n>.dat,
+// .tdat, .rdat with one run (instance) after the other.
+void write_coco_files(const BbobSpec& spec, const std::vector<Job>& jobs, const std::vector<ProblemOutput>& outputs) {
+  for (const auto& o : spec.optimizers)
+    for (int f : spec.functions) {
+      std::string text;
+      for (int d : spec.dimensions) {
+        std::string dat, tdat, rdat, entries;
+        for (std::size_t k = 0; k < jobs.size(); ++k) {
+          const Job& job = jobs[k];
+          if (job.optimizer != o || job.function != f || job.dimension != d) continue;
+          dat += outputs[k].dat;
+          tdat += outputs[k].tdat;
+          rdat += outputs[k].rdat;
+          entries += ", " + outputs[k].info_entry;
+        }
+        const std::string dir = spec.out + "/coco/" + folder_name(o) + "/data_f" + std::to_string(f);
+        prepare_output_folder(dir);
+        const std::string stem = "bbobexp_f" + std::to_string(f) + "_DIM" + std::to_string(d);
+        write_output(dir, stem + ".dat", dat);
+        write_output(dir, stem + ".tdat", tdat);
+        write_output(dir, stem + ".rdat", rdat);
+        if (!text.empty()) text += "\n";
+        text += printf_text("suite = 'bbob', funcId = %d, DIM = %d, Precision = %.3e, algId = '", f, d, kFinalTarget) +
+                o + "', logger = 'bbob', data_format = 'bbob-new2'\n";
+        text += "% compctl bbob: " + o + ", independent restarts, budget " + short_number(spec.budget_multiplier) +
+                " x dimension, seed " + std::to_string(spec.seed) + "\n";
+        text += "data_f" + std::to_string(f) + "/" + stem + ".dat" + entries;
+      }
+      write_output(spec.out + "/coco/" + folder_name(o), "bbobexp_f" + std::to_string(f) + ".info", text + "\n");
+    }
+}
+
+// out/bbob-runs.json: every problem's run, what the report is drawn from.
+void write_runs_file(const BbobSpec& spec, const std::vector<BbobRun>& runs) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& r : runs) list.push_back(r.to_json());
+  write_output(spec.out, "bbob-runs.json",
+               nlohmann::json{{"budget_multiplier", spec.budget_multiplier},
+                              {"seed", spec.seed},
+                              {"targets", bbob_targets()},
+                              {"runs", list}}
+                       .dump(1) +
+                   "\n");
+}
+
 }  // namespace
 
 std::vector<double> bbob_targets() {
@@ -273,6 +376,7 @@ void BbobSpec::validate() {
   if (functions.empty()) functions = range(1, 24);
   if (instances.empty()) instances = range(1, 15);
   if (optimizers.empty()) throw ConfigError("optimizers", "", "name at least one optimiser");
+  require_distinct(optimizers, "optimizers");
   std::vector<std::string> known;
   for (const auto& info : registered_optimizers()) known.push_back(info.name);
   for (const auto& o : optimizers)
@@ -296,99 +400,22 @@ void BbobSpec::validate() {
 
 BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& progress) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<Job> jobs;
-  for (const auto& o : spec.optimizers)
-    for (int f : spec.functions)
-      for (int d : spec.dimensions)
-        for (int i : spec.instances) jobs.push_back({o, f, d, i});
+  const std::vector<Job> jobs = jobs_of(spec);
   for (const auto& o : spec.optimizers) prepare_output_folder(spec.out + "/coco/" + folder_name(o) + "/.parts");
-
   std::vector<ProblemOutput> outputs(jobs.size());
   std::vector<char> resumed(jobs.size(), 0);
-  if (spec.resume)
-    for (std::size_t k = 0; k < jobs.size(); ++k) {
-      const std::string path = part_path(spec, jobs[k]);
-      if (!std::filesystem::exists(path)) continue;
-      const auto j = read_json_file(path);
-      outputs[k] = {BbobRun::from_json(j.at("run")), j.at("dat").get<std::string>(), j.at("tdat").get<std::string>(),
-                    j.at("rdat").get<std::string>(), j.at("info").get<std::string>()};
-      resumed[k] = 1;
-    }
+  if (spec.resume) read_finished_parts(spec, jobs, outputs, resumed);
+  run_open_jobs(spec, jobs, resumed, outputs, progress);
+  write_coco_files(spec, jobs, outputs);
 
-  std::vector<std::string> errors(jobs.size());
-  int done = 0;
-  const int total = static_cast<int>(jobs.size());
-  // Problems are independent and each one's seeds depend on the problem alone, so the schedule does not
-  // change a single bit of the results.
-#pragma omp parallel for num_threads(spec.threads) schedule(dynamic, 1)
-  for (std::size_t k = 0; k < jobs.size(); ++k) {
-    if (!resumed[k]) {
-      try {
-        outputs[k] = run_problem(spec, jobs[k].optimizer, jobs[k].function, jobs[k].dimension, jobs[k].instance);
-        write_file_atomically(part_path(spec, jobs[k]), outputs[k].to_json().dump());
-      } catch (const std::exception& e) {
-        errors[k] = e.what();
-      }
-    }
-#pragma omp critical(bbob_progress)
-    {
-      ++done;
-      if (progress) progress(done, total);
-    }
-  }
-  for (std::size_t k = 0; k < jobs.size(); ++k)
-    if (!errors[k].empty())
-      throw EvaluationError(0, jobs[k].optimizer + " on bbob f" + std::to_string(jobs[k].function) + " " +
-                                   std::to_string(jobs[k].dimension) + "-D instance " +
-                                   std::to_string(jobs[k].instance) + ": " + errors[k]);
-
-  // COCO's layout, per optimiser: bbobexp_f<F>.info (one block per dimension) and data_f<F>/bbobexp_f<F>_DIM<n>.dat,
-  // .tdat, .rdat with one run (instance) after the other.
   BbobResult result;
-  std::map<std::pair<std::string, int>, std::string> info;  // (optimiser, function) -> .info text
-  for (const auto& o : spec.optimizers)
-    for (int f : spec.functions) {
-      std::string text;
-      for (int d : spec.dimensions) {
-        std::string dat, tdat, rdat, entries;
-        for (std::size_t k = 0; k < jobs.size(); ++k) {
-          const Job& job = jobs[k];
-          if (job.optimizer != o || job.function != f || job.dimension != d) continue;
-          dat += outputs[k].dat;
-          tdat += outputs[k].tdat;
-          rdat += outputs[k].rdat;
-          entries += ", " + outputs[k].info_entry;
-        }
-        const std::string dir = spec.out + "/coco/" + folder_name(o) + "/data_f" + std::to_string(f);
-        prepare_output_folder(dir);
-        const std::string stem = "bbobexp_f" + std::to_string(f) + "_DIM" + std::to_string(d);
-        write_output(dir, stem + ".dat", dat);
-        write_output(dir, stem + ".tdat", tdat);
-        write_output(dir, stem + ".rdat", rdat);
-        if (!text.empty()) text += "\n";
-        text += printf_text("suite = 'bbob', funcId = %d, DIM = %d, Precision = %.3e, algId = '", f, d, kFinalTarget) +
-                o + "', logger = 'bbob', data_format = 'bbob-new2'\n";
-        text += "% compctl bbob: " + o + ", independent restarts, budget " + short_number(spec.budget_multiplier) +
-                " x dimension, seed " + std::to_string(spec.seed) + "\n";
-        text += "data_f" + std::to_string(f) + "/" + stem + ".dat" + entries;
-      }
-      write_output(spec.out + "/coco/" + folder_name(o), "bbobexp_f" + std::to_string(f) + ".info", text + "\n");
-    }
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     result.runs.push_back(outputs[k].run);
     result.resumed += resumed[k];
   }
-  nlohmann::json runs = nlohmann::json::array();
-  for (const auto& r : result.runs) runs.push_back(r.to_json());
-  write_output(spec.out, "bbob-runs.json",
-               nlohmann::json{{"budget_multiplier", spec.budget_multiplier},
-                              {"seed", spec.seed},
-                              {"targets", bbob_targets()},
-                              {"runs", runs}}
-                       .dump(1) +
-                   "\n");
+  write_runs_file(spec, result.runs);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 
-}  // namespace compctl::cli
+}  // namespace compctl
