@@ -2,8 +2,8 @@
 /// compctl snake's checkpoints: the training state, written during and after every style (the flags and session:
 /// bench/checkpointing.hpp). Usage: docs/checkpoints.md.
 #include <compctl/studies/snake.hpp>
-#include <compctl/tasks/snake_experiment.hpp>
-#include <compctl/tasks/snake_training.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
+#include <compctl/tasks/experiments/snake_training.hpp>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>

@@ -7,9 +7,9 @@
 
 #include <compctl/core/evaluator.hpp>
 #include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 
 // Three rhythms to produce from one sine drive: the drive shifted, doubled, and their sum.
 class Rhythms : public compctl::OpenLoopObjective {

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include <compctl/tasks/compositional_controller.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : "rhythms_controller.json";

@@ -4,9 +4,9 @@
 // signals x T matrices.
 
 #include <compctl/core/error.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
-#include <compctl/tasks/sub_controller_registry.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/sub_controller_registry.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <string>
 #include <vector>
 

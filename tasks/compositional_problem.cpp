@@ -8,10 +8,10 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer_registry.hpp>
 
-#include "recurrent_network.hpp"
-#include "snake_controller_file.hpp"
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
+#include <compctl/tasks/experiments/snake_controller_file.hpp>
 #include "snake_locomotion.hpp"
-#include "table_sub_controller.hpp"
 
 namespace compctl {
 namespace {

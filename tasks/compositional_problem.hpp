@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
 #include "fit_task.hpp"
 #include "fitting_objective.hpp"
-#include "incremental_learner.hpp"
-#include "recurrent_network.hpp"
-#include "snake_experiment.hpp"
 #include "snake_locomotion_settings.hpp"
 #include "task_family.hpp"
 

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "compositional_controller.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
 
 namespace compctl {
 

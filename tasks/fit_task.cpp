@@ -4,9 +4,9 @@
 #include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 
-#include "compositional_controller.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
 #include "fitting_objective.hpp"
-#include "recurrent_network.hpp"
 
 namespace compctl {
 

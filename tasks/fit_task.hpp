@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "incremental_learner.hpp"
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 #include "registry.hpp"
 
 namespace compctl {

@@ -10,8 +10,8 @@
 #include <compctl/sims/snake_definition.hpp>
 #include <compctl/sims/vec2.hpp>
 
-#include "cpg.hpp"
-#include "cpg_table.hpp"
+#include <compctl/tasks/controllers/cpg.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
 
 namespace compctl {
 

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "compositional_controller.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
 #include "controller_objective.hpp"
-#include "cpg_table.hpp"
 #include "snake_episode.hpp"
 #include "snake_locomotion_settings.hpp"
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "cpg.hpp"
-#include "cpg_table.hpp"
+#include <compctl/tasks/controllers/cpg.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
 #include "snake_episode.hpp"
-#include "table_sub_controller.hpp"
 
 namespace compctl {
 

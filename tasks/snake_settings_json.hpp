@@ -9,8 +9,8 @@
 
 #include <compctl/sims/snake_definition.hpp>
 
-#include "cpg.hpp"
-#include "cpg_table.hpp"
+#include <compctl/tasks/controllers/cpg.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
 #include "snake_episode.hpp"
 
 namespace compctl {

@@ -8,8 +8,8 @@
 #include <compctl/core/task.hpp>
 #include <compctl/sims/snake_definition.hpp>
 
-#include "cpg.hpp"
-#include "cpg_table.hpp"
+#include <compctl/tasks/controllers/cpg.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
 #include "registry.hpp"
 #include "snake_episode.hpp"
 

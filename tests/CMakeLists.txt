@@ -1,7 +1,7 @@
 include(GoogleTest)
 # One test binary per source folder, mirroring it: tests/core/evaluator_test.cpp tests core/evaluator.*.
 foreach(folder core optimizers tasks sims bench)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT sources)
     continue()
   endif()

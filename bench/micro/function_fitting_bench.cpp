@@ -4,9 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <compctl/core/rng.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
 
 namespace compctl {
 namespace {

@@ -7,8 +7,8 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/names.hpp>
 #include <compctl/core/statistics.hpp>
-#include <compctl/tasks/fitting_results.hpp>
-#include <compctl/tasks/fitting_trials.hpp>
+#include <compctl/tasks/experiments/fitting_results.hpp>
+#include <compctl/tasks/experiments/fitting_trials.hpp>
 #include <cstdio>
 #include <mutex>
 #include <sstream>

@@ -1,9 +1,9 @@
 #pragma once
 /// The paper's first experiment (incremental learning of periodic functions): both scenarios over N trials, and the
 /// monolithic baselines' forgetting tables; `compctl fit` is flags -> FitSpec -> fit_study() -> files.
-#include <compctl/tasks/fitting_experiment.hpp>
-#include <compctl/tasks/fitting_scenario.hpp>
-#include <compctl/tasks/monolithic_baselines.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_scenario.hpp>
+#include <compctl/tasks/experiments/monolithic_baselines.hpp>
 #include <cstdint>
 #include <functional>
 #include <map>

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <compctl/tasks/experiments/fitting_scenario.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/fitting_scenario.hpp>
 
 namespace compctl {
 

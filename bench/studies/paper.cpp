@@ -5,8 +5,8 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/search_space.hpp>
 #include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
-#include <compctl/tasks/table_sub_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
 #include <filesystem>
 
 #include "output.hpp"

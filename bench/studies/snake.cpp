@@ -5,7 +5,7 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/studies/snake.hpp>
-#include <compctl/tasks/snake_controller_file.hpp>
+#include <compctl/tasks/experiments/snake_controller_file.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <map>

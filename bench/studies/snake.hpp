@@ -3,11 +3,11 @@
 /// controller (one style, a schedule, a goal); `compctl snake` is flags -> spec -> snake_study() or play_snake() ->
 /// files.
 #include <compctl/studies/snake_html.hpp>
-#include <compctl/tasks/snake_experiment.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
+#include <compctl/tasks/experiments/snake_schedule.hpp>
+#include <compctl/tasks/experiments/snake_training.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
-#include <compctl/tasks/snake_schedule.hpp>
-#include <compctl/tasks/snake_training.hpp>
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>

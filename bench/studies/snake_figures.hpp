@@ -2,8 +2,8 @@
 /// The figures of the snake experiment, as the paper draws them: the head trajectories of the styles on one
 /// plot (Fig. 8, equal axis scale, start marked), the gating table as grouped bars per task (Fig. 9), and the
 /// learning curves (best reward against episodes, per style); and the figure of one replayed episode.
-#include <compctl/tasks/snake_schedule.hpp>
-#include <compctl/tasks/snake_training.hpp>
+#include <compctl/tasks/experiments/snake_schedule.hpp>
+#include <compctl/tasks/experiments/snake_training.hpp>
 #include <string>
 
 namespace compctl {

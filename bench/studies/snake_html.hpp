@@ -2,8 +2,8 @@
 /// The browser replay of snake runs: one self-contained HTML page drawing the snake from above, frame by frame,
 /// with its URL-fragment controls. Details (data, fragment, colour test): docs/snake.md.
 #include <compctl/sims/snake_definition.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/snake_schedule.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/experiments/snake_schedule.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <compctl/core/json.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>

@@ -2,9 +2,9 @@
 // three-style controller (no training, so these are fast), and one tiny training for its page.
 #include <gtest/gtest.h>
 
-#include <compctl/tasks/snake_controller_file.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
+#include <compctl/tasks/experiments/snake_controller_file.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
-#include <compctl/tasks/table_sub_controller.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>

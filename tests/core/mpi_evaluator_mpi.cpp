@@ -13,8 +13,8 @@
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <compctl/tasks/registry.hpp>
 #include <cstdio>
 #include <cstring>

@@ -1,16 +1,16 @@
 // Resuming the function-fitting experiment part-way (TaskProgress, TrialState): the checkpoint support of
-// tasks/incremental_learner.* and tasks/function_fitting.*. A resumed task, trial or set of parallel trials
+// tasks/experiments/incremental_learner.* and tasks/function_fitting.*. A resumed task, trial or set of parallel trials
 // must end with the uninterrupted one's results, bit for bit.
 #include <gtest/gtest.h>
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_scenario.hpp>
+#include <compctl/tasks/experiments/fitting_trials.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/fitting_scenario.hpp>
-#include <compctl/tasks/fitting_trials.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
 #include <mutex>
 
 namespace compctl {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <compctl/core/error.hpp>
-#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
 #include <string>
 
 namespace compctl {

@@ -7,12 +7,12 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/optimizers/registry.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_results.hpp>
+#include <compctl/tasks/experiments/fitting_scenario.hpp>
+#include <compctl/tasks/experiments/fitting_trials.hpp>
 #include <compctl/tasks/fit_task.hpp>
-#include <compctl/tasks/fitting_experiment.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/fitting_results.hpp>
-#include <compctl/tasks/fitting_scenario.hpp>
-#include <compctl/tasks/fitting_trials.hpp>
 #include <compctl/tasks/registry.hpp>
 #include <filesystem>
 #include <numbers>

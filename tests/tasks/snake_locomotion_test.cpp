@@ -4,14 +4,14 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/cpg_table.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
-#include <compctl/tasks/snake_controller_file.hpp>
-#include <compctl/tasks/snake_experiment.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
+#include <compctl/tasks/experiments/snake_controller_file.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
+#include <compctl/tasks/experiments/snake_training.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
-#include <compctl/tasks/snake_training.hpp>
 #include <limits>
 #include <string>
 

@@ -6,8 +6,8 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
-#include <compctl/tasks/snake_experiment.hpp>
-#include <compctl/tasks/snake_training.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
+#include <compctl/tasks/experiments/snake_training.hpp>
 #include <functional>
 #include <initializer_list>
 #include <memory>

@@ -1,10 +1,10 @@
-// Tests of the steered snake runs (tasks/snake_schedule.hpp): schedules, blending, the goal rule.
+// Tests of the steered snake runs (tasks/experiments/snake_schedule.hpp): schedules, blending, the goal rule.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <compctl/core/error.hpp>
-#include <compctl/tasks/snake_schedule.hpp>
-#include <compctl/tasks/table_sub_controller.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
+#include <compctl/tasks/experiments/snake_schedule.hpp>
 #include <numbers>
 
 namespace compctl {

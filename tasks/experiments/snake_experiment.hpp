@@ -3,8 +3,8 @@
 /// and written to JSON. Design: docs/snake.md.
 #include <nlohmann/json.hpp>
 
+#include <compctl/tasks/snake_locomotion_settings.hpp>
 #include "incremental_learner.hpp"
-#include "snake_locomotion_settings.hpp"
 
 namespace compctl {
 

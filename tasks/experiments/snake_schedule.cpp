@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "cpg.hpp"
+#include <compctl/tasks/controllers/cpg.hpp>
 
 namespace compctl {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "compositional_controller.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
 #include "fitting_experiment.hpp"
 #include "incremental_learner.hpp"
 

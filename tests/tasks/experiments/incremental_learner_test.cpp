@@ -4,12 +4,12 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/rng.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/incremental_learner.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
 #include <tuple>
 
-#include "test_es.hpp"
+#include "../test_es.hpp"
 
 namespace compctl {
 namespace {

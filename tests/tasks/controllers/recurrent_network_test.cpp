@@ -3,8 +3,8 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
-#include <compctl/tasks/sub_controller_registry.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/controllers/sub_controller_registry.hpp>
 
 namespace compctl {
 namespace {

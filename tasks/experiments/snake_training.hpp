@@ -8,9 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "compositional_controller.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/snake_episode.hpp>
 #include "incremental_learner.hpp"
-#include "snake_episode.hpp"
 #include "snake_experiment.hpp"
 
 namespace compctl {

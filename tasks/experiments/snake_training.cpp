@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "snake_locomotion.hpp"
+#include <compctl/tasks/snake_locomotion.hpp>
 
 namespace compctl {
 // ---------------------------------------------------------------------------------------------------------

@@ -4,9 +4,9 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/rng.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/recurrent_network.hpp>
-#include <compctl/tasks/table_sub_controller.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
 #include <filesystem>
 #include <limits>
 

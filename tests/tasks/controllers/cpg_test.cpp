@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <compctl/core/error.hpp>
-#include <compctl/tasks/cpg.hpp>
-#include <compctl/tasks/cpg_table.hpp>
+#include <compctl/tasks/controllers/cpg.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
 #include <numbers>
 #include <vector>
 

@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <compctl/core/error.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
-#include <compctl/tasks/sub_controller_registry.hpp>
-#include <compctl/tasks/table_sub_controller.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/sub_controller_registry.hpp>
+#include <compctl/tasks/controllers/table_sub_controller.hpp>
 
 namespace compctl {
 namespace {

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "fitting_objective.hpp"
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <compctl/tasks/fitting_objective.hpp>
 #include "incremental_learner.hpp"
-#include "recurrent_network.hpp"
 
 namespace compctl {
 

@@ -9,7 +9,7 @@
 #include <compctl/core/rng.hpp>
 #include <stdexcept>
 
-#include "sub_controller_registry.hpp"
+#include <compctl/tasks/controllers/sub_controller_registry.hpp>
 
 namespace compctl {
 namespace {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "compositional_controller.hpp"
-#include "cpg_table.hpp"
-#include "snake_episode.hpp"
-#include "snake_locomotion.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/cpg_table.hpp>
+#include <compctl/tasks/snake_episode.hpp>
+#include <compctl/tasks/snake_locomotion.hpp>
 
 namespace compctl {
 

@@ -5,7 +5,7 @@
 #include <compctl/core/fields.hpp>
 #include <compctl/core/json.hpp>
 
-#include "snake_settings_json.hpp"
+#include <compctl/tasks/snake_settings_json.hpp>
 
 namespace compctl {
 

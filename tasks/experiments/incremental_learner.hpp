@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "compositional_controller.hpp"
-#include "controller_objective.hpp"
-#include "sub_controller.hpp"
+#include <compctl/tasks/controller_objective.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/sub_controller.hpp>
 
 namespace compctl {
 

@@ -2,8 +2,8 @@
 /// The controller file compctl snake writes: the controller with the settings of the snake it was trained on.
 #include <nlohmann/json.hpp>
 
-#include "compositional_controller.hpp"
-#include "snake_locomotion_settings.hpp"
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/snake_locomotion_settings.hpp>
 
 namespace compctl {
 

@@ -2,12 +2,12 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
-#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/monolithic_baselines.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
-#include <compctl/tasks/monolithic_baselines.hpp>
 #include <tuple>
 
-#include "test_es.hpp"
+#include "../test_es.hpp"
 
 namespace compctl {
 namespace {

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "compositional_controller.hpp"
-#include "controller_objective.hpp"
+#include <compctl/tasks/controller_objective.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
 #include "incremental_learner.hpp"
-#include "recurrent_network.hpp"
 
 namespace compctl {
 
