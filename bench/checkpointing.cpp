@@ -1,7 +1,10 @@
 #include "checkpointing.hpp"
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/hash.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/state_log.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -95,42 +98,55 @@ void CheckpointSession::write_text(const std::string& state_text) {
 
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
 
-HistoryLog::HistoryLog(const std::string& dir) : path_((std::filesystem::path(dir) / kFileName).string()) {}
+AppendLog::AppendLog(const std::string& dir, const std::string& file_name)
+    : path_((std::filesystem::path(dir) / file_name).string()), hash_(kFnv1aStart) {}
 
-std::vector<GenerationRecord> HistoryLog::restore(std::size_t n) {
-  std::vector<GenerationRecord> records;
+std::string AppendLog::checksum() const {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash_));
+  return std::string("fnv1a64:") + text;
+}
+
+std::vector<std::string> AppendLog::restore(std::size_t n, const std::string& checksum) {
+  std::vector<std::string> lines;
   std::ifstream in(path_, std::ios::binary);
   std::string line, kept;
-  while (records.size() < n && std::getline(in, line)) {
-    const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded()) break;
-    try {
-      records.push_back(GenerationRecord::from_json(j));
-    } catch (const std::exception&) {
-      break;
-    }
-    kept += line + "\n";
+  std::uint64_t hash = kFnv1aStart;
+  // Complete lines only: a line a killed process left without its newline does not count.
+  while (lines.size() < n && std::getline(in, line) && !in.eof()) {
+    line += '\n';
+    hash = fnv1a(line, hash);
+    kept += line;
+    line.pop_back();
+    lines.push_back(std::move(line));
   }
-  if (records.size() < n)
+  if (lines.size() < n)
     throw ConfigError("checkpoint", "'" + path_ + "'",
-                      "holds " + std::to_string(records.size()) +
-                          " readable generation records; the checkpoint counts " + std::to_string(n) +
-                          " (the file was left as it is)");
+                      "holds " + std::to_string(lines.size()) + " complete lines; the checkpoint counts " +
+                          std::to_string(n) + " (the file was left as it is)");
+  hash_ = hash;
+  if (this->checksum() != checksum)
+    throw ConfigError("checkpoint", "'" + path_ + "'",
+                      "is damaged: its first " + std::to_string(n) + " lines have checksum " + this->checksum() +
+                          ", the checkpoint's field 'checksum' says " + checksum + " (the file was left as it is)");
   in.close();
   write_file_atomically(path_, kept);
   written_ = n;
   started_ = true;
-  return records;
+  return lines;
 }
 
-void HistoryLog::append(const std::vector<GenerationRecord>& records) {
-  if (started_ && records.size() <= written_) return;
+void AppendLog::append(std::size_t count, const std::function<std::string(std::size_t)>& line) {
+  if (started_ && count <= written_) return;
   std::ofstream out(path_, std::ios::binary | (started_ ? std::ios::app : std::ios::trunc));
   if (!out) throw std::runtime_error("cannot write '" + path_ + "'");
-  for (std::size_t i = started_ ? written_ : 0; i < records.size(); ++i) out << records[i].to_json().dump() << '\n';
+  std::string text;
+  for (std::size_t i = started_ ? written_ : 0; i < count; ++i) text += line(i) + "\n";
+  out << text;
   out.flush();
   if (!out) throw std::runtime_error("writing '" + path_ + "' failed");
-  written_ = records.size();
+  hash_ = fnv1a(text, started_ ? hash_ : kFnv1aStart);
+  written_ = count;
   started_ = true;
 }
 
@@ -152,15 +168,29 @@ RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
 }
 
 RunCheckpoint::RunCheckpoint(CheckpointSession& session) : session_(session) {
-  if (session.active()) history_.emplace(session.folder());
+  if (session.active()) history_.emplace(session.folder(), "history.jsonl");
 }
 
 std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions& options) {
   std::optional<RunResult> finished;
+  if (!session_.active()) return finished;
+  auto* log = dynamic_cast<StateLog*>(&optimizer);
+  if (log) {
+    replay_.emplace(session_.folder(), "replay.jsonl");
+    log->keep_log_outside({});
+  }
   if (!session_.resuming()) return finished;
   session_.checkpoint().restore([&](const nlohmann::json& state) {
+    if (log) {
+      const nlohmann::json& replay = state.at("replay");
+      log->keep_log_outside(replay_->restore(count_from_json(replay.at("length"), "replay.length"),
+                                             replay.at("checksum").get<std::string>()));
+    }
     RunResult so_far = restore_run_state(state, optimizer);
-    so_far.history = history_->restore(state.at("history_length").get<std::size_t>());
+    const nlohmann::json& history = state.at("history");
+    for (const std::string& line : history_->restore(count_from_json(history.at("length"), "history.length"),
+                                                     history.at("checksum").get<std::string>()))
+      so_far.history.push_back(GenerationRecord::from_json(nlohmann::json::parse(line)));
     if (state.at("finished").get<bool>())
       finished = std::move(so_far);
     else
@@ -171,11 +201,15 @@ std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions
 
 void RunCheckpoint::save(const RunResult& so_far, const Optimizer& optimizer, bool done) {
   if (!session_.active() || (!done && !session_.due(so_far.generations))) return;
-  history_->append(so_far.history);
+  history_->append(so_far.history.size(), [&](std::size_t i) { return so_far.history[i].to_json().dump(); });
   RunResult head = so_far;
   head.history.clear();
   nlohmann::json state = run_state_json(head, optimizer);
-  state["history_length"] = so_far.history.size();
+  state["history"] = {{"length", history_->written()}, {"checksum", history_->checksum()}};
+  if (const auto* log = dynamic_cast<const StateLog*>(&optimizer); log && replay_) {
+    replay_->append(log->log_length(), [&](std::size_t i) { return log->log_entry(i); });
+    state["replay"] = {{"length", replay_->written()}, {"checksum", replay_->checksum()}};
+  }
   state["finished"] = done;
   session_.write(state);
 }

@@ -6,6 +6,7 @@
 #include <compctl/core/optimizer.hpp>
 #include <compctl/core/run.hpp>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -76,24 +77,28 @@ class CheckpointSession {
   std::optional<Checkpoint> checkpoint_;
 };
 
-/// An append-only log of a run's generation records next to its checkpoint (DIR/history.jsonl, one compact JSON
-/// record a line), so that a checkpoint write costs the optimiser's state and not the whole history, which
-/// grows with every generation: the checkpoint itself records how many lines count.
-class HistoryLog {
+/// An append-only file of text lines next to a checkpoint (DIR/history.jsonl: one generation record a line;
+/// DIR/replay.jsonl: an optimiser's StateLog), so that a checkpoint write costs what is new and not the whole
+/// log, which grows with every generation. The checkpoint records how many lines count and their checksum.
+class AppendLog {
  public:
-  static constexpr const char* kFileName = "history.jsonl";
-  explicit HistoryLog(const std::string& dir);
-  /// The first n records, for a resume; lines after them (written after the checkpoint) are dropped from the
-  /// file. Throws ConfigError naming the file when it holds fewer than n readable records.
-  std::vector<GenerationRecord> restore(std::size_t n);
-  /// Appends the records not yet in the file and flushes: call before writing the checkpoint that counts them.
-  /// Throws std::runtime_error naming the file when it cannot be written.
-  void append(const std::vector<GenerationRecord>& records);
+  AppendLog(const std::string& dir, const std::string& file_name);
+  /// The first n lines, for a resume; lines after them (written after the checkpoint) are dropped from the
+  /// file. Throws ConfigError naming the file when it holds fewer than n complete lines, or they do not match
+  /// checksum (damaged; the file is then left as it is).
+  std::vector<std::string> restore(std::size_t n, const std::string& checksum);
+  /// Appends lines written() .. count - 1 (line(i) gives line i, without its newline) and flushes: call before
+  /// writing the checkpoint that counts them. Throws std::runtime_error naming the file when it cannot be written.
+  void append(std::size_t count, const std::function<std::string(std::size_t)>& line);
+  std::size_t written() const { return written_; }
+  /// FNV-1a of the lines so far, newlines included: "fnv1a64:<16 hex digits>".
+  std::string checksum() const;
   std::string file() const { return path_; }
 
  private:
   std::string path_;
   std::size_t written_ = 0;
+  std::uint64_t hash_;
   bool started_ = false;  // false until the first append() or restore(): the first append starts a new file
 };
 
@@ -103,19 +108,20 @@ nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimize
 /// as RunOptions::resume. Throws StateError or a JSON error on malformed content.
 RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer);
 
-/// One run's checkpoint (optimize): the state without its history, and the history in a HistoryLog, so that a
-/// write costs the state, not the whole history.
+/// One run's checkpoint (optimize): the state without its history, the history in an AppendLog, and an
+/// optimiser's StateLog (NLopt's replay) in another, so that a write costs the state, not everything so far.
 class RunCheckpoint {
  public:
   explicit RunCheckpoint(CheckpointSession& session);
-  /// On resume: the finished run, or the run under way put into options.resume.
+  /// Call once before the run. On resume: the finished run, or the run under way put into options.resume.
   std::optional<RunResult> restore(Optimizer& optimizer, RunOptions& options);
   /// Writes the state when due (done: always).
   void save(const RunResult& so_far, const Optimizer& optimizer, bool done);
 
  private:
   CheckpointSession& session_;
-  std::optional<HistoryLog> history_;
+  std::optional<AppendLog> history_;
+  std::optional<AppendLog> replay_;  // when the optimiser is a StateLog
 };
 
 }  // namespace compctl::cli

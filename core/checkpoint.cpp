@@ -5,10 +5,14 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
+#include <string_view>
 
 #include "error.hpp"
+#include "hash.hpp"
 #include "json.hpp"
 
 namespace compctl {
@@ -17,6 +21,44 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+// A file begins with its checksum, which covers every byte after it (the newline at the end too): a byte-exact
+// check of what write() wrote, so that any change, in whitespace too, is found (write_text() joins serialised
+// parts, so the text is the one canonical form there is; re-serialising a parsed file would not give it back).
+constexpr std::string_view kChecksumHead = "{\"checksum\":\"fnv1a64:";
+constexpr std::size_t kChecksumDigits = 16;
+constexpr std::string_view kChecksumTail = "\",";
+
+std::string hex(std::uint64_t h) {
+  char text[kChecksumDigits + 1];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// body: the file's text after the checksum member, beginning with the next member.
+std::string with_checksum(const std::string& body) {
+  return std::string(kChecksumHead) + hex(fnv1a(body)) + std::string(kChecksumTail) + body;
+}
+
+// Throws ConfigError naming the file and the field unless text begins with a checksum that matches the rest.
+void verify_checksum(const std::string& text, const std::string& file) {
+  const std::size_t body_at = kChecksumHead.size() + kChecksumDigits + kChecksumTail.size();
+  const std::string_view digits = std::string_view(text).substr(std::min(text.size(), kChecksumHead.size()), 16);
+  const bool laid_out = text.size() >= body_at && text.starts_with(kChecksumHead) &&
+                        digits.find_first_not_of("0123456789abcdef") == std::string_view::npos &&
+                        std::string_view(text).substr(kChecksumHead.size() + kChecksumDigits, 2) == kChecksumTail;
+  const std::string damaged = "; it was left as it is: restore it from a copy, or start again in another folder";
+  if (!laid_out)
+    throw ConfigError("checkpoint", quoted(file),
+                      "is damaged: its field 'checksum' (\"fnv1a64:<16 hex digits>\", first in the file) is missing "
+                      "or malformed" +
+                          damaged);
+  const std::string actual = hex(fnv1a(std::string_view(text).substr(body_at)));
+  if (actual != digits)
+    throw ConfigError("checkpoint", quoted(file),
+                      "is damaged: its field 'checksum' = fnv1a64:" + std::string(digits) +
+                          " does not match its content (fnv1a64:" + actual + ")" + damaged);
+}
 
 // The envelope fields every version-1 file must have, with a check of their type.
 void require_envelope_field(const nlohmann::json& j, const char* field, bool ok, const std::string& file) {
@@ -122,8 +164,10 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
   if (!exists(dir)) throw ConfigError("resume", quoted(dir), "holds no checkpoint (" + file + " does not exist)");
   std::shared_ptr<const int> lock = lock_folder(dir);
   nlohmann::json j;
+  std::string text;
   try {
-    j = parse_json(read_text_file(file, "checkpoint"), "checkpoint", quoted(file));
+    text = read_text_file(file, "checkpoint");
+    j = parse_json(text, "checkpoint", quoted(file));
   } catch (const ConfigError& e) {
     throw ConfigError(
         "checkpoint", quoted(file),
@@ -137,7 +181,9 @@ Checkpoint Checkpoint::open(const std::string& dir, const std::string& command) 
   if (j["version"].get<std::int64_t>() != kVersion)
     throw ConfigError(
         "checkpoint", quoted(file),
-        "has format version " + j["version"].dump() + "; this build reads version " + std::to_string(kVersion));
+        "has format version " + j["version"].dump() + "; this build reads version " + std::to_string(kVersion) +
+            (j["version"] == 1 ? " (version 1 had no checksum: finish that run with the build that began it)" : ""));
+  verify_checksum(text, file);
   require_envelope_field(j, "command", j.contains("command") && j["command"].is_string(), file);
   if (j["command"].get<std::string>() != command)
     throw ConfigError(
@@ -199,13 +245,24 @@ void Checkpoint::write_text(const std::string& state_text) {
                                    {"settings", settings_}, {"identity", identity_}, {"every", every_},
                                    {"writes", writes_ + 1}};
   // The envelope's members, then the state as the last one: "{...}" becomes "{..., "state": STATE}".
-  std::string text = envelope.dump();
-  text.pop_back();
-  text += ",\"state\":";
-  text += state_text;
-  text += "}\n";
-  write_file_atomically(file(), text);
+  // After the checksum, the envelope's members, then the state as the last one: "{...}" becomes
+  // "{"checksum":"...", ..., "state": STATE}".
+  std::string body = envelope.dump();
+  body.erase(0, 1);
+  body.pop_back();
+  body += ",\"state\":";
+  body += state_text;
+  body += "}\n";
+  write_file_atomically(file(), with_checksum(body));
   ++writes_;
+}
+
+std::string Checkpoint::seal(nlohmann::json checkpoint) {
+  if (checkpoint.is_object()) checkpoint.erase("checksum");
+  std::string body = checkpoint.dump();
+  if (body.size() < 2 || body.front() != '{') throw std::invalid_argument("Checkpoint::seal: not a JSON object");
+  body.erase(0, 1);
+  return with_checksum(body + "\n");
 }
 
 std::optional<JsonDifference> first_difference(const nlohmann::json& a, const nlohmann::json& b) {

@@ -13,7 +13,8 @@ namespace compctl {
 
 class Checkpoint {
  public:
-  static constexpr int kVersion = 1;
+  /// 2: the file begins with a checksum of the rest ({"checksum":"fnv1a64:<16 hex digits>", ...).
+  static constexpr int kVersion = 2;
   static constexpr const char* kFormat = "compctl.checkpoint";
   static constexpr const char* kFileName = "checkpoint.json";
   static constexpr const char* kLockName = "checkpoint.lock";
@@ -26,9 +27,12 @@ class Checkpoint {
   static Checkpoint start(const std::string& dir, std::string command, nlohmann::json settings, nlohmann::json identity,
                           std::uint64_t every);
   /// Opens dir's checkpoint to go on from it. Throws ConfigError naming the file when it is missing, is not
-  /// JSON (e.g. truncated), is not a compctl checkpoint, has another format version, or belongs to another
-  /// command, or another process holds the folder. The file is not changed.
+  /// JSON (e.g. truncated), is not a compctl checkpoint, has another format version, fails its checksum
+  /// (damaged), or belongs to another command, or another process holds the folder. The file is not changed.
   static Checkpoint open(const std::string& dir, const std::string& command);
+  /// The file text of a checkpoint's JSON with its checksum (re)computed, as write() lays it out: for tests
+  /// and tools that change a checkpoint on purpose.
+  static std::string seal(nlohmann::json checkpoint);
   /// true when dir holds a checkpoint file (of any content).
   static bool exists(const std::string& dir);
 

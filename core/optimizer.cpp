@@ -1,6 +1,7 @@
 #include "optimizer.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "error.hpp"
@@ -66,12 +67,31 @@ void Optimizer::load_state(const nlohmann::json& state) {
     if (dim != space_.dimension())
       throw StateError("the state has dimension " + std::to_string(dim) + ", the problem " +
                        std::to_string(space_.dimension()));
-    rng_ = Rng::from_json(state.at("rng"));
-    best_ = {vector_from_json(state.at("best").at("x"), "best.x"),
-             double_from_json(state.at("best").at("fitness"), "best.fitness")};
-    evaluations_ = count_from_json(state.at("evaluations"), "evaluations");
-    non_finite_ = count_from_json(state.at("non_finite"), "non_finite");
-    stop_reason_ = stop_from_name(state.at("stop_reason").get<std::string>());
+    Rng rng = Rng::from_json(state.at("rng"));
+    Best best = {vector_from_json(state.at("best").at("x"), "best.x"),
+                 double_from_json(state.at("best").at("fitness"), "best.fitness")};
+    const std::uint64_t evaluations = count_from_json(state.at("evaluations"), "evaluations");
+    const std::uint64_t non_finite = count_from_json(state.at("non_finite"), "non_finite");
+    // tell() keeps these: no best before a fitness (+inf, no x), then a finite one (kWorstFitness at most)
+    // with its point; non-finite evaluations are among the evaluations.
+    const bool no_best = best.x.size() == 0 && best.fitness == std::numeric_limits<double>::infinity();
+    const bool a_best = best.x.size() == dim && best.fitness <= kWorstFitness && best.fitness >= -kWorstFitness;
+    if (!no_best && !a_best)
+      throw StateError(name() + ": saved 'best' (fitness " + value_text(best.fitness) + ", x of size " +
+                       std::to_string(best.x.size()) + ") is neither empty (+inf, no x) nor a finite fitness with " +
+                       std::to_string(dim) + " coordinates");
+    if (non_finite > evaluations)
+      throw StateError(name() + ": saved 'non_finite' = " + std::to_string(non_finite) +
+                       " exceeds 'evaluations' = " + std::to_string(evaluations));
+    if (no_best != (evaluations == non_finite))
+      throw StateError(name() + ": saved 'best' is " + (no_best ? "empty" : "set") + " after " +
+                       std::to_string(evaluations - non_finite) + " finite evaluations");
+    const StopReason stop_reason = stop_from_name(state.at("stop_reason").get<std::string>());
+    rng_ = rng;
+    best_ = std::move(best);
+    evaluations_ = evaluations;
+    non_finite_ = non_finite;
+    stop_reason_ = stop_reason;
     do_load_state(state.at("state"));
   } catch (const StateError&) {
     throw;

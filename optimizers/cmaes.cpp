@@ -1,5 +1,7 @@
 #include "cmaes.hpp"
 
+#include "detail/state_checks.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -450,12 +452,10 @@ void Cmaes::do_load_state(const nlohmann::json& state) {
   const nlohmann::json& run = state.at("run");
   const nlohmann::json& restarts = state.at("restarts");
   const auto expect = [&](Eigen::Index rows, Eigen::Index cols, const Eigen::MatrixXd& m, const char* field) {
-    if (m.rows() != rows || m.cols() != cols)
-      throw StateError(name_ + ": saved '" + field + "' is " + std::to_string(m.rows()) + " x " +
-                       std::to_string(m.cols()) + ", expected " + std::to_string(rows) + " x " + std::to_string(cols));
+    state_checks::require_shape(m, rows, cols, name_, field);
   };
   const auto require_state = [&](bool ok, const std::string& field, const std::string& value, const std::string& rule) {
-    if (!ok) throw StateError(name_ + ": saved '" + field + "' = " + value + ": " + rule);
+    state_checks::require(ok, name_, field, value, rule);
   };
   const int lambda = run.at("lambda").get<int>(), mu = run.at("mu").get<int>();
   if (lambda < 2 || lambda > kMaxLambda || mu < 1 || mu > lambda)

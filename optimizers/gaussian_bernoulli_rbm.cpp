@@ -1,5 +1,7 @@
 #include "gaussian_bernoulli_rbm.hpp"
 
+#include "detail/state_checks.hpp"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -653,8 +655,8 @@ GaussianBernoulliRbm GaussianBernoulliRbm::from_json(const nlohmann::json& j) {
     rbm.c_ = vector_from_json(j.at("c"), "c");
     expect(rbm.c_.size() == d, "c");
     rbm.var_ = vector_from_json(j.at("variance"), "variance");
-    expect(rbm.var_.size() == d && (rbm.var_.array() > 0.0).all(), "variance");
-    rbm.updates_ = j.at("updates").get<std::uint64_t>();
+    expect(rbm.var_.size() == d, "variance");
+    rbm.updates_ = count_from_json(j.at("updates"), "updates");
     const nlohmann::json& vel = j.at("velocity");
     rbm.vel_w_ = matrix_from_json(vel.at("W"), "velocity.W");
     expect(rbm.vel_w_.rows() == d && rbm.vel_w_.cols() == h, "velocity.W");
@@ -664,8 +666,15 @@ GaussianBernoulliRbm GaussianBernoulliRbm::from_json(const nlohmann::json& j) {
     expect(rbm.vel_c_.size() == d, "velocity.c");
     rbm.vel_log_var_ = vector_from_json(vel.at("log_variance"), "velocity.log_variance");
     expect(rbm.vel_log_var_.size() == (rbm.config_.per_unit_variance ? d : 1), "velocity.log_variance");
-    if (!rbm.w_.allFinite() || !rbm.b_.allFinite() || !rbm.c_.allFinite() || !rbm.var_.allFinite())
-      throw StateError(std::string(kOwner) + ": saved parameters are not finite");
+    using state_checks::Sign;
+    state_checks::require_finite(rbm.w_, kOwner, "W");
+    state_checks::require_finite(rbm.b_, kOwner, "b");
+    state_checks::require_finite(rbm.c_, kOwner, "c");
+    state_checks::require_finite(rbm.var_, kOwner, "variance", Sign::positive);
+    state_checks::require_finite(rbm.vel_w_, kOwner, "velocity.W");
+    state_checks::require_finite(rbm.vel_b_, kOwner, "velocity.b");
+    state_checks::require_finite(rbm.vel_c_, kOwner, "velocity.c");
+    state_checks::require_finite(rbm.vel_log_var_, kOwner, "velocity.log_variance");
     rbm.refresh();
     return rbm;
   } catch (const StateError&) {

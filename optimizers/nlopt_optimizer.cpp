@@ -1,5 +1,7 @@
 #include "nlopt_optimizer.hpp"
 
+#include "detail/state_checks.hpp"
+
 #include <nlopt.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <stdexcept>
 
 #include <compctl/core/fields.hpp>
+#include <compctl/core/hash.hpp>
 #include "nlopt_run.hpp"
 
 namespace compctl {
@@ -82,14 +85,8 @@ std::string description(const std::string& algorithm) {
 // FNV-1a over the bits of every coordinate: a saved state checks its replay point by point without storing
 // every point (a long run of a large genotype would make the state file huge).
 std::uint64_t point_hash(const Genotype& x) {
-  std::uint64_t h = 14695981039346656037ULL;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
-    const auto bits = std::bit_cast<std::uint64_t>(x[i]);
-    for (int b = 0; b < 64; b += 8) {
-      h ^= (bits >> b) & 0xffU;
-      h *= 1099511628211ULL;
-    }
-  }
+  std::uint64_t h = kFnv1aStart;
+  for (Eigen::Index i = 0; i < x.size(); ++i) h = fnv1a(std::bit_cast<std::uint64_t>(x[i]), h);
   return h;
 }
 
@@ -97,6 +94,23 @@ std::string hex(std::uint64_t h) {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
   return text;
+}
+
+// A saved hash: exactly 16 lower-case hex digits (std::stoull would take "-1", " 12" or "12zz").
+std::uint64_t parse_hex(const nlohmann::json& j, const std::string& what) {
+  const std::string text = j.is_string() ? j.get<std::string>() : j.dump();
+  if (text.size() != 16 || text.find_first_not_of("0123456789abcdef") != std::string::npos)
+    throw StateError(what + " = " + text.substr(0, 40) + ": must be 16 hex digits");
+  return std::stoull(text, nullptr, 16);
+}
+
+// A saved 64-bit seed: decimal digits only, within range.
+std::uint64_t parse_decimal(const nlohmann::json& j, const std::string& what) {
+  const std::string text = j.is_string() ? j.get<std::string>() : j.dump();
+  const bool digits = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits || (text.size() == 20 && text > "18446744073709551615"))
+    throw StateError(what + " = " + text.substr(0, 40) + ": must be a decimal integer in [0, 2^64)");
+  return std::stoull(text);
 }
 
 StopReason stop_for(int result) {
@@ -263,17 +277,31 @@ void NloptOptimizer::do_tell(const Population& candidates, const std::vector<dou
   check_run();
 }
 
+std::string NloptOptimizer::log_entry(std::size_t i) const {
+  return nlohmann::json::array({double_to_json(told_.at(i)), hex(point_hash_.at(i))}).dump();
+}
+
+void NloptOptimizer::keep_log_outside(std::vector<std::string> entries) {
+  log_outside_ = true;
+  outside_entries_ = std::move(entries);
+}
+
 nlohmann::json NloptOptimizer::do_save_state() const {
+  nlohmann::json state = {{"algorithm", algorithm_},
+                          {"parameters", parameters_.to_json()},
+                          {"nlopt_seed", std::to_string(nlopt_seed_)},
+                          {"start", vector_to_json(start_)}};
+  if (log_outside_) {
+    state["log_length"] = told_.size();
+    return state;
+  }
   nlohmann::json fitness = nlohmann::json::array();
   nlohmann::json hashes = nlohmann::json::array();
   for (double f : told_) fitness.push_back(double_to_json(f));
   for (std::uint64_t h : point_hash_) hashes.push_back(hex(h));
-  return {{"algorithm", algorithm_},
-          {"parameters", parameters_.to_json()},
-          {"nlopt_seed", std::to_string(nlopt_seed_)},
-          {"start", vector_to_json(start_)},
-          {"fitness", fitness},
-          {"point_hash", hashes}};
+  state["fitness"] = std::move(fitness);
+  state["point_hash"] = std::move(hashes);
+  return state;
 }
 
 void NloptOptimizer::do_load_state(const nlohmann::json& state) {
@@ -282,17 +310,38 @@ void NloptOptimizer::do_load_state(const nlohmann::json& state) {
   if (state.at("parameters") != parameters_.to_json())
     throw StateError(name() + ": the state was saved with other parameters: " + state.at("parameters").dump());
   const Genotype start = vector_from_json(state.at("start"), "start");
-  if (start.size() != space().dimension()) throw StateError(name() + ": the saved start point has the wrong dimension");
+  state_checks::require_shape(start, space().dimension(), 1, name(), "start");
+  for (Eigen::Index i = 0; i < start.size(); ++i)
+    state_checks::require(start[i] >= space().init_lower[i] && start[i] <= space().init_upper[i], name(),
+                          "start[" + std::to_string(i) + "]", value_text(start[i]),
+                          "must be inside the initial region (it is its centre or a sample of it)");
   std::vector<double> fitness;
-  for (const auto& f : state.at("fitness")) fitness.push_back(double_from_json(f, "fitness"));
   std::vector<std::uint64_t> hashes;
-  for (const auto& h : state.at("point_hash")) hashes.push_back(std::stoull(h.get<std::string>(), nullptr, 16));
+  if (state.contains("log_length")) {  // the entries are in the checkpoint's log file (keep_log_outside)
+    const std::uint64_t n = count_from_json(state.at("log_length"), "log_length");
+    if (!log_outside_ || outside_entries_.size() != n)
+      throw StateError(name() + ": the state counts " + std::to_string(n) + " log entries, " +
+                       std::to_string(outside_entries_.size()) + " were read back");
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::string at = "log[" + std::to_string(k) + "]";
+      const nlohmann::json entry = nlohmann::json::parse(outside_entries_[k]);
+      if (!entry.is_array() || entry.size() != 2) throw StateError(name() + ": saved '" + at + "' must be [f, hash]");
+      fitness.push_back(double_from_json(entry[0], at));
+      hashes.push_back(parse_hex(entry[1], name() + ": saved '" + at + "'"));
+    }
+  } else {
+    for (const auto& f : state.at("fitness")) fitness.push_back(double_from_json(f, "fitness"));
+    for (const auto& h : state.at("point_hash")) hashes.push_back(parse_hex(h, name() + ": saved 'point_hash'"));
+  }
+  // tell() passes NLopt finite fitnesses only (kWorstFitness for a non-finite evaluation).
+  state_checks::require_finite(
+      Eigen::Map<const Eigen::VectorXd>(fitness.data(), static_cast<Eigen::Index>(fitness.size())), name(), "fitness");
   if (hashes.size() != fitness.size() || fitness.size() != evaluations())
     throw StateError(name() + ": the state has " + std::to_string(fitness.size()) + " fitnesses, " +
                      std::to_string(hashes.size()) + " point hashes and " + std::to_string(evaluations()) +
                      " evaluations; they must agree");
 
-  const std::uint64_t nlopt_seed = std::stoull(state.at("nlopt_seed").get<std::string>());
+  const std::uint64_t nlopt_seed = parse_decimal(state.at("nlopt_seed"), name() + ": saved 'nlopt_seed'");
 
   // Replayed into locals, so that a diverging replay leaves this optimiser's NLopt side as it was.
   std::optional<double> worst;
@@ -310,6 +359,7 @@ void NloptOptimizer::do_load_state(const nlohmann::json& state) {
   run_ = std::move(run);
   told_ = std::move(fitness);
   point_hash_ = std::move(hashes);
+  outside_entries_.clear();
   outcome_.clear();
   check_run();
 }

@@ -2,6 +2,7 @@
 /// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", ...) as ask/tell optimisers, one
 /// candidate per ask(). Design (threads, bounds, fitness clamping, state replay): docs/nlopt.md.
 #include <compctl/core/optimizer.hpp>
+#include <compctl/core/state_log.hpp>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -35,7 +36,7 @@ struct NloptParameters {
   nlohmann::json to_json() const;
 };
 
-class NloptOptimizer final : public Optimizer {
+class NloptOptimizer final : public Optimizer, public StateLog {
  public:
   /// algorithm: one of algorithms(), without the "nlopt:" prefix. Starts NLopt (see NloptRun). Throws
   /// ConfigError for an unknown algorithm, bad parameters, or a problem NLopt refuses (e.g. GN_AGS beyond
@@ -53,6 +54,11 @@ class NloptOptimizer final : public Optimizer {
   static std::vector<std::string> algorithms();
   /// True for GN_* algorithms, which search a finite box.
   static bool is_global(const std::string& algorithm);
+
+  /// One entry per evaluation told: [fitness, "point hash"].
+  std::size_t log_length() const override { return told_.size(); }
+  std::string log_entry(std::size_t i) const override;
+  void keep_log_outside(std::vector<std::string> entries) override;
 
   /// How NLopt ended: its result name and message ("XTOL_REACHED", "FAILURE: ..."); empty while it runs.
   const std::string& outcome() const { return outcome_; }
@@ -81,9 +87,11 @@ class NloptOptimizer final : public Optimizer {
   Genotype start_;
   std::uint64_t nlopt_seed_ = 0;
   std::unique_ptr<NloptRun> run_;
-  std::vector<double> told_;               // every fitness told, in order, as tell() received it
-  std::vector<std::uint64_t> point_hash_;  // and a hash of the point it was for
-  std::optional<double> worst_;            // the worst finite fitness NLopt was given
+  std::vector<double> told_;                  // every fitness told, in order, as tell() received it
+  std::vector<std::uint64_t> point_hash_;     // and a hash of the point it was for
+  std::optional<double> worst_;               // the worst finite fitness NLopt was given
+  bool log_outside_ = false;                  // keep_log_outside(): told_ and point_hash_ are saved elsewhere
+  std::vector<std::string> outside_entries_;  // and read back from there, for the next load_state()
   std::string outcome_;
 };
 

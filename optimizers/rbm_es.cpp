@@ -1,5 +1,7 @@
 #include "rbm_es.hpp"
 
+#include "detail/state_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
@@ -209,6 +211,9 @@ nlohmann::json RbmEs::do_save_state() const {
 
 void RbmEs::do_load_state(const nlohmann::json& state) {
   const Eigen::Index d = space().dimension();
+  const std::string variant = state.at("variant").get<std::string>();
+  if (variant != variant_name(variant_))
+    throw StateError(name() + ": saved 'variant' = " + variant + ": must be " + variant_name(variant_));
   GaussianBernoulliRbm rbm = GaussianBernoulliRbm::from_json(state.at("rbm"));
   if (rbm.visible() != d || rbm.hidden() != parameters_.hidden)
     throw StateError(name() + ": the saved RBM is " + std::to_string(rbm.visible()) + "x" +
@@ -223,7 +228,13 @@ void RbmEs::do_load_state(const nlohmann::json& state) {
   if (population.rows() > 0 && population.cols() != d)
     throw StateError(name() + ": saved population has the wrong width");
   if (fitness.size() != population.rows()) throw StateError(name() + ": saved fitness and population differ in size");
-  generation_ = state.at("generation").get<std::uint64_t>();
+  // noise is a variance per coordinate (0 allowed: initial_noise 0); fitnesses told are finite (kWorstFitness).
+  using state_checks::Sign;
+  state_checks::require_finite(noise, name(), "noise", Sign::non_negative);
+  state_checks::require_finite(parents, name(), "parents");
+  state_checks::require_finite(population, name(), "population");
+  state_checks::require_finite(fitness, name(), "fitness");
+  generation_ = count_from_json(state.at("generation"), "generation");
   rbm_ = std::move(rbm);
   noise_ = std::move(noise);
   parents_ = std::move(parents);

@@ -1,5 +1,7 @@
 #include "rbm_es_adaptive.hpp"
 
+#include "detail/state_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
@@ -273,9 +275,28 @@ void RbmEsAdaptive::do_load_state(const nlohmann::json& state) {
   for (const Eigen::MatrixXd* m : {&parents, &noise, &asked})
     if (m->rows() > 0 && m->cols() != d)
       throw StateError(name() + ": saved parents, noise or asked have the wrong width");
-  generation_ = state.at("generation").get<std::uint64_t>();
-  sigma_ = double_from_json(state.at("sigma"), "sigma");
-  hidden_activity_ = double_from_json(state.at("hidden_activity"), "hidden_activity");
+  // ask() draws parents by index below mu and matches the told candidates against asked, row by row.
+  state_checks::require(parents.rows() == 0 || parents.rows() == mu_, name(), "parents",
+                        std::to_string(parents.rows()) + " rows", "must be 0 or mu = " + std::to_string(mu_));
+  for (const auto& [m, field] : {std::pair{&noise, "noise"}, std::pair{&asked, "asked"}})
+    state_checks::require(m->rows() == 0 || m->rows() == lambda_, name(), field, std::to_string(m->rows()) + " rows",
+                          "must be 0 or lambda = " + std::to_string(lambda_));
+  const double sigma = double_from_json(state.at("sigma"), "sigma");
+  const double hidden_activity = double_from_json(state.at("hidden_activity"), "hidden_activity");
+  using state_checks::Sign;
+  state_checks::require(std::isfinite(sigma) && sigma > 0.0, name(), "sigma", value_text(sigma),
+                        "must be finite and > 0");
+  state_checks::require(hidden_activity >= 0.0 && hidden_activity <= 1.0, name(), "hidden_activity",
+                        value_text(hidden_activity), "must be in [0, 1]");
+  state_checks::require_finite(mean, name(), "mean");
+  state_checks::require_finite(scales, name(), "scales", Sign::positive);
+  state_checks::require_finite(path, name(), "path");
+  state_checks::require_finite(parents, name(), "parents");
+  state_checks::require_finite(noise, name(), "noise");
+  state_checks::require_finite(asked, name(), "asked");
+  generation_ = count_from_json(state.at("generation"), "generation");
+  sigma_ = sigma;
+  hidden_activity_ = hidden_activity;
   rbm_ = std::move(rbm);
   mean_ = std::move(mean);
   scales_ = std::move(scales);

@@ -2,6 +2,7 @@
 // and a short message holding its words, never a crash, a hang or a value repeated whole.
 #include <gtest/gtest.h>
 
+#include <compctl/core/checkpoint.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -90,7 +91,7 @@ void make_fixtures(const fs::path& d) {
   const auto with_run_field = [&](const std::string& name, const std::string& field, const nlohmann::json& value) {
     nlohmann::json j = checkpoint;
     j["state"]["optimizer"]["state"]["run"][field] = value;
-    damaged_copy(good, d / name, j.dump());
+    damaged_copy(good, d / name, compctl::Checkpoint::seal(j));
   };
   with_run_field("ck_lambda", "lambda", 1000000000);
   with_run_field("ck_lambda_one", "lambda", 1);
@@ -101,17 +102,17 @@ void make_fixtures(const fs::path& d) {
   with_run_field("ck_generation_negative", "generation", -5);
   nlohmann::json j = checkpoint;
   j["state"]["optimizer"]["state"]["run"]["mean"][0] = "nan";
-  damaged_copy(good, d / "ck_mean_nan", j.dump());
+  damaged_copy(good, d / "ck_mean_nan", compctl::Checkpoint::seal(j));
   j = checkpoint;
   j["state"]["optimizer"]["state"]["run"]["C"][0][1] =
       j["state"]["optimizer"]["state"]["run"]["C"][0][1].get<double>() + 1;
-  damaged_copy(good, d / "ck_covariance_asymmetric", j.dump());
+  damaged_copy(good, d / "ck_covariance_asymmetric", compctl::Checkpoint::seal(j));
   j = checkpoint;
   j["state"]["optimizer"]["state"]["run"]["C"][0][1] = "nan";
-  damaged_copy(good, d / "ck_covariance_nan", j.dump());
+  damaged_copy(good, d / "ck_covariance_nan", compctl::Checkpoint::seal(j));
   j = checkpoint;
   j["state"]["finished"] = false;
-  damaged_copy(good, d / "ck_finished_false", j.dump());
+  damaged_copy(good, d / "ck_finished_false", compctl::Checkpoint::seal(j));
   damaged_copy(good, d / "ck_truncated", text.substr(0, text.size() / 2));
   damaged_copy(good, d / "ck_empty", "");
   damaged_copy(good, d / "ck_array", "[]");
@@ -122,10 +123,10 @@ void make_fixtures(const fs::path& d) {
   damaged_copy(good, d / "ck_duplicate_key", duplicate_every);
   nlohmann::json other_command = checkpoint;
   other_command["command"] = "compare";
-  damaged_copy(good, d / "ck_other_command", other_command.dump());
+  damaged_copy(good, d / "ck_other_command", compctl::Checkpoint::seal(other_command));
   nlohmann::json other_version = checkpoint;
   other_version["version"] = 99;
-  damaged_copy(good, d / "ck_other_version", other_version.dump());
+  damaged_copy(good, d / "ck_other_version", compctl::Checkpoint::seal(other_version));
 }
 
 TEST(BadInputTable, EveryRowEndsWithItsExitCodeAndWords) {

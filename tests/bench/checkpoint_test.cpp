@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <compctl/core/checkpoint.hpp>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -163,6 +165,35 @@ TEST(CheckpointCli, OptimizeNloptResumedAfterSigkillEqualsUninterrupted) {
       "nlopt", optimize_case("--task rastrigin --dim 8 --optimizer nlopt:GN_CRS2_LM --seed 5 --max-evals 8000", 200));
 }
 
+// NLopt's replay (one entry per evaluation) goes to DIR/replay.jsonl, appended, not into every checkpoint write;
+// the checkpoint counts its lines and their checksum, so a damaged log is refused and left as it is.
+TEST(CheckpointCli, NloptReplayIsAnAppendOnlyLogBesideTheCheckpoint) {
+  const fs::path ck = fresh_dir("nlopt_log_ck"), out = fresh_dir("nlopt_log_out");
+  const Outcome o = compctl(
+      "optimize --task sphere --dim 4 --optimizer nlopt:GN_CRS2_LM --max-evals 3000 --target null "
+      "--quiet --checkpoint-every 10 --checkpoint " +
+      ck.string() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const json state = read_json(ck / "checkpoint.json")["state"];
+  EXPECT_EQ(state["replay"]["length"], 3000);
+  EXPECT_FALSE(state["optimizer"]["state"].contains("fitness"));
+  EXPECT_LT(read_text(ck / "checkpoint.json").size(), 4000u);  // its size does not grow with the evaluations
+  const std::string log = read_text(ck / "replay.jsonl");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3000);
+
+  std::string damaged = log;
+  const std::size_t digit = damaged.find_first_of("123456789", damaged.size() / 2);
+  damaged[digit] = damaged[digit] == '9' ? '8' : static_cast<char>(damaged[digit] + 1);
+  std::ofstream(ck / "replay.jsonl", std::ios::binary | std::ios::trunc) << damaged;
+  const Outcome refused = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find((ck / "replay.jsonl").string()), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("checksum"), std::string::npos) << refused.output;
+  EXPECT_EQ(read_text(ck / "replay.jsonl"), damaged);
+  fs::remove_all(ck);
+  fs::remove_all(out);
+}
+
 TEST(CheckpointCli, OptimizeRbmEsResumedAfterSigkillEqualsUninterrupted) {
   expect_resume_after_sigkill_equals_uninterrupted(
       "rbmes", optimize_case("--task rastrigin --dim 20 --optimizer rbm-es --seed 2 --max-evals 40000", 10));
@@ -265,11 +296,11 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   // A valid file whose state is broken: named, exit 2, untouched.
   json j = json::parse(text);
   j["state"]["optimizer"]["state"] = "garbage";
-  std::ofstream(file, std::ios::binary | std::ios::trunc) << j.dump();
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << compctl::Checkpoint::seal(j);
   const Outcome broken = compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(broken.exit_code, 2) << broken.output;
   EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
-  EXPECT_EQ(read_text(file), j.dump());
+  EXPECT_EQ(read_text(file), compctl::Checkpoint::seal(j));
 
   // The history log that the checkpoint counts on is gone: named, exit 2.
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
@@ -284,6 +315,33 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_NE(missing.output.find("holds no checkpoint"), std::string::npos) << missing.output;
   fs::remove_all(ck);
+}
+
+// Every single-bit flip, wherever it falls (in a value, a key, a brace, the checksum, the final newline), is
+// refused before any work with exit 2 naming the file, and leaves the file as it was: the checksum covers
+// every byte, whitespace too, so no flip is accepted silently.
+TEST(CheckpointCli, SingleBitFlipsAreAllRefusedAndLeftAsTheyAre) {
+  const fs::path ck = finished_checkpoint("bit_flips");
+  const fs::path file = ck / "checkpoint.json";
+  const std::string good = read_text(file);
+  ASSERT_GT(good.size(), 1000u);
+  constexpr int kFlips = 20;
+  int refused = 0;
+  for (int k = 0; k < kFlips; ++k) {
+    std::string damaged = good;
+    const std::size_t at = k == kFlips - 1 ? good.size() - 1 : static_cast<std::size_t>(k) * good.size() / kFlips + 7;
+    damaged[at] = static_cast<char>(damaged[at] ^ (1 << (k % 8)));
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << damaged;
+    const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet");
+    EXPECT_EQ(o.exit_code, 2) << "flip of bit " << k % 8 << " at byte " << at << "\n" << o.output;
+    EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
+    EXPECT_EQ(read_text(file), damaged);
+    refused += o.exit_code == 2;
+  }
+  EXPECT_EQ(refused, kFlips);
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << good;
+  const Outcome intact = compctl("optimize --resume " + ck.string() + " --quiet");
+  EXPECT_EQ(intact.exit_code, 0) << intact.output;
 }
 
 TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
@@ -434,13 +492,13 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
                                              {"/state/training", json::object(), "'seed'"}}) {
     json j = saved;
     j[json::json_pointer(c.pointer)] = c.value;
-    std::ofstream(file, std::ios::binary | std::ios::trunc) << j.dump();
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << compctl::Checkpoint::seal(j);
     const Outcome broken = compctl("snake --resume " + ck.string() + " --quiet");
     EXPECT_EQ(broken.exit_code, 2) << c.pointer << "\n" << broken.output;
     EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
     EXPECT_NE(broken.output.find("is not a usable checkpoint"), std::string::npos) << broken.output;
     EXPECT_NE(broken.output.find(c.expected), std::string::npos) << c.pointer << "\n" << broken.output;
-    EXPECT_EQ(read_text(file), j.dump());
+    EXPECT_EQ(read_text(file), compctl::Checkpoint::seal(j));
   }
   // Another command's checkpoint.
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text;

@@ -69,6 +69,8 @@ TEST(Checkpoint, WritesAndOpensTheWholeEnvelope) {
   const nlohmann::json raw = nlohmann::json::parse(read_text(dir / "checkpoint.json"));
   EXPECT_EQ(raw["format"], "compctl.checkpoint");
   EXPECT_EQ(raw["version"], Checkpoint::kVersion);
+  // The checksum comes first and covers the rest.
+  EXPECT_EQ(read_text(dir / "checkpoint.json").rfind("{\"checksum\":\"fnv1a64:", 0), 0u);
   EXPECT_EQ(raw["command"], "optimize");
   EXPECT_EQ(raw["writes"], 2);
   // No temporary file is left next to it: only the checkpoint and its lock file.
@@ -154,16 +156,34 @@ TEST(Checkpoint, CorruptMissingOrForeignFilesAreNamedAndLeftAlone) {
 
   write_once(dir, "optimize", {{"generation", 1}});
   const std::string good = read_text(file);
+  // Changed on purpose and sealed again (Checkpoint::seal), so that the checks behind the checksum are reached.
   auto patched = [&](const char* key, const nlohmann::json& value) {
     nlohmann::json j = nlohmann::json::parse(good);
     j[key] = value;
-    return j.dump();
+    return Checkpoint::seal(j);
   };
+  std::string unsealed = good, one_space = good, no_checksum = good;
+  unsealed.replace(unsealed.find("\"generation\":1"), 14, "\"generation\":2");
+  one_space.insert(one_space.find("\"state\""), " ");
+  no_checksum.erase(1, no_checksum.find("\"command\"") - 1);
+  std::string other_digit = good, short_checksum = good;
+  const std::size_t digit = good.find("fnv1a64:") + 8;
+  other_digit[digit] = other_digit[digit] == '0' ? '1' : '0';
+  short_checksum.erase(digit, 1);
 
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {good.substr(0, good.size() / 2), "is corrupt"}, {"[1, 2]", "is not a compctl checkpoint"},
-      {patched("version", 99), "format version 99"},   {patched("command", "fit"), "compctl fit"},
-      {patched("settings", nullptr), "'settings'"},    {patched("every", 0), "'every'"},
+      {good.substr(0, good.size() / 2), "is corrupt"},
+      {"[1, 2]", "is not a compctl checkpoint"},
+      {patched("version", 99), "format version 99"},
+      {patched("version", 1), "version 1 had no checksum"},
+      {patched("command", "fit"), "compctl fit"},
+      {patched("settings", nullptr), "'settings'"},
+      {patched("every", 0), "'every'"},
+      {unsealed, "'checksum' = fnv1a64:"},
+      {one_space, "does not match its content"},
+      {no_checksum, "'checksum' (\"fnv1a64:<16 hex digits>\", first in the file) is missing"},
+      {other_digit, "does not match its content"},
+      {short_checksum, "is missing or malformed"},
   };
   for (const auto& [text, expected] : cases) {
     std::ofstream(file, std::ios::binary | std::ios::trunc) << text;

@@ -6,6 +6,7 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/run.hpp>
+#include <compctl/core/state_log.hpp>
 #include <compctl/optimizers/nlopt_optimizer.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/test_functions.hpp>
@@ -401,6 +402,54 @@ TEST(NloptOptimizer, SaveAndLoadReplayContinuesExactly) {
   for (const char* algorithm : {"LN_BOBYQA", "LN_SBPLX", "LN_PRAXIS", "LN_COBYLA", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH",
                                 "GN_MLSL_LDS", "GN_DIRECT_L_RAND"})
     expect_resume_is_exact(algorithm, rastrigin);
+}
+
+// A checkpoint keeps the replay in an append-only file (StateLog): the state holds only its length, and the
+// entries given back resume the run exactly; too few entries, or a changed one, are refused.
+TEST(NloptOptimizer, AReplayLogKeptOutsideTheStateResumesExactly) {
+  const TestFunction rastrigin = function(TestFunctionKind::rastrigin, 8);
+  auto straight = make("GN_CRS2_LM", rastrigin.search_space(), 11);
+  const RunResult reference = run_evaluations(*straight, rastrigin, 300);
+
+  auto first = make("GN_CRS2_LM", rastrigin.search_space(), 11);
+  auto& first_log = dynamic_cast<StateLog&>(*first);
+  first_log.keep_log_outside({});
+  const RunResult part = run_evaluations(*first, rastrigin, 120);
+  const nlohmann::json state = nlohmann::json::parse(first->save_state().dump());
+  EXPECT_EQ(state["state"]["log_length"], 120);
+  EXPECT_FALSE(state["state"].contains("fitness"));
+  std::vector<std::string> entries;
+  for (std::size_t i = 0; i < first_log.log_length(); ++i) entries.push_back(first_log.log_entry(i));
+  ASSERT_EQ(entries.size(), 120u);
+
+  auto refused = [&](std::vector<std::string> given, const std::string& words) {
+    auto fresh = make("GN_CRS2_LM", rastrigin.search_space(), 11);
+    dynamic_cast<StateLog&>(*fresh).keep_log_outside(std::move(given));
+    try {
+      fresh->load_state(state);
+      ADD_FAILURE() << "no StateError for " << words;
+    } catch (const StateError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused({entries.begin(), entries.end() - 1}, "120 log entries, 119 were read back");
+  std::vector<std::string> changed = entries;
+  // After CRS2's 90 random initial points (10 (n + 1)), a new best steers every later trial point.
+  nlohmann::json entry = nlohmann::json::parse(changed[100]);
+  entry[0] = -1e6;
+  changed[100] = entry.dump();
+  refused(changed, "replay diverged");
+
+  auto resumed = make("GN_CRS2_LM", rastrigin.search_space(), 999);
+  dynamic_cast<StateLog&>(*resumed).keep_log_outside(entries);
+  resumed->load_state(state);
+  SerialEvaluator serial;
+  RunOptions options;
+  options.budget.max_evaluations = 300;
+  options.resume = part;
+  const RunResult rest = run(*resumed, rastrigin, serial, options);
+  EXPECT_TRUE(rest.to_json(false) == reference.to_json(false));
+  EXPECT_EQ(dynamic_cast<StateLog&>(*resumed).log_entry(299), dynamic_cast<StateLog&>(*straight).log_entry(299));
 }
 
 TEST(NloptOptimizer, SaveAndLoadOfAFinishedRunKeepsItFinished) {
