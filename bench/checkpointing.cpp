@@ -202,8 +202,10 @@ std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions
 void RunCheckpoint::save(const RunResult& so_far, const Optimizer& optimizer, bool done) {
   if (!session_.active() || (!done && !session_.due(so_far.generations))) return;
   history_->append(so_far.history.size(), [&](std::size_t i) { return so_far.history[i].to_json().dump(); });
-  RunResult head = so_far;
-  head.history.clear();
+  // Every field but the history (in the log), which a whole copy at every write would make quadratic. All
+  // fields are listed: one added to RunResult and missed here is a -Wmissing-field-initializers error.
+  const RunResult head{so_far.best,       so_far.evaluations, so_far.generations, so_far.evaluations_to_target,
+                       so_far.non_finite, so_far.stop_reason, so_far.seconds,     {}};
   nlohmann::json state = run_state_json(head, optimizer);
   state["history"] = {{"length", history_->written()}, {"checksum", history_->checksum()}};
   if (const auto* log = dynamic_cast<const StateLog*>(&optimizer); log && replay_) {
