@@ -4,7 +4,6 @@
 #include <compctl/core/hash.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/state_log.hpp>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -101,11 +100,7 @@ std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoin
 AppendLog::AppendLog(const std::string& dir, const std::string& file_name)
     : path_((std::filesystem::path(dir) / file_name).string()), hash_(kFnv1aStart) {}
 
-std::string AppendLog::checksum() const {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash_));
-  return std::string("fnv1a64:") + text;
-}
+std::string AppendLog::checksum() const { return "fnv1a64:" + hash_text(hash_); }
 
 std::vector<std::string> AppendLog::restore(std::size_t n, const std::string& checksum) {
   std::vector<std::string> lines;

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -29,15 +28,9 @@ constexpr std::string_view kChecksumHead = "{\"checksum\":\"fnv1a64:";
 constexpr std::size_t kChecksumDigits = 16;
 constexpr std::string_view kChecksumTail = "\",";
 
-std::string hex(std::uint64_t h) {
-  char text[kChecksumDigits + 1];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
-
 // body: the file's text after the checksum member, beginning with the next member.
 std::string with_checksum(const std::string& body) {
-  return std::string(kChecksumHead) + hex(fnv1a(body)) + std::string(kChecksumTail) + body;
+  return std::string(kChecksumHead) + hash_text(fnv1a(body)) + std::string(kChecksumTail) + body;
 }
 
 // Throws ConfigError naming the file and the field unless text begins with a checksum that matches the rest.
@@ -45,7 +38,7 @@ void verify_checksum(const std::string& text, const std::string& file) {
   const std::size_t body_at = kChecksumHead.size() + kChecksumDigits + kChecksumTail.size();
   const std::string_view digits = std::string_view(text).substr(std::min(text.size(), kChecksumHead.size()), 16);
   const bool laid_out = text.size() >= body_at && text.starts_with(kChecksumHead) &&
-                        digits.find_first_not_of("0123456789abcdef") == std::string_view::npos &&
+                        hash_from_text(digits).has_value() &&
                         std::string_view(text).substr(kChecksumHead.size() + kChecksumDigits, 2) == kChecksumTail;
   const std::string damaged = "; it was left as it is: restore it from a copy, or start again in another folder";
   if (!laid_out)
@@ -53,7 +46,7 @@ void verify_checksum(const std::string& text, const std::string& file) {
                       "is damaged: its field 'checksum' (\"fnv1a64:<16 hex digits>\", first in the file) is missing "
                       "or malformed" +
                           damaged);
-  const std::string actual = hex(fnv1a(std::string_view(text).substr(body_at)));
+  const std::string actual = hash_text(fnv1a(std::string_view(text).substr(body_at)));
   if (actual != digits)
     throw ConfigError("checkpoint", quoted(file),
                       "is damaged: its field 'checksum' = fnv1a64:" + std::string(digits) +

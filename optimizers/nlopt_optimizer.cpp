@@ -90,18 +90,11 @@ std::uint64_t point_hash(const Genotype& x) {
   return h;
 }
 
-std::string hex(std::uint64_t h) {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
-}
-
 // A saved hash: exactly 16 lower-case hex digits (std::stoull would take "-1", " 12" or "12zz").
 std::uint64_t parse_hex(const nlohmann::json& j, const std::string& what) {
-  const std::string text = j.is_string() ? j.get<std::string>() : j.dump();
-  if (text.size() != 16 || text.find_first_not_of("0123456789abcdef") != std::string::npos)
-    throw StateError(what + " = " + text.substr(0, 40) + ": must be 16 hex digits");
-  return std::stoull(text, nullptr, 16);
+  const std::optional<std::uint64_t> h = j.is_string() ? hash_from_text(j.get<std::string>()) : std::nullopt;
+  if (!h) throw StateError(what + " = " + j.dump().substr(0, 40) + ": must be 16 hex digits");
+  return *h;
 }
 
 // A saved 64-bit seed: decimal digits only, within range.
@@ -278,7 +271,7 @@ void NloptOptimizer::do_tell(const Population& candidates, const std::vector<dou
 }
 
 std::string NloptOptimizer::log_entry(std::size_t i) const {
-  return nlohmann::json::array({double_to_json(told_.at(i)), hex(point_hash_.at(i))}).dump();
+  return nlohmann::json::array({double_to_json(told_.at(i)), hash_text(point_hash_.at(i))}).dump();
 }
 
 void NloptOptimizer::keep_log_outside(std::vector<std::string> entries) {
@@ -298,7 +291,7 @@ nlohmann::json NloptOptimizer::do_save_state() const {
   nlohmann::json fitness = nlohmann::json::array();
   nlohmann::json hashes = nlohmann::json::array();
   for (double f : told_) fitness.push_back(double_to_json(f));
-  for (std::uint64_t h : point_hash_) hashes.push_back(hex(h));
+  for (std::uint64_t h : point_hash_) hashes.push_back(hash_text(h));
   state["fitness"] = std::move(fitness);
   state["point_hash"] = std::move(hashes);
   return state;
