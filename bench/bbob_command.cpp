@@ -4,6 +4,8 @@
 #include <sstream>
 
 #include <compctl/core/error.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/studies/output.hpp>
 
 #include "bbob_study.hpp"
 #include "commands.hpp"
@@ -62,11 +64,23 @@ struct BbobCommand {
     spec.resume = resume;
     spec.validate();
 
+    begin_results(spec.out, "bbob");
+
     Progress progress(quiet);
-    const BbobResult result = run_bbob(spec, [&](int done, int total) {
-      progress.update("bbob: " + std::to_string(done) + "/" + std::to_string(total) + " problems");
-    });
+    BbobResult result;
+    try {
+      result = run_bbob(spec, [&](int done, int total) {
+        progress.update("bbob: " + std::to_string(done) + "/" + std::to_string(total) + " problems");
+      });
+    } catch (const EvaluationError& e) {
+      // The study gathers each problem's error; the problems under way at a stop request end with Interrupted.
+      if (!stop_requested()) throw;
+      end_results(spec.out, "bbob", "interrupted");
+      throw Interrupted("the finished problems are kept in " + spec.out + "/coco/*/.parts, go on with: compctl bbob " +
+                        "--resume --out " + spec.out + "; " + spec.out + "/" + kStatusFile + " says \"interrupted\"");
+    }
     const auto written = write_bbob_report(spec, result, spec.out);
+    end_results(spec.out, "bbob", "complete");
     int solved = 0;
     for (const auto& r : result.runs) solved += r.best_delta <= 1e-8;
     std::printf("bbob: %zu problems (%zu optimisers), %d reached f_opt + 1e-8, %.1f s%s\n", result.runs.size(),

@@ -2,6 +2,8 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/studies/output.hpp>
 #include <filesystem>
 #include <fstream>
 
@@ -95,6 +97,23 @@ void CheckpointSession::write_text(const std::string& state_text) {
 
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
 
+void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
+                       const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const Interrupted& e) {
+    if (!out.empty()) end_results(out, command, "interrupted");
+    std::string what = std::string(e.what()) + "; ";
+    if (session.active())
+      what += "checkpoint " + session.describe() + " written, resume with: compctl " + command + " --resume " +
+              session.folder();
+    else
+      what += "no checkpoint (none was asked for with --checkpoint DIR): the work is lost";
+    if (!out.empty()) what += "; " + out + "/" + kStatusFile + " says \"interrupted\"";
+    throw Interrupted(what);
+  }
+}
+
 HistoryLog::HistoryLog(const std::string& dir) : path_((std::filesystem::path(dir) / kFileName).string()) {}
 
 std::vector<GenerationRecord> HistoryLog::restore(std::size_t n) {
@@ -135,7 +154,13 @@ void HistoryLog::append(const std::vector<GenerationRecord>& records) {
 }
 
 nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimizer) {
-  return {{"optimizer", optimizer.save_state()}, {"run", so_far.to_json()}};
+  nlohmann::json run = so_far.to_json();
+  // A run stopped on request is a run under way: its resume goes on.
+  if (so_far.stop_reason == StopReason::interrupted) {
+    run["stop_reason"] = stop_name(StopReason::none);
+    run["stop_message"] = stop_message(StopReason::none);
+  }
+  return {{"optimizer", optimizer.save_state()}, {"run", run}};
 }
 
 RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
@@ -170,7 +195,8 @@ std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions
 }
 
 void RunCheckpoint::save(const RunResult& so_far, const Optimizer& optimizer, bool done) {
-  if (!session_.active() || (!done && !session_.due(so_far.generations))) return;
+  const bool stopping = so_far.stop_reason == StopReason::interrupted;
+  if (!session_.active() || (!done && !stopping && !session_.due(so_far.generations))) return;
   history_->append(so_far.history);
   RunResult head = so_far;
   head.history.clear();

@@ -6,6 +6,7 @@
 #include <compctl/core/optimizer.hpp>
 #include <compctl/core/run.hpp>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -75,6 +76,12 @@ class CheckpointSession {
   std::vector<std::string> changed_;  // given keys (not free) whose value differs from the checkpoint's
   std::optional<Checkpoint> checkpoint_;
 };
+
+/// Runs work(): a command's evaluations and result files, after begin_results(out). On Interrupted (a stop
+/// request, core/stop.hpp) marks out (when not "") "interrupted" and throws Interrupted saying what is on disk
+/// and how to go on.
+void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
+                       const std::function<void()>& work);
 
 /// An append-only log of a run's generation records next to its checkpoint (DIR/history.jsonl, one compact JSON
 /// record a line), so that a checkpoint write costs the optimiser's state and not the whole history, which

@@ -65,7 +65,8 @@ void add_checkpoint_callbacks(CheckpointSession& session, CompareCheckpoint& sta
   };
   callbacks.generation = [&session, &state, key_of](const CompareRun& run, const RunResult& so_far,
                                                     const Optimizer& o) {
-    if (!session.due(so_far.generations)) return;
+    if (!session.due(so_far.generations) && !(session.active() && so_far.stop_reason == StopReason::interrupted))
+      return;
     nlohmann::json under_way = key_of(run);
     under_way["state"] = run_state_json(so_far, o);
     session.write({{"done", state.done}, {"current", under_way}});
@@ -101,27 +102,31 @@ struct CompareCommand {
     session.begin(plan.identity());
     CompareCheckpoint state;
     if (session.resuming()) restore(session, plan, spec, state);
-    if (!out.empty()) prepare_output_folder(out);
+    if (!out.empty()) begin_results(out, "compare");
 
-    Progress progress(quiet);
-    CompareCallbacks callbacks;
-    callbacks.progress = [&](const std::string& text) { progress.update(text); };
-    callbacks.line = [&](const std::string& text) { progress.line(text); };
-    callbacks.basis = [&](std::uint64_t seed, const nlohmann::json& basis) {
-      if (!out.empty()) write_compare_basis(out, seed, basis);
-    };
-    add_checkpoint_callbacks(session, state, callbacks);
-    const CompareResult result = compare(spec, *evaluator, callbacks);
+    run_interruptible("compare", out, session, [&] {
+      Progress progress(quiet);
+      CompareCallbacks callbacks;
+      callbacks.progress = [&](const std::string& text) { progress.update(text); };
+      callbacks.line = [&](const std::string& text) { progress.line(text); };
+      callbacks.basis = [&](std::uint64_t seed, const nlohmann::json& basis) {
+        if (!out.empty()) write_compare_basis(out, seed, basis);
+      };
+      add_checkpoint_callbacks(session, state, callbacks);
+      const CompareResult result = compare(spec, *evaluator, callbacks);
 
-    const bool figure = !out.empty() && write_compare_files(out, result);
-    std::printf("%s\n%s", result.headline().c_str(), result.table().c_str());
-    if (!out.empty())
-      std::printf("\nwritten %s/compare.json, compare.csv, trials.csv%s%s\n", out.c_str(),
-                  figure ? ", compare.png" : "", result.bases.empty() ? "" : ", basis/ (one controller file per seed)");
-    if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
-    if (session.resuming())
-      std::printf("resumed after %zu finished runs, at generation %llu of the run under way\n", spec.finished.size(),
-                  static_cast<unsigned long long>(state.resumed_generation));
+      const bool figure = !out.empty() && write_compare_files(out, result);
+      if (!out.empty()) end_results(out, "compare", "complete");
+      std::printf("%s\n%s", result.headline().c_str(), result.table().c_str());
+      if (!out.empty())
+        std::printf("\nwritten %s/compare.json, compare.csv, trials.csv%s%s\n", out.c_str(),
+                    figure ? ", compare.png" : "",
+                    result.bases.empty() ? "" : ", basis/ (one controller file per seed)");
+      if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+      if (session.resuming())
+        std::printf("resumed after %zu finished runs, at generation %llu of the run under way\n", spec.finished.size(),
+                    static_cast<unsigned long long>(state.resumed_generation));
+    });
   }
 };
 

@@ -1,10 +1,12 @@
 // compctl: the command-line program of the compctl framework.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
+#include <compctl/core/stop.hpp>
 #include <compctl/optimizers/registry.hpp>
 
 #include "commands.hpp"
@@ -16,6 +18,19 @@
 #endif
 
 namespace {
+
+// SIGINT and SIGTERM ask the runs to stop at their next generation boundary (core/stop.hpp); SA_RESETHAND puts the
+// default action back, so that a second signal ends the process at once.
+void on_stop_signal(int signal) { compctl::request_stop(signal); }
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND | SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 int run_command(int argc, char** argv) {
   CLI::App app{"compctl: parallel black-box optimisation and compositional neuro-controllers"};
@@ -37,6 +52,10 @@ int run_command(int argc, char** argv) {
   } catch (const compctl::StateError& e) {
     std::fprintf(stderr, "compctl: error: %s\n", e.what());
     return 2;
+  } catch (const compctl::Interrupted& e) {
+    const int signal = compctl::stop_signal();
+    std::fprintf(stderr, "compctl: interrupted by %s: %s\n", signal == SIGTERM ? "SIGTERM" : "SIGINT", e.what());
+    return 128 + (signal == SIGTERM ? SIGTERM : SIGINT);
   } catch (const compctl::EvaluationError& e) {
     std::fprintf(stderr, "compctl: error: %s\n", e.what());
     return 1;
@@ -52,6 +71,7 @@ int run_command(int argc, char** argv) {
 int main(int argc, char** argv) {
   compctl::run_with_passive_openmp_wait(argv);
   compctl::register_builtin_optimizers();
+  install_stop_handlers();
 #ifdef COMPCTL_HAVE_MPI
   // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations
   // (--evaluator mpi) until rank 0 is done, then exit with its exit code.

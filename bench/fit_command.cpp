@@ -57,23 +57,26 @@ void run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quie
   session.begin(spec.identity());
   if (session.resuming())
     session.checkpoint().restore([&](const nlohmann::json& state) { spec.resume = read_fit_checkpoint(spec, state); });
-  prepare_output_folder(out);
+  begin_results(out, "fit");
 
-  Progress progress(quiet);
-  FitCallbacks callbacks;
-  callbacks.progress = [&](const std::string& text) { progress.update(text); };
-  callbacks.line = [&](const std::string& text) { progress.line(text); };
-  if (session.active()) {
-    spec.save_every = session.checkpoint().every();
-    callbacks.checkpoint = [&](const std::string& state) { session.write_text(state); };
-  }
-  const FitResult result = fit_study(spec, callbacks);
+  run_interruptible("fit", out, session, [&] {
+    Progress progress(quiet);
+    FitCallbacks callbacks;
+    callbacks.progress = [&](const std::string& text) { progress.update(text); };
+    callbacks.line = [&](const std::string& text) { progress.line(text); };
+    if (session.active()) {
+      spec.save_every = session.checkpoint().every();
+      callbacks.checkpoint = [&](const std::string& state) { session.write_text(state); };
+    }
+    const FitResult result = fit_study(spec, callbacks);
 
-  write_fit_files(out, result);
-  std::printf("%s\nwritten %s/fit.json, fit.csv, summary.txt and figures\n", result.summary_table().c_str(),
-              out.c_str());
-  if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
-  if (session.resuming()) print_resumed(spec.resume);
+    write_fit_files(out, result);
+    end_results(out, "fit", "complete");
+    std::printf("%s\nwritten %s/fit.json, fit.csv, summary.txt and figures\n", result.summary_table().c_str(),
+                out.c_str());
+    if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+    if (session.resuming()) print_resumed(spec.resume);
+  });
 }
 
 struct FitCommand {

@@ -80,29 +80,33 @@ struct OptimizeCommand {
     RunOptions options;
     options.budget = plan.budget;
     const std::optional<RunResult> finished = run_checkpoint.restore(*plan.optimizer, options);
-    prepare_output_folder(plan.out);
+    begin_results(plan.out, "optimize");
 
-    Progress progress(quiet);
-    const std::string what = plan.name + " on " + plan.task->name();
-    options.state_callbacks.push_back(
-        [&](const RunResult& so_far, const Optimizer& o) { run_checkpoint.save(so_far, o, false); });
-    options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
-      progress.update(what + ": generation " + std::to_string(r.generation) + ", " + std::to_string(r.evaluations) +
-                      " evaluations, best " + short_number(r.best_fitness));
-      return true;
+    run_interruptible("optimize", plan.out, session, [&] {
+      Progress progress(quiet);
+      const std::string what = plan.name + " on " + plan.task->name();
+      options.state_callbacks.push_back(
+          [&](const RunResult& so_far, const Optimizer& o) { run_checkpoint.save(so_far, o, false); });
+      options.callbacks.push_back([&](const GenerationRecord& r, const Optimizer&) {
+        progress.update(what + ": generation " + std::to_string(r.generation) + ", " + std::to_string(r.evaluations) +
+                        " evaluations, best " + short_number(r.best_fitness));
+        return true;
+      });
+      const RunResult result =
+          finished ? *finished : compctl::run(*plan.optimizer, *plan.task, *plan.evaluator, options);
+      run_checkpoint.save(result, *plan.optimizer, true);
+      progress.line(what + ": " + std::string(stop_message(result.stop_reason)));
+
+      nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", plan.resolved}};
+      report.update(result.to_json());
+      write_output(plan.out, "run.json", report.dump(1) + "\n");
+      end_results(plan.out, "optimize", "complete");
+      print_summary(plan, result);
+      if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
+      if (session.resuming())
+        std::printf("resumed      from generation %llu\n",
+                    static_cast<unsigned long long>(options.resume ? options.resume->generations : result.generations));
     });
-    const RunResult result = finished ? *finished : compctl::run(*plan.optimizer, *plan.task, *plan.evaluator, options);
-    run_checkpoint.save(result, *plan.optimizer, true);
-    progress.line(what + ": " + std::string(stop_message(result.stop_reason)));
-
-    nlohmann::json report = {{"command", "optimize"}, {"build", build_info()}, {"settings", plan.resolved}};
-    report.update(result.to_json());
-    write_output(plan.out, "run.json", report.dump(1) + "\n");
-    print_summary(plan, result);
-    if (session.active()) std::printf("checkpoint   %s\n", session.describe().c_str());
-    if (session.resuming())
-      std::printf("resumed      from generation %llu\n",
-                  static_cast<unsigned long long>(options.resume ? options.resume->generations : result.generations));
   }
 };
 

@@ -70,19 +70,23 @@ struct PaperCommand {
     PaperSpec spec = paper_spec(session.settings());
     if (session.active()) spec.checkpoint = session.folder();
     PaperCheckpointing checkpointing(session, spec);
-    prepare_output_folder(spec.out);
-    Progress progress(quiet);
-    const PaperResult result = paper_study(spec, checkpointing.callbacks(progress));
-    write_paper_files(spec.out, result, this_command_line());
-    std::printf("%s", result.fit.summary_table().c_str());
-    for (const auto& run : result.snake)
-      if (run.result)
-        std::printf("snake seed %llu:\n%s", static_cast<unsigned long long>(run.seed), run.result->table().c_str());
-    std::printf(
-        "paper: %.1f s in all (experiment 1 %.1f s, experiment 2 %.1f s)\nwritten %s/report.md, paper.json, "
-        "fit/ and snake/\n",
-        result.fit_seconds + result.snake_seconds, result.fit_seconds, result.snake_seconds, spec.out.c_str());
-    if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+    begin_results(spec.out, "paper");
+
+    run_interruptible("paper", spec.out, session, [&] {
+      Progress progress(quiet);
+      const PaperResult result = paper_study(spec, checkpointing.callbacks(progress));
+      write_paper_files(spec.out, result, this_command_line());
+      end_results(spec.out, "paper", "complete");
+      std::printf("%s", result.fit.summary_table().c_str());
+      for (const auto& run : result.snake)
+        if (run.result)
+          std::printf("snake seed %llu:\n%s", static_cast<unsigned long long>(run.seed), run.result->table().c_str());
+      std::printf(
+          "paper: %.1f s in all (experiment 1 %.1f s, experiment 2 %.1f s)\nwritten %s/report.md, paper.json, "
+          "fit/ and snake/\n",
+          result.fit_seconds + result.snake_seconds, result.fit_seconds, result.snake_seconds, spec.out.c_str());
+      if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
+    });
   }
 };
 

@@ -3,6 +3,7 @@
 #include <compctl/core/error.hpp>
 #include <compctl/studies/snake.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <compctl/studies/output.hpp>
@@ -34,6 +35,13 @@ void write_page(const Settings& settings, const Result& result) {
   std::printf("written %s\n", path.c_str());
 }
 
+// --html FILE.html: its folder must take files before the work.
+void check_page_folder(const Settings& settings) {
+  if (!settings.has("html")) return;
+  const std::filesystem::path folder = std::filesystem::path(settings.text("html", "")).parent_path();
+  prepare_output_folder(folder.empty() ? "." : folder.string(), settings.source("html"));
+}
+
 SnakeStudySpec study_spec(const Settings& settings) {
   SnakeStudySpec spec;
   spec.experiment = settings.object("snake");
@@ -60,18 +68,22 @@ void train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet)
   SnakeStudySpec spec = study_spec(settings);
   const SnakeCheckpointing checkpointing(session, plan_snake_study(spec), spec.seed);
   spec.resume = checkpointing.resumed();
-  prepare_output_folder(spec.out);
+  check_page_folder(settings);
+  begin_results(spec.out, "snake");
 
-  Progress progress(quiet);
-  SnakeStudyCallbacks callbacks = checkpointing.callbacks();
-  callbacks.progress = [&](const std::string& text) { progress.update(text); };
-  callbacks.line = [&](const std::string& text) { progress.line(text); };
-  const SnakeStudyResult result = snake_study(spec, callbacks);
-  write_snake_files(spec.out, result);
-  write_page(settings, result);
-  std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
-              result.table().c_str(), result.seconds, spec.threads, spec.out.c_str());
-  std::printf("%s", checkpointing.summary().c_str());
+  run_interruptible("snake", spec.out, session, [&] {
+    Progress progress(quiet);
+    SnakeStudyCallbacks callbacks = checkpointing.callbacks();
+    callbacks.progress = [&](const std::string& text) { progress.update(text); };
+    callbacks.line = [&](const std::string& text) { progress.line(text); };
+    const SnakeStudyResult result = snake_study(spec, callbacks);
+    write_snake_files(spec.out, result);
+    write_page(settings, result);
+    end_results(spec.out, "snake", "complete");
+    std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
+                result.table().c_str(), result.seconds, spec.threads, spec.out.c_str());
+    std::printf("%s", checkpointing.summary().c_str());
+  });
 }
 
 SnakePlaySpec play_spec(const Settings& settings) {
@@ -100,16 +112,18 @@ void play(const Settings& settings, const CheckpointFlags& checkpoint) {
   reject_checkpoint_flags_for_play(checkpoint);
   refuse(settings, {"optimizer", "optimizer_params", "episodes", "threads", "seed", "styles"},
          "is a training setting; --play replays without training");
+  const std::string out = settings.text("out", "results/snake");
+  check_page_folder(settings);
+  begin_results(out, "snake");
   const SnakePlayResult result = play_snake(play_spec(settings));
   if (!result.stored)
     std::fprintf(stderr, "compctl: notice: %s has no 'snake_locomotion' settings; replayed with the defaults%s\n",
                  result.controller_file.c_str(), settings.has("snake") ? " under --snake" : "");
-  const std::string out = settings.text("out", "results/snake");
-  prepare_output_folder(out);
   write_snake_play_files(out, result);
   std::printf("%swritten %s/%s.json and %s.png\n", result.text.c_str(), out.c_str(), result.stem.c_str(),
               result.stem.c_str());
   write_page(settings, result);
+  end_results(out, "snake", "complete");
 }
 
 // Training, or with --play a replay.

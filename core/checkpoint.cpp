@@ -95,11 +95,7 @@ Checkpoint Checkpoint::start(const std::string& dir, std::string command, nlohma
                       "already holds a checkpoint (" + (fs::path(dir) / kFileName).string() +
                           "), which a new run would overwrite: go on from it with --resume " + dir +
                           ", or choose another folder");
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw ConfigError("checkpoint", quoted(dir),
-                      "cannot be created as a folder" + (ec ? ": " + ec.message() : std::string()));
+  prepare_output_folder(dir, "--checkpoint");
   std::shared_ptr<const int> lock = lock_folder(dir);
   // Checked again under the lock: another process may have begun here since.
   if (exists(dir))

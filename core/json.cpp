@@ -1,8 +1,13 @@
 #include "json.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -70,23 +75,74 @@ Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, const std::string& fie
   return m;
 }
 
+namespace {
+
+// Writes text to path (created or truncated); returns 0 or the errno of the failing call. sync: fsync before
+// closing, so that a file system that allocates late (ext4) reports a full disk here.
+int write_whole_file(const std::string& path, const std::string& text, bool sync) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return errno;
+  const char* next = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, next, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int error = errno;
+      ::close(fd);
+      return error;
+    }
+    next += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (sync && ::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    return error;
+  }
+  return ::close(fd) == 0 ? 0 : errno;
+}
+
+// "<name>.tmp.<pid>" of a process that no longer runs: what write_file_atomically() leaves when killed.
+bool stale_temporary(const std::string& name) {
+  const std::size_t at = name.rfind(".tmp.");
+  if (at == std::string::npos || at + 5 == name.size()) return false;
+  const std::string digits = name.substr(at + 5);
+  if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  const auto pid = static_cast<pid_t>(std::stol(digits));
+  return pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH;
+}
+
+}  // namespace
+
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
+  std::filesystem::path temp(path);
   temp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + temp.string() + "'");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("writing '" + temp.string() + "' failed");
+  if (const int error = write_whole_file(temp.string(), text, false)) {
+    ::unlink(temp.c_str());
+    throw std::runtime_error("cannot write '" + path + "' (through '" + temp.string() + "'): " + std::strerror(error));
   }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temp.c_str());
+    throw std::runtime_error("cannot rename '" + temp.string() + "' to '" + path + "': " + std::strerror(error));
+  }
+}
+
+void prepare_output_folder(const std::string& dir, const std::string& field) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::filesystem::remove(temp);
-    throw std::runtime_error("cannot rename '" + temp.string() + "' to '" + path + "': " + ec.message());
-  }
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw ConfigError(
+        field, "'" + dir + "'",
+        "cannot be created as a folder" + (ec ? ": " + ec.message() : std::string(": a file is in the way")));
+  const std::string probe = (fs::path(dir) / (".compctl-write-test." + std::to_string(::getpid()))).string();
+  const int error = write_whole_file(probe, "compctl checks that this folder takes files\n", true);
+  ::unlink(probe.c_str());
+  if (error) throw ConfigError(field, "'" + dir + "'", std::string("is not writable: ") + std::strerror(error));
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.is_regular_file(ec) && stale_temporary(entry.path().filename().string())) fs::remove(entry.path(), ec);
 }
 
 nlohmann::json parse_json(const std::string& text, const std::string& field, const std::string& value) {

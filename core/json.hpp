@@ -26,10 +26,17 @@ Eigen::VectorXd vector_from_json(const nlohmann::json& j, const std::string& fie
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);
 Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, const std::string& field);
 
-/// Writes text to path atomically: a temporary file next to it, flushed, then renamed over path, so an
-/// interrupted write never leaves a half-written file or destroys the previous one. Throws
-/// std::runtime_error naming the path.
+/// Writes text to path atomically: a temporary file next to it ("<path>.tmp.<pid>"), written, then renamed over
+/// path, so an interrupted write never leaves a half-written file or destroys the previous one. Throws
+/// std::runtime_error naming the path and the system's reason ("No space left on device"); the temporary file is
+/// removed on every error.
 void write_file_atomically(const std::string& path, const std::string& text);
+
+/// The one check of an output folder, before any work: creates dir (and parents), writes, syncs and removes a
+/// small probe file in it, and removes the temporary files of write_file_atomically() that dead processes left.
+/// Throws ConfigError naming field (the flag), the folder and the system's reason ("Permission denied", "Not a
+/// directory", "No space left on device").
+void prepare_output_folder(const std::string& dir, const std::string& field = "--out");
 
 /// Limits on what is read, so that no input exhausts the stack (dump(), comparison and destruction recurse
 /// once per level) or the memory; real settings and checkpoints nest fewer than 20 levels.

@@ -6,6 +6,7 @@
 
 #include "error.hpp"
 #include "json.hpp"
+#include "stop.hpp"
 
 namespace compctl {
 namespace {
@@ -144,7 +145,11 @@ RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, cons
     record.seconds = elapsed();
     result.seconds = record.seconds;
     if (options.record_history) result.history.push_back(record);
+    // Read once, so that the state callbacks and the throw agree on the generation the run stops after.
+    const bool stopping = stop_requested();
+    if (stopping) result.stop_reason = StopReason::interrupted;
     for (const auto& callback : options.state_callbacks) callback(result, optimizer);
+    if (stopping) throw Interrupted("stopped on request after generation " + std::to_string(result.generations));
 
     bool go_on = true;
     for (const auto& callback : options.callbacks) go_on = callback(record, optimizer) && go_on;

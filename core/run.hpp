@@ -60,7 +60,8 @@ struct RunResult {
 };
 
 /// Called after every generation with the run's record so far (stop_reason none) and the optimiser, before
-/// the GenerationCallbacks: what a checkpoint needs to continue the run (RunOptions::resume).
+/// the GenerationCallbacks: what a checkpoint needs to continue the run (RunOptions::resume). After a stop
+/// request (core/stop.hpp) the last call has stop_reason interrupted: save it now, as a run under way.
 using RunStateCallback = std::function<void(const RunResult& so_far, const Optimizer& optimizer)>;
 
 struct RunOptions {
@@ -73,7 +74,8 @@ struct RunOptions {
 
 /// Runs optimizer on task until a stop; evaluations draw their noise from the optimiser's seed (a run's seed
 /// is given once, to make_optimizer). Throws EvaluationError when a task throws (the optimiser is not
-/// told that generation), ConfigError when the budget is invalid or the dimensions differ.
+/// told that generation), ConfigError when the budget is invalid or the dimensions differ, Interrupted at the
+/// first generation boundary after request_stop().
 RunResult run(Optimizer& optimizer, const Task& task, Evaluator& evaluator, const RunOptions& options);
 
 }  // namespace compctl

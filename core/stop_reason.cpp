@@ -15,7 +15,7 @@ struct Entry {
   std::string_view message;
 };
 
-constexpr std::array<Entry, 13> kEntries{{
+constexpr std::array<Entry, 14> kEntries{{
     {StopReason::none, "none", "not stopped"},
     {StopReason::max_evaluations, "max_evaluations", "the evaluation budget is used up"},
     {StopReason::max_generations, "max_generations", "the generation budget is used up"},
@@ -29,6 +29,7 @@ constexpr std::array<Entry, 13> kEntries{{
     {StopReason::no_effect, "no_effect", "steps no longer changed the search distribution"},
     {StopReason::converged, "converged", "the optimiser converged by its own criterion"},
     {StopReason::optimizer_failed, "optimizer_failed", "the optimiser reported a failure"},
+    {StopReason::interrupted, "interrupted", "a stop was requested (a signal) at this generation boundary"},
 }};
 
 const Entry& entry(StopReason reason) {

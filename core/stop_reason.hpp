@@ -18,6 +18,7 @@ enum class StopReason {
   no_effect,        ///< steps no longer change the mean (and no restart left)
   converged,        ///< the optimiser reports convergence on its own criterion (e.g. NLopt's tolerances)
   optimizer_failed, ///< the optimiser reported a failure of its own
+  interrupted,      ///< a stop was requested (core/stop.hpp); only state callbacks see it, run() then throws
 };
 
 /// One-line explanation of a reason, for logs and result files.

@@ -147,8 +147,11 @@ SnakeTrainingResult train_snake(const SnakeExperiment& experiment, Evaluator& ev
   }
   if (options.save && options.save_every > 0)
     learner.on_state([&](std::size_t, std::size_t task, const RunResult& so_far, const Optimizer& optimizer) {
-      if (so_far.generations % options.save_every != 0) return;
+      // A stop request (the last call before run() throws Interrupted) saves the task under way at once.
+      const bool stopping = so_far.stop_reason == StopReason::interrupted;
+      if (so_far.generations % options.save_every != 0 && !stopping) return;
       state.current = TaskProgress{task, optimizer.save_state(), so_far};
+      state.current->run.stop_reason = StopReason::none;
       options.save(state);
     });
 

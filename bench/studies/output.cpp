@@ -10,12 +10,13 @@
 
 namespace compctl {
 
-void prepare_output_folder(const std::string& dir, const std::string& field) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw ConfigError(field, "'" + dir + "'",
-                      "cannot be created as a folder" + (ec ? ": " + ec.message() : std::string()));
+void begin_results(const std::string& dir, const std::string& command, const std::string& field) {
+  prepare_output_folder(dir, field);
+  end_results(dir, command, "running");
+}
+
+void end_results(const std::string& dir, const std::string& command, const std::string& status) {
+  write_output(dir, kStatusFile, nlohmann::json{{"command", command}, {"status", status}}.dump() + "\n");
 }
 
 void write_output(const std::string& dir, const std::string& name, const std::string& text) {

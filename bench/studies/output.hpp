@@ -1,15 +1,20 @@
 #pragma once
 /// Writing a command's results: the output folder, files written atomically, and the build facts that
 /// go next to every result so that a reader can tell how a figure was made.
+#include <compctl/core/json.hpp>
 #include <compctl/studies/format.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 
 namespace compctl {
 
-/// Creates dir (and parents). Throws ConfigError naming the field (the flag) and the folder when that fails or
-/// it is a file.
-void prepare_output_folder(const std::string& dir, const std::string& field = "--out");
+/// The small file a command writes first ("running") and last ("complete", or "interrupted") in its results
+/// folder, so that a reader tells a finished folder from one being written or cut short (docs/checkpoints.md).
+constexpr const char* kStatusFile = "status.json";
+/// prepare_output_folder(dir, field) (core/json.hpp), then DIR/status.json "running": call before any work.
+void begin_results(const std::string& dir, const std::string& command, const std::string& field = "--out");
+/// DIR/status.json with status "complete" or "interrupted": call after the last result file.
+void end_results(const std::string& dir, const std::string& command, const std::string& status);
 /// Writes dir/name atomically (temporary file, then rename).
 void write_output(const std::string& dir, const std::string& name, const std::string& text);
 /// compctl version, compiler, flags that change bytes (native), Eigen version.

@@ -1,11 +1,13 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/run.hpp>
+#include <compctl/core/stop.hpp>
 #include <compctl/optimizers/random_search.hpp>
 #include <compctl/tasks/test_functions.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 namespace compctl {
 namespace {
@@ -57,6 +59,41 @@ TEST(Run, CallbackCanStopAndSeesEveryGeneration) {
   EXPECT_EQ(r.stop_reason, StopReason::callback);
   EXPECT_EQ(seen, 7);
   EXPECT_EQ(r.generations, 7u);
+}
+
+// A stop request without a signal: the state callbacks see the generation it stops after (stop_reason
+// interrupted), run() throws Interrupted there, and a resume from that state ends as the uninterrupted run.
+TEST(Run, StopRequestEndsAtTheGenerationBoundaryAndTheResumeEqualsTheUninterruptedRun) {
+  const TestFunction task = sphere(3);
+  SerialEvaluator evaluator;
+  RunOptions options;
+  options.budget.max_generations = 30;
+  RandomSearch reference_optimizer(task.search_space(), {.batch = 6}, 5);
+  const RunResult reference = run(reference_optimizer, task, evaluator, options);
+
+  RandomSearch optimizer(task.search_space(), {.batch = 6}, 5);
+  RunOptions stopping = options;
+  std::optional<RunResult> saved;
+  nlohmann::json saved_state;
+  stopping.state_callbacks.push_back([&](const RunResult& so_far, const Optimizer& o) {
+    if (so_far.generations == 11) request_stop();
+    if (so_far.stop_reason == StopReason::interrupted) {
+      saved = so_far;
+      saved_state = o.save_state();
+    }
+  });
+  EXPECT_THROW(run(optimizer, task, evaluator, stopping), Interrupted);
+  EXPECT_TRUE(stop_requested());
+  clear_stop_request();
+  ASSERT_TRUE(saved.has_value());
+  EXPECT_EQ(saved->generations, 12u);  // asked during generation 11's callbacks: the next boundary
+
+  RandomSearch resumed_optimizer(task.search_space(), {.batch = 6}, 5);
+  resumed_optimizer.load_state(saved_state);
+  RunOptions resume = options;
+  resume.resume = saved;
+  const RunResult resumed = run(resumed_optimizer, task, evaluator, resume);
+  EXPECT_EQ(resumed.to_json(false).dump(), reference.to_json(false).dump());
 }
 
 TEST(Run, RejectsRunWithoutBudgetAndMismatchedDimension) {
