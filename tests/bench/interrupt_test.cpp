@@ -71,13 +71,14 @@ int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// A fit and a compare of about two seconds each on this machine, with a checkpoint interval that no run reaches:
-// a state of a run under way in the checkpoint can only come from the write at the interruption.
+// A fit and a compare of one to two seconds each (an idle 2-core machine; the signal comes 0.1 s in), with a checkpoint
+// interval that no run reaches: a state of a run under way in the checkpoint can only come from the write at the
+// interruption.
 const std::string kFit =
-    "fit --trials 2 --threads 2 --seed 4 --max-epochs 400 --threshold 0.01 --scenarios scratch "
+    "fit --trials 2 --threads 2 --seed 4 --max-epochs 3000 --threshold 0.0001 --scenarios scratch "
     "--fitting '{\"basis\": [\"B1\"], \"targets\": [\"T1\"]}' --quiet";
 const std::string kCompare =
-    "compare --optimizers cma-es,rbm-es --task rastrigin --dim 12 --trials 3 --max-evals 12000 --threads 1 --quiet";
+    "compare --optimizers cma-es,rbm-es --task rastrigin --dim 12 --trials 3 --max-evals 60000 --threads 1 --quiet";
 
 struct Interrupted {
   int exit_code;
@@ -93,7 +94,7 @@ Interrupted interrupt(const std::string& command, const fs::path& out, const fs:
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (!fs::exists(out / "status.json") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   kill(pid, SIGINT);
   const int code = wait_exit(pid);
   const std::string output = read_text(log);
@@ -146,7 +147,7 @@ TEST(InterruptCli, FitStoppedBySigintWithCheckpointResumesToTheUninterruptedResu
 }
 
 TEST(InterruptCli, CompareStoppedBySigintWithCheckpointResumesToTheUninterruptedResults) {
-  expect_interrupted_then_resumed_equal(kCompare, "compare", {"compare.json", "compare.csv"},
+  expect_interrupted_then_resumed_equal(kCompare, "compare", {"compare.json", "compare_trials.dat"},
                                         [](const json& s) { return !s.at("current").is_null(); });
 }
 
@@ -179,8 +180,9 @@ TEST(InterruptCli, UnwritableOutputIsRefusedBeforeTheWork) {
                                              "paper --quiet",
                                              "bbob --functions 1-24 --dims 20 --instances 1-15 --quiet"};
   for (const std::string& command : commands) {
-    for (const auto& [flag, reason] : {std::pair{"--out " + under_file, "Not a directory"},
-                                       std::pair{"--out /proc/compctl_test_out", "/proc/compctl_test_out"}}) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--out " + under_file, "Not a directory"}, {"--out /proc/compctl_test_out", "/proc/compctl_test_out"}};
+    for (const auto& [flag, reason] : cases) {
       const auto start = std::chrono::steady_clock::now();
       const Outcome o = compctl(command + " " + flag);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
