@@ -32,6 +32,9 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
+const char* signal_name() { return compctl::stop_signal() == SIGTERM ? "SIGTERM" : "SIGINT"; }
+int stop_exit_code() { return 128 + (compctl::stop_signal() == SIGTERM ? SIGTERM : SIGINT); }
+
 int run_command(int argc, char** argv) {
   CLI::App app{"compctl: parallel black-box optimisation and compositional neuro-controllers"};
   app.require_subcommand(1);
@@ -53,15 +56,21 @@ int run_command(int argc, char** argv) {
     std::fprintf(stderr, "compctl: error: %s\n", e.what());
     return 2;
   } catch (const compctl::Interrupted& e) {
-    const int signal = compctl::stop_signal();
-    std::fprintf(stderr, "compctl: interrupted by %s: %s\n", signal == SIGTERM ? "SIGTERM" : "SIGINT", e.what());
-    return 128 + (signal == SIGTERM ? SIGTERM : SIGINT);
+    std::fprintf(stderr, "compctl: interrupted by %s: %s\n", signal_name(), e.what());
+    return stop_exit_code();
   } catch (const compctl::EvaluationError& e) {
     std::fprintf(stderr, "compctl: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "compctl: error: %s\n", e.what());
     return 1;
+  }
+  // A signal during work that has no generations to stop at (writing the figures, a --play replay): the command
+  // finished, but the exit code still tells the caller (a script) that it was interrupted.
+  if (compctl::stop_requested()) {
+    std::fprintf(stderr, "compctl: interrupted by %s after the last generation: the results were written whole\n",
+                 signal_name());
+    return stop_exit_code();
   }
   return 0;
 }
