@@ -99,11 +99,19 @@ std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoin
 
 void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
                        const std::function<void()>& work) {
+  run_interruptible(command, out, session, {}, work);
+}
+
+void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
+                       const std::function<void()>& write_partial, const std::function<void()>& work) {
   try {
     work();
   } catch (const Interrupted& e) {
+    const bool partial = write_partial && !out.empty();
+    if (partial) write_partial();
     if (!out.empty()) end_results(out, command, "interrupted");
     std::string what = std::string(e.what()) + "; ";
+    if (partial) what += "the finished runs' results are in " + out + "/" + kPartialFile + "; ";
     if (session.active())
       what += "checkpoint " + session.describe() + " written, resume with: compctl " + command + " --resume " +
               session.folder();

@@ -72,10 +72,9 @@ void add_checkpoint_callbacks(CheckpointSession& session, CompareCheckpoint& sta
     session.write({{"done", state.done}, {"current", under_way}});
   };
   callbacks.finished = [&session, &state, key_of](const CompareRun& run) {
-    if (!session.active()) return;
     nlohmann::json finished = key_of(run);
     finished["result"] = run.result.to_json();
-    state.done.push_back(finished);
+    state.done.push_back(finished);  // also without a checkpoint: the partial results of an interruption
     session.write({{"done", state.done}, {"current", nullptr}});
   };
 }
@@ -104,7 +103,13 @@ struct CompareCommand {
     if (session.resuming()) restore(session, plan, spec, state);
     if (!out.empty()) begin_results(out, "compare");
 
-    run_interruptible("compare", out, session, [&] {
+    const auto write_partial = [&] {
+      write_output(
+          out, kPartialFile,
+          nlohmann::json{{"command", "compare"}, {"status", "interrupted"}, {"finished_runs", state.done}}.dump(1) +
+              "\n");
+    };
+    run_interruptible("compare", out, session, write_partial, [&] {
       Progress progress(quiet);
       CompareCallbacks callbacks;
       callbacks.progress = [&](const std::string& text) { progress.update(text); };

@@ -13,6 +13,8 @@ namespace compctl {
 void begin_results(const std::string& dir, const std::string& command, const std::string& field) {
   prepare_output_folder(dir, field);
   end_results(dir, command, "running");
+  std::error_code ec;
+  std::filesystem::remove(std::filesystem::path(dir) / kPartialFile, ec);
 }
 
 void end_results(const std::string& dir, const std::string& command, const std::string& status) {

@@ -11,7 +11,10 @@ namespace compctl {
 /// The small file a command writes first ("running") and last ("complete", or "interrupted") in its results
 /// folder, so that a reader tells a finished folder from one being written or cut short (docs/checkpoints.md).
 constexpr const char* kStatusFile = "status.json";
-/// prepare_output_folder(dir, field) (core/json.hpp), then DIR/status.json "running": call before any work.
+/// The results so far of an interrupted command (compare: the finished runs); begin_results() removes it.
+constexpr const char* kPartialFile = "partial.json";
+/// prepare_output_folder(dir, field) (core/json.hpp), then DIR/status.json "running" (and an earlier run's
+/// partial.json removed): call before any work.
 void begin_results(const std::string& dir, const std::string& command, const std::string& field = "--out");
 /// DIR/status.json with status "complete" or "interrupted": call after the last result file.
 void end_results(const std::string& dir, const std::string& command, const std::string& status);

@@ -160,6 +160,12 @@ TEST(InterruptCli, SigintWithoutCheckpointExits130AndMarksTheFolderInterrupted) 
     EXPECT_EQ(status_of(out), "interrupted");
     EXPECT_FALSE(fs::exists(out / results));
     EXPECT_TRUE(debris(out).empty());
+    if (command == kCompare) {
+      // The results so far: the finished runs (those before the one under way), each with its whole record.
+      const json partial = read_json(out / "partial.json");
+      EXPECT_EQ(partial.at("status"), "interrupted");
+      for (const auto& run : partial.at("finished_runs")) EXPECT_NE(run.at("result").at("stop_reason"), "none");
+    }
     fs::remove_all(out);
   }
 }
