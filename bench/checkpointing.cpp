@@ -116,7 +116,7 @@ void run_interruptible(const std::string& command, const std::string& out, const
       what += "checkpoint " + session.describe() + " written, resume with: compctl " + command + " --resume " +
               session.folder();
     else
-      what += "no checkpoint (none was asked for with --checkpoint DIR): the work is lost";
+      what += "no checkpoint (--checkpoint DIR was not given): nothing to resume from, a new run starts over";
     if (!out.empty()) what += "; " + out + "/" + kStatusFile + " says \"interrupted\"";
     throw Interrupted(what);
   }
