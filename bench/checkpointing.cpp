@@ -4,6 +4,8 @@
 #include <compctl/core/hash.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/state_log.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/studies/output.hpp>
 #include <filesystem>
 #include <fstream>
 
@@ -97,6 +99,31 @@ void CheckpointSession::write_text(const std::string& state_text) {
 
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
 
+void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
+                       const std::function<void()>& work) {
+  run_interruptible(command, out, session, {}, work);
+}
+
+void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
+                       const std::function<void()>& write_partial, const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const Interrupted& e) {
+    const bool partial = write_partial && !out.empty();
+    if (partial) write_partial();
+    if (!out.empty()) end_results(out, command, "interrupted");
+    std::string what = std::string(e.what()) + "; ";
+    if (partial) what += "the finished runs' results are in " + out + "/" + kPartialFile + "; ";
+    if (session.active())
+      what += "checkpoint " + session.describe() + " written, resume with: compctl " + command + " --resume " +
+              session.folder();
+    else
+      what += "no checkpoint (--checkpoint DIR was not given): nothing to resume from, a new run starts over";
+    if (!out.empty()) what += "; " + out + "/" + kStatusFile + " says \"interrupted\"";
+    throw Interrupted(what);
+  }
+}
+
 AppendLog::AppendLog(const std::string& dir, const std::string& file_name)
     : path_((std::filesystem::path(dir) / file_name).string()), hash_(kFnv1aStart) {}
 
@@ -146,7 +173,13 @@ void AppendLog::append(std::size_t count, const std::function<std::string(std::s
 }
 
 nlohmann::json run_state_json(const RunResult& so_far, const Optimizer& optimizer) {
-  return {{"optimizer", optimizer.save_state()}, {"run", so_far.to_json()}};
+  nlohmann::json run = so_far.to_json();
+  // A run stopped on request is a run under way: its resume goes on.
+  if (so_far.stop_reason == StopReason::interrupted) {
+    run["stop_reason"] = stop_name(StopReason::none);
+    run["stop_message"] = stop_message(StopReason::none);
+  }
+  return {{"optimizer", optimizer.save_state()}, {"run", run}};
 }
 
 RunResult restore_run_state(const nlohmann::json& state, Optimizer& optimizer) {
@@ -195,7 +228,8 @@ std::optional<RunResult> RunCheckpoint::restore(Optimizer& optimizer, RunOptions
 }
 
 void RunCheckpoint::save(const RunResult& so_far, const Optimizer& optimizer, bool done) {
-  if (!session_.active() || (!done && !session_.due(so_far.generations))) return;
+  const bool stopping = so_far.stop_reason == StopReason::interrupted;
+  if (!session_.active() || (!done && !stopping && !session_.due(so_far.generations))) return;
   history_->append(so_far.history.size(), [&](std::size_t i) { return so_far.history[i].to_json().dump(); });
   // Every field but the history (in the log), which a whole copy at every write would make quadratic. All
   // fields are listed: one added to RunResult and missed here is a -Wmissing-field-initializers error.

@@ -16,6 +16,7 @@
 #include <compctl/core/names.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
+#include <compctl/core/stop.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/bbob_task.hpp>
 
@@ -259,7 +260,8 @@ void read_finished_parts(const BbobSpec& spec, const std::vector<Job>& jobs, std
 }
 
 // Runs the problems not resumed, in parallel, each saved to its part file as it ends; the first failure (in job
-// order) is thrown once all have ended.
+// order) is thrown once all have ended. After a stop request (core/stop.hpp) no problem begins, the ones under
+// way end at their next generation without a part file (a resume runs them again), and Interrupted is thrown.
 void run_open_jobs(const BbobSpec& spec, const std::vector<Job>& jobs, const std::vector<char>& resumed,
                    std::vector<ProblemOutput>& outputs, const std::function<void(int, int)>& progress) {
   std::vector<std::string> errors(jobs.size());
@@ -269,10 +271,12 @@ void run_open_jobs(const BbobSpec& spec, const std::vector<Job>& jobs, const std
   // change a single bit of the results.
 #pragma omp parallel for num_threads(spec.threads) schedule(dynamic, 1)
   for (std::size_t k = 0; k < jobs.size(); ++k) {
-    if (!resumed[k]) {
+    if (!resumed[k] && !stop_requested()) {
       try {
         outputs[k] = run_problem(spec, jobs[k].optimizer, jobs[k].function, jobs[k].dimension, jobs[k].instance);
         write_file_atomically(part_path(spec, jobs[k]), outputs[k].to_json().dump());
+      } catch (const Interrupted&) {
+        // Stopped at a generation boundary: no part file, so that a resume runs the problem whole.
       } catch (const std::exception& e) {
         errors[k] = e.what();
       }
@@ -283,6 +287,9 @@ void run_open_jobs(const BbobSpec& spec, const std::vector<Job>& jobs, const std
       if (progress) progress(done, total);
     }
   }
+  if (stop_requested())
+    throw Interrupted("stopped on request; the finished problems are kept in " + spec.out +
+                      "/coco/*/.parts, go on with: compctl bbob --resume --out " + spec.out);
   for (std::size_t k = 0; k < jobs.size(); ++k)
     if (!errors[k].empty())
       throw EvaluationError(0, jobs[k].optimizer + " on bbob f" + std::to_string(jobs[k].function) + " " +
