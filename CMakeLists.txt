@@ -18,6 +18,9 @@ option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benc
 # project (libraries, tests, examples, the compctl program) is compiled and linked with them, and any report
 # ends the program (no recovery), so a test with a finding fails.
 set(COMPCTL_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (address,undefined or thread); empty for none")
+# The libFuzzer programs of tests/fuzz/ (clang only): every library compiled for coverage under ASan and UBSan.
+# Build their targets only (fuzz_settings, fuzz_controller, fuzz_checkpoint, fuzz_flags); see docs/fuzzing.md.
+option(COMPCTL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan and UBSan)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -47,6 +50,14 @@ if(COMPCTL_SANITIZE)
     # GCC 12 to 14 with -fsanitize=address warn falsely inside libstdc++'s <regex> (GCC bug 105616).
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
+endif()
+
+if(COMPCTL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COMPCTL_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 include(GNUInstallDirs)
@@ -91,6 +102,10 @@ if(COMPCTL_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)
   add_subdirectory(python)
+endif()
+if(COMPCTL_FUZZ)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(tests/fuzz)
 endif()
 if(COMPCTL_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,12 @@ foreach(folder core optimizers tasks sims bench)
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
 endforeach()
 
+# The fuzz targets' inputs replayed without libFuzzer (tests/fuzz/; with COMPCTL_FUZZ the folder builds the
+# fuzzers instead).
+if(TARGET CLI11::CLI11 AND NOT COMPCTL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 # The MPI evaluator: its own tests run as one job of 3 ranks (rank 0 runs GoogleTest, ranks 1 and 2 evaluate),
 # oversubscribed on machines with fewer cores and allowed as root (CI containers); the program's MPI tests
 # (tests/bench/compctl_mpi_test.cpp) launch mpiexec themselves, the same way.
