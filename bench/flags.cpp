@@ -22,6 +22,17 @@ const char* type_name(FlagType type) {
   return "JSON";
 }
 
+// Text that is not valid UTF-8 could be neither quoted in a message nor written to a result file (JSON strings are
+// UTF-8): refused at once, naming the flag, with the bad bytes shown as U+FFFD.
+void require_utf8(const std::string& flag, const std::string& text) {
+  try {
+    (void)nlohmann::json(text).dump();
+  } catch (const nlohmann::json::type_error&) {
+    throw ConfigError(flag, nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                      "is not valid UTF-8");
+  }
+}
+
 }  // namespace
 
 void Flags::add(CLI::App& command, const std::string& name, FlagType type, const std::string& help) {
@@ -46,14 +57,15 @@ Settings Flags::settings() const {
   settings.reject_unknown(keys_);
   for (const auto& [key, flag] : flags_) {
     if (flag.option->count() == 0) continue;
+    std::string name = key;
+    std::replace(name.begin(), name.end(), '_', '-');
+    require_utf8("--" + name, flag.text);
     if (flag.type == FlagType::text) {
       settings.set_flag(key, flag.text);
       continue;
     }
     // A number's text that is not JSON stays text, so that the reader names the flag and the value it refuses
     // ("must be an integer"); anything else parse_json refuses (too deep, a key twice, 1e999) names the flag.
-    std::string name = key;
-    std::replace(name.begin(), name.end(), '_', '-');
     nlohmann::json value;
     try {
       value = parse_json(flag.text, "--" + name, flag.text);
