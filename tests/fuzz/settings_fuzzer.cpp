@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <compctl/core/json.hpp>
 #include <compctl/core/optimizer_registry.hpp>
@@ -68,7 +69,7 @@ void read(const std::string& header, const std::string& body) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const bool registered = (compctl::register_builtin_optimizers(), true);
   (void)registered;
-  const auto [header, body] = compctl::fuzz::split_first_line(data, size);
-  expect_clean_refusal([&] { read(header, body); });
+  const std::pair<std::string, std::string> input = compctl::fuzz::split_first_line(data, size);
+  expect_clean_refusal([&] { read(input.first, input.second); });
   return 0;
 }
