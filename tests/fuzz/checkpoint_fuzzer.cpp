@@ -1,7 +1,7 @@
 // Fuzz target: the checkpoint files (Checkpoint::open, then the optimiser's load_state as `compctl optimize
 // --resume` restores it: the optimiser and task the checkpoint names, built by the factories). The input is the
-// file's whole text. A state that is accepted must survive its own round trip (save_state, load_state) and, in
-// a few dimensions, give one generation.
+// file's whole text (sealed where checkpoints carry a checksum, see file_text). A state that is accepted must survive
+// its own round trip (save_state, load_state) and, in a few dimensions, give one generation.
 #include <unistd.h>
 
 #include <cstddef>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <compctl/core/checkpoint.hpp>
+#include <compctl/core/json.hpp>
 #include <compctl/core/optimizer_registry.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/registry.hpp>
@@ -32,6 +33,24 @@ const std::string& folder() {
     return pattern;
   }();
   return dir;
+}
+
+// Where the checkpoint carries a checksum (Checkpoint::seal), a mutated input would almost never pass it and reach
+// the readers behind it: an input that is a JSON object is sealed first, with this build's format version, as
+// write() would have written it. Other inputs are written as they are.
+template <class C = compctl::Checkpoint>
+std::string file_text(const std::string& input) {
+  if constexpr (requires(nlohmann::json j) { C::seal(j); }) {
+    try {
+      nlohmann::json j = compctl::parse_json(input, "file", "'fuzz input'");
+      if (j.is_object()) {
+        j["version"] = C::kVersion;
+        return C::seal(std::move(j));
+      }
+    } catch (const compctl::ConfigError&) {
+    }
+  }
+  return input;
 }
 
 void resume(const compctl::Checkpoint& checkpoint) {
@@ -71,8 +90,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const bool registered = (compctl::register_builtin_optimizers(), true);
   (void)registered;
   {
+    const std::string text = file_text(std::string(reinterpret_cast<const char*>(data), size));
     std::ofstream file(folder() + "/" + compctl::Checkpoint::kFileName, std::ios::binary | std::ios::trunc);
-    file.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    file.write(text.data(), static_cast<std::streamsize>(text.size()));
   }
   compctl::fuzz::expect_clean_refusal([] { resume(compctl::Checkpoint::open(folder(), "optimize")); });
   return 0;
