@@ -8,7 +8,7 @@
 #include <string>
 
 #include <compctl/core/json.hpp>
-#include <compctl/tasks/compositional_controller.hpp>
+#include <compctl/tasks/controllers/compositional_controller.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
 

@@ -12,9 +12,9 @@
 #include <compctl/core/optimizer_registry.hpp>
 #include <compctl/core/search_space.hpp>
 #include <compctl/optimizers/registry.hpp>
-#include <compctl/tasks/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/fitting_experiment.hpp>
+#include <compctl/tasks/experiments/snake_experiment.hpp>
 #include <compctl/tasks/registry.hpp>
-#include <compctl/tasks/snake_experiment.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
 #include <compctl/tasks/snake_settings_json.hpp>
 
