@@ -4,8 +4,6 @@
 #include <compctl/core/hash.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/state_log.hpp>
-#include <compctl/core/stop.hpp>
-#include <compctl/studies/output.hpp>
 #include <filesystem>
 #include <fstream>
 
@@ -98,31 +96,6 @@ void CheckpointSession::write_text(const std::string& state_text) {
 }
 
 std::string CheckpointSession::describe() const { return checkpoint_ ? checkpoint_->file() : std::string(); }
-
-void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
-                       const std::function<void()>& work) {
-  run_interruptible(command, out, session, {}, work);
-}
-
-void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
-                       const std::function<void()>& write_partial, const std::function<void()>& work) {
-  try {
-    work();
-  } catch (const Interrupted& e) {
-    const bool partial = write_partial && !out.empty();
-    if (partial) write_partial();
-    if (!out.empty()) end_results(out, command, "interrupted");
-    std::string what = std::string(e.what()) + "; ";
-    if (partial) what += "the finished runs' results are in " + out + "/" + kPartialFile + "; ";
-    if (session.active())
-      what += "checkpoint " + session.describe() + " written, resume with: compctl " + command + " --resume " +
-              session.folder();
-    else
-      what += "no checkpoint (--checkpoint DIR was not given): nothing to resume from, a new run starts over";
-    if (!out.empty()) what += "; " + out + "/" + kStatusFile + " says \"interrupted\"";
-    throw Interrupted(what);
-  }
-}
 
 AppendLog::AppendLog(const std::string& dir, const std::string& file_name)
     : path_((std::filesystem::path(dir) / file_name).string()), hash_(kFnv1aStart) {}

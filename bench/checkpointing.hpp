@@ -77,15 +77,6 @@ class CheckpointSession {
   std::optional<Checkpoint> checkpoint_;
 };
 
-/// Runs work(): a command's evaluations and result files, after begin_results(out). On Interrupted (a stop
-/// request, core/stop.hpp) calls write_partial (when given and out is not "": the results so far, in
-/// OUT/partial.json), marks out "interrupted" and throws Interrupted saying what is on disk and how to go on.
-void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
-                       const std::function<void()>& write_partial, const std::function<void()>& work);
-/// run_interruptible() of a command without partial results.
-void run_interruptible(const std::string& command, const std::string& out, const CheckpointSession& session,
-                       const std::function<void()>& work);
-
 /// An append-only file of text lines next to a checkpoint (DIR/history.jsonl: one generation record a line;
 /// DIR/replay.jsonl: an optimiser's StateLog), so that a checkpoint write costs what is new and not the whole
 /// log, which grows with every generation. The checkpoint records how many lines count and their checksum.

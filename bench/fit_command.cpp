@@ -9,6 +9,7 @@
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
+#include "interruptible.hpp"
 #include "progress.hpp"
 
 namespace compctl::cli {

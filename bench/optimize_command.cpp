@@ -11,6 +11,7 @@
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
+#include "interruptible.hpp"
 #include "problem.hpp"
 #include "progress.hpp"
 

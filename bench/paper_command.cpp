@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "flags.hpp"
+#include "interruptible.hpp"
 #include "paper_checkpoint.hpp"
 
 namespace compctl::cli {

@@ -10,6 +10,7 @@
 #include "checkpointing.hpp"
 #include "commands.hpp"
 #include "flags.hpp"
+#include "interruptible.hpp"
 #include "progress.hpp"
 #include "snake_checkpoint.hpp"
 
