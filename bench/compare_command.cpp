@@ -6,6 +6,7 @@
 #include <compctl/studies/output.hpp>
 #include "checkpointing.hpp"
 #include "commands.hpp"
+#include "compare_checkpoint.hpp"
 #include "flags.hpp"
 #include "interruptible.hpp"
 #include "problem.hpp"
@@ -25,59 +26,6 @@ CompareSpec compare_spec(const Settings& settings) {
   spec.optimizers = settings.names("optimizers", "cma-es");
   spec.optimizer_parameters = settings.object("optimizer_params");
   return spec;
-}
-
-// The checkpoint's state: the finished runs, in order ("done"), and the run under way ("current").
-struct CompareCheckpoint {
-  nlohmann::json done = nlohmann::json::array();
-  nlohmann::json current;
-  std::uint64_t resumed_generation = 0;
-};
-
-void restore(CheckpointSession& session, const ComparePlan& plan, CompareSpec& spec, CompareCheckpoint& state) {
-  session.checkpoint().restore([&](const nlohmann::json& saved) {
-    for (const auto& j : saved.at("done")) {
-      spec.finished.push_back({j.at("optimizer").get<std::string>(), j.at("trial").get<int>(),
-                               j.at("seed").get<std::uint64_t>(), RunResult::from_json(j.at("result"))});
-      state.done.push_back(j);
-    }
-    check_compare_finished(plan, spec.finished);
-    state.current = saved.at("current");
-    if (!state.current.is_null())
-      state.resumed_generation = state.current.at("state").at("run").at("generations").get<std::uint64_t>();
-  });
-}
-
-// Checkpoint writes after the generations that are due and after every run; the resume of the run under way.
-void add_checkpoint_callbacks(CheckpointSession& session, CompareCheckpoint& state, CompareCallbacks& callbacks) {
-  auto key_of = [](const CompareRun& r) {
-    return nlohmann::json{{"optimizer", r.optimizer}, {"trial", r.trial}, {"seed", r.seed}};
-  };
-  callbacks.resume = [&session, &state](const std::string& name, int trial, Optimizer& optimizer) {
-    std::optional<RunResult> resume;
-    if (state.current.is_null()) return resume;
-    session.checkpoint().restore([&](const nlohmann::json&) {
-      if (state.current.at("optimizer") != name || state.current.at("trial") != trial)
-        throw StateError("the run under way is " + state.current.at("optimizer").dump() + " trial " +
-                         state.current.at("trial").dump() + ", expected " + name + " trial " + std::to_string(trial));
-      resume = restore_run_state(state.current.at("state"), optimizer);
-    });
-    return resume;
-  };
-  callbacks.generation = [&session, &state, key_of](const CompareRun& run, const RunResult& so_far,
-                                                    const Optimizer& o) {
-    if (!session.due(so_far.generations) && !(session.active() && so_far.stop_reason == StopReason::interrupted))
-      return;
-    nlohmann::json under_way = key_of(run);
-    under_way["state"] = run_state_json(so_far, o);
-    session.write({{"done", state.done}, {"current", under_way}});
-  };
-  callbacks.finished = [&session, &state, key_of](const CompareRun& run) {
-    nlohmann::json finished = key_of(run);
-    finished["result"] = run.result.to_json();
-    state.done.push_back(finished);  // also without a checkpoint: the partial results of an interruption
-    session.write({{"done", state.done}, {"current", nullptr}});
-  };
 }
 
 struct CompareCommand {
@@ -101,7 +49,7 @@ struct CompareCommand {
     const std::string out = settings.text("out", "");
     session.begin(plan.identity());
     CompareCheckpoint state;
-    if (session.resuming()) restore(session, plan, spec, state);
+    if (session.resuming()) restore_compare(session, plan, spec, state);
     if (!out.empty()) begin_results(out, "compare");
 
     const auto write_partial = [&] {
@@ -118,7 +66,7 @@ struct CompareCommand {
       callbacks.basis = [&](std::uint64_t seed, const nlohmann::json& basis) {
         if (!out.empty()) write_compare_basis(out, seed, basis);
       };
-      add_checkpoint_callbacks(session, state, callbacks);
+      add_compare_checkpoint_callbacks(session, state, callbacks);
       const CompareResult result = compare(spec, *evaluator, callbacks);
 
       const bool figure = !out.empty() && write_compare_files(out, result);

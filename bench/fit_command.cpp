@@ -60,15 +60,27 @@ void run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quie
     session.checkpoint().restore([&](const nlohmann::json& state) { spec.resume = read_fit_checkpoint(spec, state); });
   begin_results(out, "fit");
 
-  run_interruptible("fit", out, session, [&] {
+  // The latest state, also without a checkpoint: an interruption writes its finished trials to partial.json.
+  std::string state;
+  const auto write_partial = [&] {
+    write_output(
+        out, kPartialFile,
+        nlohmann::json{{"command", "fit"},
+                       {"status", "interrupted"},
+                       {"finished_trials", state.empty() ? nlohmann::json::array() : fit_finished_trials(spec, state)}}
+                .dump(1) +
+            "\n");
+  };
+  run_interruptible("fit", out, session, write_partial, [&] {
     Progress progress(quiet);
     FitCallbacks callbacks;
     callbacks.progress = [&](const std::string& text) { progress.update(text); };
     callbacks.line = [&](const std::string& text) { progress.line(text); };
-    if (session.active()) {
-      spec.save_every = session.checkpoint().every();
-      callbacks.checkpoint = [&](const std::string& state) { session.write_text(state); };
-    }
+    if (session.active()) spec.save_every = session.checkpoint().every();
+    callbacks.checkpoint = [&](const std::string& saved) {
+      state = saved;
+      if (session.active()) session.write_text(saved);
+    };
     const FitResult result = fit_study(spec, callbacks);
 
     write_fit_files(out, result);

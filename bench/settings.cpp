@@ -71,6 +71,15 @@ std::int64_t Settings::integer(const std::string& key, std::int64_t fallback, st
   return x;
 }
 
+std::optional<std::string> Settings::text(const std::string& key) const {
+  return has(key) ? std::optional<std::string>(text(key, "")) : std::nullopt;
+}
+
+void Settings::refuse(std::initializer_list<const char*> keys, const std::string& why) const {
+  for (const char* key : keys)
+    if (has(key)) throw ConfigError(source(key), values_.at(key).dump(), why);
+}
+
 std::optional<double> Settings::number(const std::string& key) const {
   if (!has(key) || values_.at(key).is_null()) return std::nullopt;
   const auto& v = values_.at(key);

@@ -23,6 +23,8 @@ class Settings {
 
   bool has(const std::string& key) const { return values_.contains(key); }
   std::string text(const std::string& key, const std::string& fallback) const;
+  /// The text, or none when key is absent.
+  std::optional<std::string> text(const std::string& key) const;
   /// An integer in [min, max]. Throws ConfigError naming the source otherwise.
   std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
   std::optional<double> number(const std::string& key) const;
@@ -33,6 +35,9 @@ class Settings {
   std::vector<std::string> list(const std::string& key, const std::string& fallback) const;
   /// A list of names, each at most once (a repeated optimiser, scenario or style would be run twice).
   std::vector<std::string> names(const std::string& key, const std::string& fallback) const;
+
+  /// Throws ConfigError for the first of keys given; why says what it is for ("is for --play").
+  void refuse(std::initializer_list<const char*> keys, const std::string& why) const;
 
   /// "--max-evals" or "FILE: max_evals": where a value came from, for messages.
   std::string source(const std::string& key) const;

@@ -1,5 +1,6 @@
 #include "rbm_es.hpp"
 
+#include "detail/rbm_memory.hpp"
 #include "detail/state_checks.hpp"
 
 #include <algorithm>
@@ -83,7 +84,8 @@ nlohmann::json RbmEsParameters::to_json() const { return fields_to_json(*this); 
 // ---- the optimiser ----
 
 namespace {
-GaussianBernoulliRbmConfig rbm_config(Eigen::Index dimension, const RbmEsParameters& p) {
+GaussianBernoulliRbmConfig rbm_config(Eigen::Index dimension, const RbmEsParameters& p, RbmEsVariant v) {
+  detail::require_rbm_es_memory(dimension, p.hidden, p.offspring, variant_name(v));
   GaussianBernoulliRbmConfig c;
   c.visible = static_cast<int>(dimension);
   c.hidden = p.hidden;
@@ -103,7 +105,7 @@ RbmEs::RbmEs(SearchSpace space, RbmEsParameters parameters, std::uint64_t seed, 
     : Optimizer(std::move(space), seed),
       parameters_(validated(parameters, variant)),
       variant_(variant),
-      rbm_(rbm_config(this->space().dimension(), parameters_)) {
+      rbm_(rbm_config(this->space().dimension(), parameters_, variant)) {
   const SearchSpace& s = this->space();
   centre_ = 0.5 * (s.init_lower + s.init_upper);
   half_width_ = 0.5 * (s.init_upper - s.init_lower);

@@ -1,5 +1,6 @@
 #include "rbm_es_adaptive.hpp"
 
+#include "detail/rbm_memory.hpp"
 #include "detail/state_checks.hpp"
 
 #include <algorithm>
@@ -74,6 +75,8 @@ const RbmEsAdaptiveParameters& validated(const RbmEsAdaptiveParameters& p) {
 }
 
 GaussianBernoulliRbmConfig rbm_config(Eigen::Index dimension, const RbmEsAdaptiveParameters& p) {
+  // offspring 0: the default, 4 + 3 ln(dimension), small.
+  detail::require_rbm_es_memory(dimension, p.hidden, p.offspring, kName);
   GaussianBernoulliRbmConfig c;
   c.visible = static_cast<int>(dimension);
   c.hidden = p.hidden;

@@ -59,9 +59,8 @@ void check_optimizer_names(const CompareSpec& spec) {
   for (const auto& [key, value] : spec.optimizer_parameters.items())
     if (std::find(spec.optimizers.begin(), spec.optimizers.end(), key) == spec.optimizers.end())
       throw ConfigError("optimizer_params." + key, value.dump(),
-                        "is not an optimiser compared here (" + listed +
-                            "); the parameters are keyed by name, e.g. "
-                            "{\"cma-es\": {\"popsize\": 20}}");
+                        "is not an optimiser compared here (" + listed + ")" + did_you_mean(key, spec.optimizers) +
+                            "; the parameters are keyed by name, e.g. {\"cma-es\": {\"popsize\": 20}}");
 }
 
 nlohmann::json parameters_of(const CompareSpec& spec, const std::string& name) {

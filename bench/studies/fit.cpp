@@ -176,6 +176,14 @@ FitTrialStates read_fit_checkpoint(const FitSpec& spec, const nlohmann::json& st
   return resume;
 }
 
+nlohmann::json fit_finished_trials(const FitSpec& spec, const std::string& state) {
+  nlohmann::json trials = nlohmann::json::array();
+  for (const auto& [scenario, states] : read_fit_checkpoint(spec, nlohmann::json::parse(state)))
+    for (const auto& trial : states)
+      if (trial && trial->finished) trials.push_back(trial->done.to_json());
+  return trials;
+}
+
 FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks) {
   check_fit_spec(spec);
   FitResult result;

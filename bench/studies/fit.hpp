@@ -67,6 +67,9 @@ struct FitCallbacks {
 void check_fit_spec(const FitSpec& spec);
 /// Reads a state that FitCallbacks::checkpoint wrote, for FitSpec::resume. Throws StateError or a JSON error.
 FitTrialStates read_fit_checkpoint(const FitSpec& spec, const nlohmann::json& state);
+/// The trials that a state FitCallbacks::checkpoint wrote has finished, as fit.json lists trials: an interrupted
+/// study's partial results. Throws StateError or a JSON error.
+nlohmann::json fit_finished_trials(const FitSpec& spec, const std::string& state);
 /// Runs the study (check_fit_spec() first): the same bits for the same spec, whatever spec.threads.
 FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks = {});
 /// Creates dir and writes dir/fit.json (with "build"), fit.csv, summary.txt and the figures' data, scripts and PNGs.

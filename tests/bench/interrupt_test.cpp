@@ -160,12 +160,17 @@ TEST(InterruptCli, SigintWithoutCheckpointExits130AndMarksTheFolderInterrupted) 
     EXPECT_EQ(status_of(out), "interrupted");
     EXPECT_FALSE(fs::exists(out / results));
     EXPECT_TRUE(debris(out).empty());
-    if (command == kCompare) {
-      // The results so far: the finished runs (those before the one under way), each with its whole record.
-      const json partial = read_json(out / "partial.json");
-      EXPECT_EQ(partial.at("status"), "interrupted");
+    // The results so far: compare's finished runs (those before the one under way), each with its whole record;
+    // fit's finished trials, each with every task.
+    const json partial = read_json(out / "partial.json");
+    EXPECT_EQ(partial.at("status"), "interrupted");
+    if (command == kCompare)
       for (const auto& run : partial.at("finished_runs")) EXPECT_NE(run.at("result").at("stop_reason"), "none");
-    }
+    else
+      for (const auto& trial : partial.at("finished_trials")) {
+        EXPECT_EQ(trial.at("scenario"), "scratch");
+        EXPECT_FALSE(trial.at("tasks").empty());
+      }
     fs::remove_all(out);
   }
 }
