@@ -30,6 +30,7 @@ using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::without_timings;
 using nlohmann::json;
 
 // Starts compctl in the background; exec replaces the shell, so the pid is compctl's own.
@@ -43,17 +44,6 @@ pid_t start_compctl(const std::string& arguments) {
 
 fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_checkpoint_cli", name); }
 
-// The results without their wall times (every "seconds" and "seconds_median" member, wherever it is).
-json without_timings(json j) {
-  if (j.is_object()) {
-    j.erase("seconds");
-    j.erase("seconds_median");
-    for (auto& [key, value] : j.items()) value = without_timings(value);
-  } else if (j.is_array()) {
-    for (auto& value : j) value = without_timings(value);
-  }
-  return j;
-}
 
 struct KillCase {
   std::string command;  // "optimize --task ... " (everything but --out, --checkpoint, --quiet)

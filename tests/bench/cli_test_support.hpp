@@ -51,4 +51,16 @@ inline std::string read_text(const std::filesystem::path& path) {
 /// The file parsed as JSON. Throws nlohmann::json::parse_error when it is not JSON (or cannot be read).
 inline nlohmann::json read_json(const std::filesystem::path& path) { return nlohmann::json::parse(read_text(path)); }
 
+/// The results without their wall times (every "seconds" and "seconds_median" member, wherever it is).
+inline nlohmann::json without_timings(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("seconds");
+    j.erase("seconds_median");
+    for (auto& [key, value] : j.items()) value = without_timings(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_timings(value);
+  }
+  return j;
+}
+
 }  // namespace compctl_cli_test

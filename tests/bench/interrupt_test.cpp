@@ -28,21 +28,11 @@ using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::without_timings;
 using nlohmann::json;
 
 fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_interrupt_cli", name); }
 
-// The results without their wall times (every "seconds" and "seconds_median" member, wherever it is).
-json without_timings(json j) {
-  if (j.is_object()) {
-    j.erase("seconds");
-    j.erase("seconds_median");
-    for (auto& [key, value] : j.items()) value = without_timings(value);
-  } else if (j.is_array()) {
-    for (auto& value : j) value = without_timings(value);
-  }
-  return j;
-}
 
 // Names in dir that hold ".tmp" (write_file_atomically()'s temporaries) or the probe of prepare_output_folder().
 std::vector<std::string> debris(const fs::path& dir) {
