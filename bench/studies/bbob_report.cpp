@@ -130,6 +130,60 @@ std::string art_table(const BbobSpec& spec, const BbobResult& result, const std:
   return md.str();
 }
 
+// Known facts to read our numbers against: what published BBOB results say an optimiser does on a problem
+// set, within a budget. CMA-ES with restarts (IPOP and BIPOP, BBOB-2009/2010 workshops) solves these
+// functions to 1e-8 in 20-D on all instances within 1e4 x n evaluations.
+struct Anchor {
+  std::vector<std::string> optimizers;  ///< ours that the fact is about
+  int dimension;
+  double min_budget_multiplier;  ///< the fact holds at this budget or more
+  std::vector<int> functions;
+  const char* fact;
+};
+
+const std::vector<Anchor>& anchors() {
+  static const std::vector<Anchor> list = {
+      {{"cma-es", "bipop-cma-es"},
+       20,
+       1e4,
+       {1, 2, 5, 8, 9, 10, 11, 12, 14},
+       "CMA-ES with restarts solves f1, f2, f5, f8, f9, f10, f11, f12 and f14 to 1e-8 on every instance within "
+       "1e4 x n evaluations (the BBOB-2009/2010 results of IPOP- and BIPOP-CMA-ES)"},
+  };
+  return list;
+}
+
+// The anchors that apply to this campaign, each fact once and then our runs beside it; empty when none applies.
+std::string anchor_table(const BbobSpec& spec, const BbobResult& result) {
+  const std::size_t final_target = bbob_targets().size() - 1;
+  std::ostringstream md;
+  for (const Anchor& anchor : anchors()) {
+    if (spec.budget_multiplier < anchor.min_budget_multiplier ||
+        std::find(spec.dimensions.begin(), spec.dimensions.end(), anchor.dimension) == spec.dimensions.end())
+      continue;
+    std::ostringstream rows;
+    for (const auto& o : spec.optimizers) {
+      if (std::find(anchor.optimizers.begin(), anchor.optimizers.end(), o) == anchor.optimizers.end()) continue;
+      for (int f : anchor.functions) {
+        int solved = 0, runs = 0;
+        for (const auto& r : result.runs)
+          if (r.optimizer == o && r.function == f && r.dimension == anchor.dimension) {
+            ++runs;
+            solved += r.hits[final_target] > 0 ? 1 : 0;
+          }
+        if (runs > 0)
+          rows << "| " << o << " | f" << f << " " << BbobFunction::name_of(f) << " | " << solved << "/" << runs << " | "
+               << (solved == runs ? "agrees" : "**differs**") << " |\n";
+      }
+    }
+    if (!rows.str().empty())
+      md << "Known, in " << anchor.dimension << "-D: " << anchor.fact << ".\n\n| optimiser | function | "
+         << "ours: solved to 1e-8 | |\n|---|---|---|---|\n"
+         << rows.str() << "\n";
+  }
+  return md.str().empty() ? "" : "## Anchors: published facts beside our runs\n\n" + md.str();
+}
+
 }  // namespace
 
 std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResult& result, const std::string& dir) {
@@ -160,6 +214,7 @@ std::vector<std::string> write_bbob_report(const BbobSpec& spec, const BbobResul
   }
   md << art_table(spec, result, dir);
   md << "\naRT.csv has the same table in evaluations, and aRT to 1e-1.\n\n"
+     << anchor_table(spec, result)
      << "## COCO's format\n\nEach optimiser's folder holds `bbobexp_f<F>.info` and "
         "`data_f<F>/bbobexp_f<F>_DIM<D>.{dat,tdat,rdat}` "
         "as COCO's bbob logger writes them, under coco/; on a machine with cocopp: `python -m cocopp "
