@@ -10,6 +10,7 @@
 #include <compctl/studies/bbob.hpp>
 #include "commands.hpp"
 #include "flags.hpp"
+#include "problem.hpp"
 #include "progress.hpp"
 
 namespace compctl::cli {
@@ -63,15 +64,19 @@ struct BbobCommand {
     spec.out = settings.text("out", "results/bbob");
     spec.resume = resume;
     spec.validate();
+    const std::unique_ptr<UnitExecutor> executor = resolve_unit_executor(settings);
 
     begin_results(spec.out, "bbob");
 
     Progress progress(quiet);
     BbobResult result;
     try {
-      result = run_bbob(spec, [&](int done, int total) {
-        progress.update("bbob: " + std::to_string(done) + "/" + std::to_string(total) + " problems");
-      });
+      result = run_bbob(
+          spec,
+          [&](int done, int total) {
+            progress.update("bbob: " + std::to_string(done) + "/" + std::to_string(total) + " problems");
+          },
+          executor.get());
     } catch (const Interrupted& e) {
       end_results(spec.out, "bbob", "interrupted");
       throw Interrupted(std::string(e.what()) + "; " + spec.out + "/" + kStatusFile + " says \"interrupted\"");
@@ -108,6 +113,9 @@ void add_bbob_command(CLI::App& app) {
   state->flags.add(*command, "seed", FlagType::integer, "seed of every problem's restarts, default 1");
   state->flags.add(*command, "threads", FlagType::integer,
                    "problems run in parallel, default 2 (results do not depend on it)");
+  state->flags.add(*command, "evaluator", FlagType::text,
+                   "openmp (problems on --threads threads) or mpi (under mpiexec: problems on ranks 1..K-1, one "
+                   "each at a time), default openmp");
   state->flags.add(*command, "out", FlagType::text, "results folder, default results/bbob");
   add_config_flag(*command, state->flags);
   command->add_flag("--resume", state->resume, "keep the problems finished by an earlier run into --out, run the rest");

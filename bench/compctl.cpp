@@ -14,6 +14,7 @@
 #ifdef COMPCTL_HAVE_MPI
 #include <compctl/core/mpi_evaluator.hpp>
 #include <compctl/core/mpi_session.hpp>
+#include <compctl/studies/units.hpp>
 #include <compctl/tasks/registry.hpp>
 #endif
 
@@ -82,11 +83,12 @@ int main(int argc, char** argv) {
   compctl::register_builtin_optimizers();
   install_stop_handlers();
 #ifdef COMPCTL_HAVE_MPI
-  // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations
-  // (--evaluator mpi) until rank 0 is done, then exit with its exit code.
+  // Under mpiexec or srun, rank 0 runs the command and the other ranks serve its evaluations and the studies'
+  // units (--evaluator mpi) until rank 0 is done, then exit with its exit code.
   if (compctl::MpiSession::launched_by_mpi()) {
     compctl::MpiSession session;
-    if (session.rank() > 0) return compctl::serve_evaluations(session, compctl::task_from_description);
+    if (session.rank() > 0)
+      return compctl::serve_evaluations(session, compctl::task_from_description, compctl::run_study_unit);
     const int code = run_command(argc, argv);
     if (session.size() > 1 && !session.evaluators_created())
       std::fprintf(

@@ -8,38 +8,58 @@
 
 #ifdef COMPCTL_HAVE_MPI
 #include <compctl/core/mpi_evaluator.hpp>
+#include <compctl/core/mpi_units.hpp>
 #endif
 
 namespace compctl::cli {
 namespace {
 
-// "mpi": rank 0's end of the workers started in main(). --threads counts threads per worker rank, 1 unless
-// given: one rank per core is how MPI jobs are usually laid out.
-std::unique_ptr<Evaluator> make_mpi_evaluator(const Settings& settings, int threads) {
 #ifdef COMPCTL_HAVE_MPI
+// The session main() started under an MPI launcher, with at least one rank besides 0.
+MpiSession& mpi_session(const Settings& settings) {
   MpiSession* session = MpiSession::current();
   if (!session)
     throw ConfigError(
         settings.source("evaluator"), "'mpi'",
-        "needs an MPI launch: mpiexec -n K compctl ... (or srun), K >= 2; rank 0 optimises, the others evaluate");
+        "needs an MPI launch: mpiexec -n K compctl ... (or srun), K >= 2; rank 0 leads, the others evaluate");
   if (session->size() < 2)
     throw ConfigError(settings.source("evaluator"), "'mpi'",
-                      "needs at least 2 MPI ranks (rank 0 optimises, the others evaluate), got " +
+                      "needs at least 2 MPI ranks (rank 0 leads, the others evaluate), got " +
                           std::to_string(session->size()) + "; launch with mpiexec -n K, K >= 2");
-  MpiEvaluatorSettings mpi;
-  mpi.threads = threads;
-  if (const char* timeout = std::getenv("COMPCTL_MPI_TIMEOUT")) {
-    char* end = nullptr;
-    mpi.timeout_seconds = std::strtod(timeout, &end);
-    if (end == timeout || *end != '\0' || !(mpi.timeout_seconds > 0.0) || !std::isfinite(mpi.timeout_seconds))
-      throw ConfigError("COMPCTL_MPI_TIMEOUT", std::string("'") + timeout + "'", "must be a number of seconds > 0");
-  }
-  return std::make_unique<MpiEvaluator>(*session, mpi);
-#else
-  (void)threads;
+  return *session;
+}
+
+// COMPCTL_MPI_TIMEOUT: seconds a silent rank may hold work before the run ends; 0 (unset): none.
+double mpi_timeout() {
+  const char* timeout = std::getenv("COMPCTL_MPI_TIMEOUT");
+  if (!timeout) return 0.0;
+  char* end = nullptr;
+  const double seconds = std::strtod(timeout, &end);
+  if (end == timeout || *end != '\0' || !(seconds > 0.0) || !std::isfinite(seconds))
+    throw ConfigError("COMPCTL_MPI_TIMEOUT", std::string("'") + timeout + "'", "must be a number of seconds > 0");
+  return seconds;
+}
+#endif
+
+#ifndef COMPCTL_HAVE_MPI
+[[noreturn]] void no_mpi(const Settings& settings) {
   throw ConfigError(
       settings.source("evaluator"), "'mpi'",
       "this compctl was built without MPI; reconfigure with -DCOMPCTL_WITH_MPI=ON (needs libopenmpi-dev)");
+}
+#endif
+
+// "mpi": rank 0's end of the workers started in main(). --threads counts threads per worker rank, 1 unless
+// given: one rank per core is how MPI jobs are usually laid out.
+std::unique_ptr<Evaluator> make_mpi_evaluator(const Settings& settings, int threads) {
+#ifdef COMPCTL_HAVE_MPI
+  MpiEvaluatorSettings mpi;
+  mpi.threads = threads;
+  mpi.timeout_seconds = mpi_timeout();
+  return std::make_unique<MpiEvaluator>(mpi_session(settings), mpi);
+#else
+  (void)threads;
+  no_mpi(settings);
 #endif
 }
 
@@ -62,6 +82,17 @@ std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings) {
   const std::string name = settings.text("evaluator", "openmp");
   if (name == "mpi") return make_mpi_evaluator(settings, settings.has("threads") ? threads : 1);
   return make_evaluator(name, threads);
+}
+
+std::unique_ptr<UnitExecutor> resolve_unit_executor(const Settings& settings) {
+  const std::string name = settings.text("evaluator", "openmp");
+  if (name == "openmp" || name == "serial") return nullptr;
+  if (name != "mpi") throw ConfigError(settings.source("evaluator"), "'" + name + "'", "must be serial, openmp or mpi");
+#ifdef COMPCTL_HAVE_MPI
+  return std::make_unique<MpiUnitExecutor>(mpi_session(settings), mpi_timeout());
+#else
+  no_mpi(settings);
+#endif
 }
 
 Budget resolve_budget(const Settings& settings, std::uint64_t default_evals) {

@@ -9,6 +9,7 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/core/task.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/tasks/task_family.hpp>
 
 #include "flags.hpp"
@@ -23,6 +24,9 @@ std::unique_ptr<Task> resolve_task(const Settings& settings);
 std::unique_ptr<TaskFamily> resolve_task_family(const Settings& settings);
 /// Builds the evaluator from "evaluator" (default openmp) and "threads" (default 2).
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings);
+/// Where a study's units run, from "evaluator": null for serial and openmp (the study's own threads), the MPI
+/// ranks for mpi.
+std::unique_ptr<UnitExecutor> resolve_unit_executor(const Settings& settings);
 /// The budget from "max_evals", "max_generations", "target", "max_seconds"; default_evals applies when
 /// none of them is set.
 Budget resolve_budget(const Settings& settings, std::uint64_t default_evals);

@@ -7,7 +7,7 @@ get_target_property(core_sources compctl_core SOURCES)
 list(FILTER core_sources EXCLUDE REGEX "/mpi_[a-z_]*\\.cpp$")
 set_property(TARGET compctl_core PROPERTY SOURCES ${core_sources})
 if(COMPCTL_WITH_MPI)
-  add_library(compctl_mpi mpi_evaluator.cpp mpi_session.cpp)
+  add_library(compctl_mpi mpi_evaluator.cpp mpi_session.cpp mpi_units.cpp)
   add_library(compctl::mpi ALIAS compctl_mpi)
   set_target_properties(compctl_mpi PROPERTIES EXPORT_NAME mpi)
   # <mpi.h> is in the MPI headers' includes, so MPI is public here.

@@ -13,15 +13,14 @@
 #include <list>
 #include <thread>
 
+#include "detail/mpi_protocol.hpp"
 #include "error.hpp"
+#include "units.hpp"
 
 namespace compctl {
+using namespace mpi_protocol;
 namespace {
 
-// The protocol. Rank 0 -> worker: kTask (serial + description), kWork (a chunk of candidates), kStop (exit
-// code). Worker -> rank 0: kResult (the chunk's fitnesses, or the failure). Between two ranks MPI keeps
-// the order of messages, so a worker always holds the task of a chunk before the chunk arrives.
-enum Tag : int { kTask = 7101, kWork = 7102, kStop = 7103, kResult = 7104 };
 enum Status : std::uint64_t { kOk = 0, kCandidateFailed = 1, kTaskUnavailable = 2 };
 
 constexpr std::uint64_t kNoIndex = std::numeric_limits<std::uint64_t>::max();
@@ -31,103 +30,6 @@ constexpr int kDepth = 2;
 // least kChunksPerWorker chunks per worker for the queue to balance uneven episodes.
 constexpr double kTargetChunkSeconds = 1e-3;
 constexpr std::size_t kChunksPerWorker = 4;
-// Waiting: a short spin of probes and yields (cheap when another process wants the core), then sleeps
-// doubling up to a limit, so that idle ranks of an oversubscribed node leave the cores to the busy ones.
-// Every probe drives MPI's progress engine (a few microseconds of CPU), so the spin is short and rank 0
-// sleeps longer when chunks are long: up to an eighth of a chunk's expected time, which delays only the
-// last results of a batch (the workers hold the next chunk already).
-constexpr auto kSpin = std::chrono::microseconds(100);
-constexpr int kRankZeroMinSleepMicroseconds = 100;
-constexpr int kRankZeroMaxSleepMicroseconds = 1000;
-constexpr int kWorkerMaxSleepMicroseconds = 200;
-
-using Clock = std::chrono::steady_clock;
-
-class Backoff {
- public:
-  explicit Backoff(int max_sleep_us) : max_sleep_us_(max_sleep_us) {}
-  void reset() { sleeps_ = -1; }
-  void wait() {
-    if (sleeps_ < 0) {
-      spin_end_ = Clock::now() + kSpin;
-      sleeps_ = 0;
-    }
-    if (sleeps_ == 0 && Clock::now() < spin_end_) {
-      std::this_thread::yield();
-      return;
-    }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::min(max_sleep_us_, 1 << std::min(sleeps_, 20))));
-    ++sleeps_;
-  }
-
- private:
-  int max_sleep_us_;
-  int sleeps_ = -1;  // -1: the wait has not started
-  Clock::time_point spin_end_;
-};
-
-// Byte buffers: fixed-size values copied in and out, so that a message is one MPI_BYTE transfer.
-class Writer {
- public:
-  template <class T>
-  void put(const T& value) {
-    const auto* p = reinterpret_cast<const char*>(&value);
-    bytes_.insert(bytes_.end(), p, p + sizeof(T));
-  }
-  void put_doubles(const double* values, std::size_t n) {
-    const auto* p = reinterpret_cast<const char*>(values);
-    bytes_.insert(bytes_.end(), p, p + n * sizeof(double));
-  }
-  void put_text(const std::string& text) { bytes_.insert(bytes_.end(), text.begin(), text.end()); }
-  std::vector<char>& bytes() { return bytes_; }
-
- private:
-  std::vector<char> bytes_;
-};
-
-class Reader {
- public:
-  explicit Reader(const std::vector<char>& bytes) : bytes_(bytes) {}
-  template <class T>
-  T get() {
-    T value;
-    need(sizeof(T));
-    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return value;
-  }
-  void get_doubles(double* out, std::size_t n) {
-    need(n * sizeof(double));
-    std::memcpy(out, bytes_.data() + at_, n * sizeof(double));
-    at_ += n * sizeof(double);
-  }
-  std::string rest() {
-    std::string text(bytes_.begin() + static_cast<std::ptrdiff_t>(at_), bytes_.end());
-    at_ = bytes_.size();
-    return text;
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (at_ + n > bytes_.size()) throw std::runtime_error("MPI evaluator: truncated message");
-  }
-  const std::vector<char>& bytes_;
-  std::size_t at_ = 0;
-};
-
-std::string mpi_error_text(int code) {
-  char text[MPI_MAX_ERROR_STRING];
-  int length = 0;
-  MPI_Error_string(code, text, &length);
-  return std::string(text, static_cast<std::size_t>(length));
-}
-
-std::string seconds_text(double seconds) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", seconds);
-  return text;
-}
-
 // Every task description that is sent gets a number of its own, across evaluators, so that a worker
 // never mistakes one task for another.
 std::uint64_t next_task_serial() {
@@ -231,6 +133,25 @@ std::vector<char> evaluate_chunk(WorkerTask& current, const std::vector<char>& b
   out.put(total_seconds);
   out.put_doubles(fitness.data(), fitness.size());
   if (failed < count) out.put_text(exception_message(errors[failed]));
+  return std::move(out.bytes());
+}
+
+// One unit of a study (MpiUnitExecutor): index, then its outcome (UnitStatus and the result or the message).
+std::vector<char> run_unit_message(const std::vector<char>& bytes, const UnitRunner& runner, int rank) {
+  Reader in(bytes);
+  const auto index = in.get<std::uint64_t>();
+  UnitOutcome outcome;
+  if (!runner) {
+    outcome.error = "MPI rank " + std::to_string(rank) + " has no runner for a study's units (serve_evaluations)";
+  } else {
+    outcome = compctl::run_unit(runner, nlohmann::json::parse(in.rest()));
+  }
+  Writer out;
+  out.put(index);
+  out.put(static_cast<std::uint64_t>(outcome.interrupted     ? kUnitInterrupted
+                                     : outcome.error.empty() ? kUnitOk
+                                                             : kUnitFailed));
+  out.put_text(outcome.error.empty() ? outcome.result.dump() : outcome.error);
   return std::move(out.bytes());
 }
 
@@ -459,7 +380,7 @@ std::vector<double> MpiEvaluator::evaluate(const Task& task, const Population& c
   return fitness;
 }
 
-int serve_evaluations(MpiSession& session, const TaskBuilder& build) {
+int serve_evaluations(MpiSession& session, const TaskBuilder& build, const UnitRunner& run_unit) {
   if (session.rank() == 0) throw std::logic_error("serve_evaluations: rank 0 runs the program; the others serve");
   const MPI_Comm comm = session.communicator();
   const int rank = session.rank();
@@ -500,6 +421,12 @@ int serve_evaluations(MpiSession& session, const TaskBuilder& build) {
         case kWork: {
           std::vector<char> reply = evaluate_chunk(current, bytes, rank);
           rc = MPI_Send(reply.data(), static_cast<int>(reply.size()), MPI_BYTE, 0, kResult, comm);
+          if (rc != MPI_SUCCESS) return fail("MPI send", rc);
+          break;
+        }
+        case kUnit: {
+          std::vector<char> reply = run_unit_message(bytes, run_unit, rank);
+          rc = MPI_Send(reply.data(), static_cast<int>(reply.size()), MPI_BYTE, 0, kUnitResult, comm);
           if (rc != MPI_SUCCESS) return fail("MPI send", rc);
           break;
         }

@@ -13,6 +13,7 @@
 #include "evaluator.hpp"
 #include "mpi_session.hpp"
 #include "task.hpp"
+#include "units.hpp"
 
 namespace compctl {
 
@@ -83,10 +84,11 @@ class MpiEvaluator final : public Evaluator {
 };
 
 /// The loop of ranks 1..K-1: receives tasks (rebuilt with build and kept until the description changes)
-/// and candidates, returns fitnesses, until rank 0 calls stop_evaluation_workers. Returns the exit code rank
+/// and candidates, returns fitnesses, and runs a study's units with run_unit (MpiUnitExecutor, mpi_units.hpp),
+/// until rank 0 calls stop_evaluation_workers. Returns the exit code rank
 /// 0 sent with the stop, or 1 after an MPI failure (the session is then marked broken). Throws
 /// std::logic_error on rank 0.
-int serve_evaluations(MpiSession& session, const TaskBuilder& build);
+int serve_evaluations(MpiSession& session, const TaskBuilder& build, const UnitRunner& run_unit = {});
 
 /// Rank 0: ends every worker's serve_evaluations with exit_code and marks the session finished. Does
 /// nothing on a broken session (its destructor aborts the job). Throws std::logic_error on another rank.

@@ -17,6 +17,7 @@
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
 #include <compctl/core/stop.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/bbob_task.hpp>
 
@@ -180,23 +181,31 @@ struct ProblemOutput {
   nlohmann::json to_json() const {
     return {{"run", run.to_json()}, {"dat", dat}, {"tdat", tdat}, {"rdat", rdat}, {"info", info_entry}};
   }
+  static ProblemOutput from_json(const nlohmann::json& j) {
+    return {BbobRun::from_json(j.at("run")), j.at("dat").get<std::string>(), j.at("tdat").get<std::string>(),
+            j.at("rdat").get<std::string>(), j.at("info").get<std::string>()};
+  }
 };
 
-ProblemOutput run_problem(const BbobSpec& spec, const std::string& optimizer, int function, int dimension,
-                          int instance) {
+// One problem with all its restarts; unit: what bbob_unit() writes.
+ProblemOutput run_problem(const nlohmann::json& unit) {
+  const auto optimizer = unit.at("optimizer").get<std::string>();
+  const int function = unit.at("function").get<int>(), dimension = unit.at("dimension").get<int>(),
+            instance = unit.at("instance").get<int>();
   const BbobTask base(function, dimension, instance);
   const double f_opt = base.problem().f_opt();
-  const auto budget = static_cast<std::uint64_t>(std::llround(spec.budget_multiplier * dimension));
+  const auto budget = static_cast<std::uint64_t>(std::llround(unit.at("budget_multiplier").get<double>() * dimension));
   CocoLog log(f_opt, dimension, budget);
   const LoggedTask task(base, log);
   SerialEvaluator evaluator;
-  const nlohmann::json params = spec.optimizer_params.value(optimizer, nlohmann::json::object());
+  const nlohmann::json& params = unit.at("optimizer_params");
   const std::uint64_t problem_key =
       (static_cast<std::uint64_t>(function) * 100 + static_cast<std::uint64_t>(dimension)) * 100000 +
       static_cast<std::uint64_t>(instance);
   int started = 0;
   while (!log.exhausted() && !log.solved()) {
-    const std::uint64_t seed = Rng::stream(spec.seed, problem_key, static_cast<std::uint64_t>(started)).next();
+    const std::uint64_t seed =
+        Rng::stream(unit.at("seed").get<std::uint64_t>(), problem_key, static_cast<std::uint64_t>(started)).next();
     auto opt = make_optimizer(optimizer, task.search_space(), params, seed);
     RunOptions options;
     options.budget.max_evaluations = budget - log.evaluations();
@@ -246,47 +255,57 @@ std::vector<Job> jobs_of(const BbobSpec& spec) {
   return jobs;
 }
 
+// A problem as a unit of work (core/units.hpp): everything run_problem needs, so that it runs the same anywhere.
+nlohmann::json bbob_unit(const BbobSpec& spec, const Job& job) {
+  return {{"kind", "bbob-problem"},
+          {"optimizer", job.optimizer},
+          {"optimizer_params", spec.optimizer_params.value(job.optimizer, nlohmann::json::object())},
+          {"function", job.function},
+          {"dimension", job.dimension},
+          {"instance", job.instance},
+          {"budget_multiplier", spec.budget_multiplier},
+          {"seed", spec.seed}};
+}
+
 // A resume: the problems whose part files an earlier run left in out are taken from them.
 void read_finished_parts(const BbobSpec& spec, const std::vector<Job>& jobs, std::vector<ProblemOutput>& outputs,
                          std::vector<char>& resumed) {
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const std::string path = part_path(spec, jobs[k]);
     if (!std::filesystem::exists(path)) continue;
-    const auto j = read_json_file(path);
-    outputs[k] = {BbobRun::from_json(j.at("run")), j.at("dat").get<std::string>(), j.at("tdat").get<std::string>(),
-                  j.at("rdat").get<std::string>(), j.at("info").get<std::string>()};
+    outputs[k] = ProblemOutput::from_json(read_json_file(path));
     resumed[k] = 1;
   }
 }
 
-// Runs the problems not resumed, in parallel, each saved to its part file as it ends; the first failure (in job
+// Runs the problems not resumed on executor, each saved to its part file as it ends; the first failure (in job
 // order) is thrown once all have ended. After a stop request (core/stop.hpp) no problem begins, the ones under
 // way end at their next generation without a part file (a resume runs them again), and Interrupted is thrown.
 void run_open_jobs(const BbobSpec& spec, const std::vector<Job>& jobs, const std::vector<char>& resumed,
-                   std::vector<ProblemOutput>& outputs, const std::function<void(int, int)>& progress) {
+                   std::vector<ProblemOutput>& outputs, UnitExecutor& executor,
+                   const std::function<void(int, int)>& progress) {
+  std::vector<nlohmann::json> units;
+  std::vector<std::size_t> job_of;  // units[u] is jobs[job_of[u]]
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!resumed[k]) {
+      units.push_back(bbob_unit(spec, jobs[k]));
+      job_of.push_back(k);
+    }
   std::vector<std::string> errors(jobs.size());
-  int done = 0;
   const int total = static_cast<int>(jobs.size());
-  // Problems are independent and each one's seeds depend on the problem alone, so the schedule does not
-  // change a single bit of the results.
-#pragma omp parallel for num_threads(spec.threads) schedule(dynamic, 1)
-  for (std::size_t k = 0; k < jobs.size(); ++k) {
-    if (!resumed[k] && !stop_requested()) {
-      try {
-        outputs[k] = run_problem(spec, jobs[k].optimizer, jobs[k].function, jobs[k].dimension, jobs[k].instance);
-        write_file_atomically(part_path(spec, jobs[k]), outputs[k].to_json().dump());
-      } catch (const Interrupted&) {
-        // Stopped at a generation boundary: no part file, so that a resume runs the problem whole.
-      } catch (const std::exception& e) {
-        errors[k] = e.what();
-      }
+  int done = total - static_cast<int>(units.size());
+  // Problems are independent and each one's seeds depend on the problem alone, so where and in what order they
+  // run does not change a single bit of the results.
+  executor.run(units, [&](std::size_t u, UnitOutcome& outcome) {
+    const std::size_t k = job_of[u];
+    if (!outcome.error.empty()) errors[k] = outcome.error;
+    if (outcome.error.empty() && !outcome.interrupted) {
+      outputs[k] = ProblemOutput::from_json(outcome.result);
+      write_file_atomically(part_path(spec, jobs[k]), outcome.result.dump());
     }
-#pragma omp critical(bbob_progress)
-    {
-      ++done;
-      if (progress) progress(done, total);
-    }
-  }
+    ++done;
+    if (progress) progress(done, total);
+  });
   if (stop_requested())
     throw Interrupted("stopped on request; the finished problems are kept in " + spec.out +
                       "/coco/*/.parts, go on with: compctl bbob --resume --out " + spec.out);
@@ -403,16 +422,23 @@ void BbobSpec::validate() {
   if (out.empty()) throw ConfigError("out", "", "a results folder is required");
   if (!optimizer_params.is_object())
     throw ConfigError("optimizer_params", optimizer_params.dump(), "must be an object keyed by optimiser");
+  // Each optimiser built once with its parameters, so that a bad one stops the campaign before any work.
+  for (const auto& o : optimizers)
+    make_optimizer(o, SearchSpace::unbounded(dimensions.front(), -5.0, 5.0),
+                   optimizer_params.value(o, nlohmann::json::object()), seed);
 }
 
-BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& progress) {
+nlohmann::json run_bbob_unit(const nlohmann::json& unit) { return run_problem(unit).to_json(); }
+
+BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& progress, UnitExecutor* executor) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<Job> jobs = jobs_of(spec);
   for (const auto& o : spec.optimizers) prepare_output_folder(spec.out + "/coco/" + folder_name(o) + "/.parts");
   std::vector<ProblemOutput> outputs(jobs.size());
   std::vector<char> resumed(jobs.size(), 0);
   if (spec.resume) read_finished_parts(spec, jobs, outputs, resumed);
-  run_open_jobs(spec, jobs, resumed, outputs, progress);
+  ThreadUnitExecutor threads(run_bbob_unit, spec.threads);
+  run_open_jobs(spec, jobs, resumed, outputs, executor ? *executor : threads, progress);
   write_coco_files(spec, jobs, outputs);
 
   BbobResult result;

@@ -9,6 +9,8 @@
 
 namespace compctl {
 
+class UnitExecutor;
+
 /// What a bbob campaign asks for.
 struct BbobSpec {
   std::vector<std::string> optimizers{"cma-es"};
@@ -50,8 +52,13 @@ struct BbobResult {
 std::vector<double> bbob_targets();
 
 /// Runs every problem of spec (validated) and writes out/coco/<optimiser>/ in COCO's format (.info, data_f*/
-/// .dat, .tdat, .rdat) and out/bbob-runs.json. progress(done, total) is called from one thread.
-BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& progress = {});
+/// .dat, .tdat, .rdat) and out/bbob-runs.json. progress(done, total) is called from one thread. The problems
+/// run on executor (MPI ranks: MpiUnitExecutor), or on spec.threads threads when it is null; same bits either way.
+BbobResult run_bbob(const BbobSpec& spec, const std::function<void(int, int)>& progress = {},
+                    UnitExecutor* executor = nullptr);
+
+/// One problem of a campaign, from its unit description ("kind": "bbob-problem"): what run_study_unit runs.
+nlohmann::json run_bbob_unit(const nlohmann::json& unit);
 
 /// Figures (runtime ECDFs per dimension, overall and per function group), the aRT table and report.md in dir.
 /// Returns the names of the files written.

@@ -79,7 +79,8 @@ TEST(BbobCommand, SameBytesForAnyThreadCountAndOnResume) {
 TEST(BbobCommand, BadFlagsExitWithCode2BeforeAnyWork) {
   const auto dir = fresh_dir("bbob", "bad");
   for (const std::string flags :
-       {"--functions 0-3", "--dims 1", "--instances 3-1", "--optimizers nope", "--budget-multiplier 0"}) {
+       {"--functions 0-3", "--dims 1", "--instances 3-1", "--optimizers nope", "--budget-multiplier 0",
+        "--evaluator gpu", "--optimizer-params '{\"cma-es\":{\"sigma0\":-1}}'"}) {
     const auto outcome = compctl("bbob --quiet --out " + dir.string() + " " + flags);
     EXPECT_EQ(outcome.exit_code, 2) << flags << ": " << outcome.output;
     EXPECT_FALSE(std::filesystem::exists(dir)) << flags;

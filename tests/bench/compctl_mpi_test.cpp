@@ -179,6 +179,46 @@ TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
   fs::remove_all(b);
 }
 
+// Every result file of two bbob runs, byte for byte (report.md without its wall time; the figures' data and
+// scripts, not the images).
+void expect_same_bbob_files(const fs::path& a, const fs::path& b) {
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file() || entry.path().extension() == ".png") continue;
+    const fs::path relative = fs::relative(entry.path(), a);
+    std::string x = read_text(entry.path()), y = read_text(b / relative);
+    if (relative == "report.md") {
+      const std::regex wall("Wall time [0-9.e+-]+ s");
+      x = std::regex_replace(x, wall, "");
+      y = std::regex_replace(std::regex_replace(y, wall, ""), std::regex(b.string()), a.string());
+    }
+    EXPECT_EQ(x, y) << relative;
+    ++files;
+  }
+  EXPECT_GT(files, 20);
+}
+
+TEST(CompctlMpi, BbobProblemsOverRanksAreTheSerialFilesAndResumeWithAnotherRankCount) {
+  const fs::path a = fresh_dir("bbob_serial"), b = fresh_dir("bbob_mpi");
+  const std::string arguments =
+      "bbob --optimizers cma-es,nlopt:LN_BOBYQA --functions 1,8,15 --dims 2,3 --instances 1-3 "
+      "--budget-multiplier 300 --quiet --out ";
+  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 1");
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  expect_same_bbob_files(a, b);
+  // Resume on 2 ranks after losing some finished problems: only they run again, and the files are the same.
+  for (const char* part : {"cma-es/.parts/f8_d3_i2.json", "nlopt_LN_BOBYQA/.parts/f1_d2_i1.json"})
+    ASSERT_TRUE(fs::remove(b / "coco" / part)) << part;
+  const Outcome r = run(compctl_under_mpi(2, arguments + b.string() + " --evaluator mpi --resume"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("34 taken from the previous run"), std::string::npos) << r.output;
+  expect_same_bbob_files(a, b);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(CompctlMpi, OneRankIsAClearError) {
   const Outcome o = run(compctl_under_mpi(1, "optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;

@@ -1,7 +1,7 @@
-// Tests of core/mpi_evaluator.*, run as one MPI job (CTest: mpiexec -n 3): rank 0 runs GoogleTest and
-// asserts, ranks 1 and 2 serve evaluations, every rank exits with the result. With --throwing-run the
-// program instead runs an optimiser on a task that throws on the workers and ends as the compctl program
-// does (tests/bench/compctl_mpi_test.cpp checks every rank's exit code).
+// Tests of core/mpi_evaluator.* and core/mpi_units.*, run as one MPI job (CTest: mpiexec -n 3): rank 0 runs
+// GoogleTest and asserts, ranks 1 and 2 serve evaluations and units, every rank exits with the result. With
+// --throwing-run the program instead runs an optimiser on a task that throws on the workers and ends as the compctl
+// program does (tests/bench/compctl_mpi_test.cpp checks every rank's exit code).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,8 +10,10 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/mpi_evaluator.hpp>
 #include <compctl/core/mpi_session.hpp>
+#include <compctl/core/mpi_units.hpp>
 #include <compctl/core/rng.hpp>
 #include <compctl/core/run.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/controllers/compositional_controller.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
@@ -21,6 +23,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -348,6 +351,76 @@ TEST(MpiEvaluator, RunLoopGivesTheSerialRecord) {
   EXPECT_EQ(got.to_json(false).dump(), expected.to_json(false).dump());
 }
 
+// The units of the MpiUnitExecutor tests: {"square": x, "sleep_ms": t} -> {"square": x * x, "rank": the rank
+// that ran it} after t ms; {"throw": message} throws it.
+nlohmann::json test_unit(const nlohmann::json& unit) {
+  if (unit.contains("throw")) throw std::runtime_error(unit["throw"].get<std::string>());
+  std::this_thread::sleep_for(std::chrono::milliseconds(unit.value("sleep_ms", 0)));
+  const double x = unit.at("square").get<double>();
+  return {{"square", x * x}, {"rank", MpiSession::current()->rank()}};
+}
+
+// Units of uneven length: k = 0 mod 5 sleep 20 ms, the others 1 ms.
+std::vector<nlohmann::json> uneven_units(int n) {
+  std::vector<nlohmann::json> units;
+  for (int k = 0; k < n; ++k) units.push_back({{"square", k}, {"sleep_ms", k % 5 == 0 ? 20 : 1}});
+  return units;
+}
+
+TEST(MpiUnitExecutor, EveryUnitOnceWithItsResultSpreadOverBothWorkers) {
+  MpiUnitExecutor executor(session());
+  EXPECT_EQ(executor.describe()["workers"], 2);
+  std::vector<double> squares(30, -1.0);
+  std::set<int> ranks;
+  int calls = 0;
+  executor.run(uneven_units(30), [&](std::size_t k, UnitOutcome& outcome) {
+    ++calls;
+    ASSERT_TRUE(outcome.error.empty()) << outcome.error;
+    squares[k] = outcome.result["square"].get<double>();
+    ranks.insert(outcome.result["rank"].get<int>());
+  });
+  EXPECT_EQ(calls, 30);
+  for (std::size_t k = 0; k < squares.size(); ++k) EXPECT_EQ(squares[k], static_cast<double>(k * k)) << k;
+  EXPECT_EQ(ranks, (std::set<int>{1, 2}));
+}
+
+TEST(MpiUnitExecutor, SameOutcomesAsThreads) {
+  std::vector<nlohmann::json> units = uneven_units(12);
+  units[7] = {{"throw", "unit 7 cannot"}};
+  std::vector<std::string> over_mpi(units.size()), on_threads(units.size());
+  auto text = [](UnitOutcome& o) { return o.error.empty() ? o.result["square"].dump() : "error: " + o.error; };
+  MpiUnitExecutor(session()).run(units, [&](std::size_t k, UnitOutcome& o) { over_mpi[k] = text(o); });
+  ThreadUnitExecutor(test_unit, 2).run(units, [&](std::size_t k, UnitOutcome& o) { on_threads[k] = text(o); });
+  EXPECT_EQ(over_mpi, on_threads);
+  EXPECT_EQ(over_mpi[7], "error: unit 7 cannot");
+}
+
+TEST(MpiUnitExecutor, AThrowingDoneEndsTheUnitsUnderWayThenIsRethrownAndTheWorkersGoOn) {
+  MpiUnitExecutor executor(session());
+  int calls = 0;
+  EXPECT_THROW(executor.run(uneven_units(40),
+                            [&](std::size_t, UnitOutcome&) {
+                              if (++calls == 2) throw std::runtime_error("disk full");
+                            }),
+               std::runtime_error);
+  EXPECT_EQ(calls, 2);
+  int later = 0;
+  executor.run(uneven_units(4), [&](std::size_t, UnitOutcome&) { ++later; });
+  EXPECT_EQ(later, 4);
+}
+
+TEST(MpiUnitExecutor, EvaluationsAndUnitsShareTheWorkers) {
+  const auto task = make_task("sphere", {{"dimension", 3}});
+  MpiEvaluator evaluator(session());
+  SerialEvaluator serial;
+  Population batch(7, Genotype::Constant(3, 0.5));
+  EXPECT_EQ(evaluator.evaluate(*task, batch, 1, 0), serial.evaluate(*task, batch, 1, 0));
+  int calls = 0;
+  MpiUnitExecutor(session()).run(uneven_units(5), [&](std::size_t, UnitOutcome&) { ++calls; });
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(evaluator.evaluate(*task, batch, 1, 1), serial.evaluate(*task, batch, 1, 1));
+}
+
 // What compctl's main does with an EvaluationError, on a task that throws on the workers: print it on rank
 // 0, stop the workers with exit code 1, and every rank exits with it.
 int throwing_run() {
@@ -377,7 +450,7 @@ int main(int argc, char** argv) {
   MpiSession mpi;
   register_test_tasks();
   if (argc > 1 && std::string(argv[1]) == "--throwing-run") return throwing_run();
-  if (mpi.rank() > 0) return serve_evaluations(mpi, task_from_description);
+  if (mpi.rank() > 0) return serve_evaluations(mpi, task_from_description, test_unit);
   ::testing::InitGoogleTest(&argc, argv);
   const int code = RUN_ALL_TESTS();
   stop_evaluation_workers(mpi, code);

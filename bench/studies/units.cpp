@@ -1,0 +1,15 @@
+#include "units.hpp"
+
+#include <compctl/core/error.hpp>
+
+#include "bbob.hpp"
+
+namespace compctl {
+
+nlohmann::json run_study_unit(const nlohmann::json& unit) {
+  const std::string kind = unit.value("kind", "");
+  if (kind == "bbob-problem") return run_bbob_unit(unit);
+  throw ConfigError("unit.kind", "'" + kind + "'", "is not a kind of unit this compctl knows");
+}
+
+}  // namespace compctl
