@@ -38,13 +38,10 @@ struct CompareCommand {
     CheckpointSession session(checkpoint, "compare", given, {"out", "threads", "evaluator"});
     const Settings& settings = session.settings();
     CompareSpec spec = compare_spec(settings);
-    // Worker ranks rebuild the task from its description, and a compositional problem's frozen basis is not in it.
-    const bool compositional = dynamic_cast<const PlainTaskFamily*>(spec.family.get()) == nullptr;
-    if (compositional && settings.text("evaluator", "openmp") == "mpi")
-      throw ConfigError(settings.source("evaluator"), "'mpi'",
-                        "the compositional task " + spec.family->name() +
-                            " is built per trial seed and cannot be rebuilt on worker ranks; use openmp or serial");
-    const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
+    // With mpi, each trial seed is a unit of work that a rank runs whole (its basis trained there), so no
+    // population is evaluated here: the evaluator stays serial and unused.
+    const std::unique_ptr<UnitExecutor> units = resolve_unit_executor(settings);
+    const std::unique_ptr<Evaluator> evaluator = units ? make_evaluator("serial", 1) : resolve_evaluator(settings);
     const ComparePlan plan = plan_compare(spec);
     const std::string out = settings.text("out", "");
     session.begin(plan.identity());
@@ -67,7 +64,7 @@ struct CompareCommand {
         if (!out.empty()) write_compare_basis(out, seed, basis);
       };
       add_compare_checkpoint_callbacks(session, state, callbacks);
-      const CompareResult result = compare(spec, *evaluator, callbacks);
+      const CompareResult result = compare(spec, *evaluator, callbacks, units.get());
 
       const bool figure = !out.empty() && write_compare_files(out, result);
       if (!out.empty()) end_results(out, "compare", "complete");

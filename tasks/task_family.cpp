@@ -79,12 +79,23 @@ Registry<TaskFamilyKind>& family_kinds() {
 void register_task_family_kind(TaskFamilyKind kind) { family_kinds().add(std::move(kind)); }
 
 std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings) {
+  const nlohmann::json given = settings.is_null() ? nlohmann::json::object() : settings;
+  std::unique_ptr<TaskFamily> family;
   const std::size_t colon = name.find(':');
   if (colon != std::string::npos) {
     if (const std::optional<TaskFamilyKind> kind = family_kinds().find(name.substr(0, colon)))
-      return kind->make(name, settings.is_null() ? nlohmann::json::object() : settings);
+      family = kind->make(name, given);
   }
-  return std::make_unique<PlainTaskFamily>(make_task(name, settings));
+  if (!family) family = std::make_unique<PlainTaskFamily>(make_task(name, given));
+  family->recipe_ = {{"task", name}, {"settings", given}};
+  return family;
+}
+
+std::unique_ptr<TaskFamily> task_family_from_recipe(const nlohmann::json& recipe) {
+  if (!recipe.is_object() || !recipe.contains("task") || !recipe["task"].is_string() || !recipe.contains("settings"))
+    throw ConfigError("family.recipe", recipe.dump(),
+                      "must be {\"task\": name, \"settings\": {...}} (a family made by make_task_family)");
+  return make_task_family(recipe["task"].get<std::string>(), recipe["settings"]);
 }
 
 std::vector<TaskFamilyInfo> task_family_infos() {

@@ -73,6 +73,14 @@ class TaskFamily {
   /// The problem of a seed: the same bits for the same seed, whatever the evaluator's thread count. Trains the
   /// basis with evaluator (slow: the comparison should keep the result). Throws what training throws.
   virtual SeededProblem problem(std::uint64_t seed, Evaluator& evaluator, const BasisCallback& progress = {}) const = 0;
+
+  /// {"task": name, "settings": settings} of make_task_family(), which rebuilds an equal family from them (what
+  /// another MPI rank needs to run a trial); null for a family built otherwise.
+  const nlohmann::json& recipe() const { return recipe_; }
+
+ private:
+  friend std::unique_ptr<TaskFamily> make_task_family(const std::string&, const nlohmann::json&);
+  nlohmann::json recipe_;
 };
 
 /// A registered task, the same for every seed.
@@ -108,6 +116,8 @@ class PlainTaskFamily final : public TaskFamily {
 /// measured by its error, threshold 0.9, and snake-table:<style> by its reward, each with its experiment's budget).
 /// Throws ConfigError naming the field and value of a bad name or setting.
 std::unique_ptr<TaskFamily> make_task_family(const std::string& name, const nlohmann::json& settings);
+/// make_task_family() from a family's recipe(). Throws ConfigError for a null or malformed recipe.
+std::unique_ptr<TaskFamily> task_family_from_recipe(const nlohmann::json& recipe);
 
 /// Builds the family of a name with the kind's prefix ("fit:T4") from its settings (an object).
 using TaskFamilyFactory =

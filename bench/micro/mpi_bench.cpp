@@ -2,7 +2,8 @@
 // uneven length) with 1 rank (serial; OpenMP for reference), 2 ranks (1 worker) and 3 ranks (2 workers),
 // with 1 or 2 threads per worker, as speed-up over serial measured in the same run; and the message
 // overhead per candidate, from a task that costs next to nothing (sphere, n = 56) through the MPI evaluator
-// against serial, with one candidate per message and with the automatic choice. Run it as one MPI job:
+// against serial, with one candidate per message and with the automatic choice; and the cost of handing out a
+// study's unit (MpiUnitExecutor) that does nothing, against running it on one thread. Run it as one MPI job:
 //   OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpiexec --oversubscribe -n 3 build/bench/bench_mpi
 // Rank 0 runs the benchmarks; the others serve. Benchmarks that need more ranks than there are are skipped.
 #ifndef COMPCTL_HAVE_MPI
@@ -19,7 +20,9 @@ int main() {
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/mpi_evaluator.hpp>
 #include <compctl/core/mpi_session.hpp>
+#include <compctl/core/mpi_units.hpp>
 #include <compctl/core/rng.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/tasks/registry.hpp>
 #include <memory>
 #include <string>
@@ -107,7 +110,40 @@ void BM_Mpi(benchmark::State& state, Which which) {
   state.counters["per_message"] = static_cast<double>(evaluator.candidates_per_message(kBatch));
 }
 
+// A unit that does nothing: what is left is the hand-over (a message each way and the JSON text).
+nlohmann::json empty_unit(const nlohmann::json& unit) { return unit.at("index"); }
+
+std::vector<nlohmann::json> empty_units() {
+  std::vector<nlohmann::json> units;
+  for (int k = 0; k < 256; ++k) units.push_back({{"kind", "empty"}, {"index", k}});
+  return units;
+}
+
+// 256 empty units a pass; time per unit = time / 256.
+void BM_UnitsOnOneThread(benchmark::State& state) {
+  const auto units = empty_units();
+  ThreadUnitExecutor executor(empty_unit, 1);
+  for (auto _ : state) executor.run(units, [](std::size_t, UnitOutcome& o) { benchmark::DoNotOptimize(o.result); });
+  state.counters["units_per_s"] = benchmark::Counter(256.0 * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_UnitsOverMpi(benchmark::State& state) {
+  MpiSession& session = *MpiSession::current();
+  if (session.size() < 2) {
+    state.SkipWithError("needs 2 ranks or more");
+    return;
+  }
+  const auto units = empty_units();
+  MpiUnitExecutor executor(session);
+  for (auto _ : state) executor.run(units, [](std::size_t, UnitOutcome& o) { benchmark::DoNotOptimize(o.result); });
+  state.counters["units_per_s"] = benchmark::Counter(256.0 * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 void register_benchmarks() {
+  benchmark::RegisterBenchmark("BM_UnitsOnOneThread", BM_UnitsOnOneThread)
+      ->Unit(benchmark::kMicrosecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("BM_UnitsOverMpi", BM_UnitsOverMpi)->Unit(benchmark::kMicrosecond)->UseRealTime();
   using benchmark::RegisterBenchmark;
   RegisterBenchmark("BM_SnakeSerial", BM_Serial, kSnake)->Unit(benchmark::kMillisecond)->UseRealTime();
   RegisterBenchmark("BM_SnakeOpenMp", BM_OpenMp, kSnake)
@@ -131,7 +167,7 @@ void register_benchmarks() {
 
 int main(int argc, char** argv) {
   MpiSession session;
-  if (session.rank() > 0) return serve_evaluations(session, task_from_description);
+  if (session.rank() > 0) return serve_evaluations(session, task_from_description, empty_unit);
   benchmark::Initialize(&argc, argv);
   register_benchmarks();
   benchmark::RunSpecifiedBenchmarks();

@@ -10,6 +10,8 @@
 #include <compctl/core/json.hpp>
 #include <compctl/core/names.hpp>
 #include <compctl/core/statistics.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/optimizers/registry.hpp>
 
 #include "format.hpp"
@@ -122,6 +124,18 @@ void summarise_bases(const std::map<std::uint64_t, SeededProblem>& problems, Com
   }
 }
 
+// A seed's trained basis, told to the callbacks: a line with each basis task's loss, then the basis itself.
+void tell_basis(std::uint64_t seed, const nlohmann::json& basis, const CompareCallbacks& callbacks) {
+  if (basis.is_null()) return;
+  std::string reached;
+  for (const auto& t : basis["basis"]["tasks"])
+    reached += (reached.empty() ? "" : ", ") + t["name"].get<std::string>() + " " +
+               short_number(double_from_json(t["error"], "error")) + " in " +
+               std::to_string(t["epochs"].get<std::uint64_t>()) + " epochs";
+  if (callbacks.line) callbacks.line("basis for seed " + std::to_string(seed) + ": " + reached);
+  if (callbacks.basis) callbacks.basis(seed, basis);
+}
+
 // The problem of each trial seed, built once: every optimiser of a trial faces the same basis. A resumed
 // comparison trains it again, to the same bits.
 class Problems {
@@ -138,15 +152,7 @@ class Problems {
         callbacks_.progress(what + p.task + " (" + std::to_string(p.index + 1) + "/" + std::to_string(p.count) +
                             "), epoch " + std::to_string(p.epoch) + ", loss " + short_number(p.loss));
     });
-    if (!problem.basis.is_null()) {
-      std::string reached;
-      for (const auto& t : problem.basis["basis"]["tasks"])
-        reached += (reached.empty() ? "" : ", ") + t["name"].get<std::string>() + " " +
-                   short_number(double_from_json(t["error"], "error")) + " in " +
-                   std::to_string(t["epochs"].get<std::uint64_t>()) + " epochs";
-      if (callbacks_.line) callbacks_.line(what + reached);
-      if (callbacks_.basis) callbacks_.basis(seed, problem.basis);
-    }
+    tell_basis(seed, problem.basis, callbacks_);
     return problems_.emplace(seed, std::move(problem)).first->second;
   }
   const std::map<std::uint64_t, SeededProblem>& all() const { return problems_; }
@@ -190,7 +196,101 @@ CompareRun run_one(const CompareSpec& spec, const ComparePlan& plan, CompareRun 
   return key;
 }
 
+// A run's place in the results: optimiser (in the plan's order), then trial.
+std::size_t run_index(const ComparePlan& plan, const CompareRun& run) {
+  const auto n = static_cast<std::size_t>(std::find(plan.optimizers.begin(), plan.optimizers.end(), run.optimizer) -
+                                          plan.optimizers.begin());
+  return n * static_cast<std::size_t>(plan.trials) + static_cast<std::size_t>(run.trial);
+}
+
+Budget budget_from_json(const nlohmann::json& j) {
+  Budget b;
+  b.max_evaluations = j.at("max_evaluations").get<std::uint64_t>();
+  b.max_generations = j.at("max_generations").get<std::uint64_t>();
+  if (!j.at("target").is_null()) b.target = double_from_json(j.at("target"), "target");
+  b.max_seconds = j.at("max_seconds").get<double>();
+  return b;
+}
+
+// The runs of one trial seed not finished yet, as a unit of work (core/units.hpp): what run_compare_unit needs
+// to rebuild the family and the plan on another rank (the budget as resolved, so that it resolves the same).
+nlohmann::json trial_unit(const CompareSpec& spec, const ComparePlan& plan, int trial,
+                          const std::vector<std::string>& optimizers) {
+  nlohmann::json parameters = nlohmann::json::object();
+  for (const auto& o : optimizers) parameters[o] = parameters_of(spec, o);
+  return {{"kind", "compare-trial"},
+          {"family", plan.family->recipe()},
+          {"optimizers", optimizers},
+          {"optimizer_parameters", parameters},
+          {"budget", plan.budget.to_json()},
+          {"first_seed", plan.first_seed},
+          {"trial", trial}};
+}
+
+// The runs not in spec.finished, one unit per trial seed (its basis trained once, where the unit runs), in
+// result.runs as each unit ends; bases gets each seed's basis.
+void run_trials_as_units(const CompareSpec& spec, const ComparePlan& plan, UnitExecutor& executor,
+                         const CompareCallbacks& callbacks, CompareResult& result,
+                         std::map<std::uint64_t, SeededProblem>& bases) {
+  if (plan.family->recipe().is_null())
+    throw ConfigError("family", "'" + plan.family->name() + "'",
+                      "was not made by make_task_family(), so other ranks cannot rebuild it; run it on threads");
+  std::vector<nlohmann::json> units;
+  for (int trial = 0; trial < plan.trials; ++trial) {
+    std::vector<std::string> open;
+    for (const auto& o : plan.optimizers)
+      if (std::none_of(spec.finished.begin(), spec.finished.end(),
+                       [&](const CompareRun& r) { return r.optimizer == o && r.trial == trial; }))
+        open.push_back(o);
+    // A seed whose runs all finished still trains its basis again, for the results' list of bases.
+    if (!open.empty() || plan.family->seeded()) units.push_back(trial_unit(spec, plan, trial, open));
+  }
+  std::string failure;
+  std::size_t ended = 0;
+  executor.run(units, [&](std::size_t k, UnitOutcome& outcome) {
+    const int trial = units[k]["trial"].get<int>();
+    if (!outcome.error.empty() && failure.empty())
+      failure = "trial " + std::to_string(trial + 1) + " (seed " + std::to_string(plan.first_seed + trial) +
+                "): " + outcome.error;
+    if (!outcome.error.empty() || outcome.interrupted) return;
+    const auto seed = outcome.result.at("seed").get<std::uint64_t>();
+    const nlohmann::json& basis = outcome.result.at("basis");
+    if (!basis.is_null()) bases[seed] = {nullptr, basis};
+    tell_basis(seed, basis, callbacks);
+    for (const auto& j : outcome.result.at("runs")) {
+      result.runs.push_back({j.at("optimizer").get<std::string>(), trial, seed, RunResult::from_json(j.at("result"))});
+      if (callbacks.finished) callbacks.finished(result.runs.back());
+    }
+    if (callbacks.progress)
+      callbacks.progress("compare: " + std::to_string(++ended) + "/" + std::to_string(units.size()) + " trials done");
+  });
+  if (stop_requested()) throw Interrupted("stopped on request");
+  if (!failure.empty()) throw EvaluationError(0, failure);
+}
+
 }  // namespace
+
+nlohmann::json run_compare_unit(const nlohmann::json& unit) {
+  CompareSpec spec;
+  spec.family = task_family_from_recipe(unit.at("family"));
+  spec.optimizers = unit.at("optimizers").get<std::vector<std::string>>();
+  spec.optimizer_parameters = unit.at("optimizer_parameters");
+  spec.limits = budget_from_json(unit.at("budget"));
+  const int trial = unit.at("trial").get<int>();
+  spec.trials = trial + 1;
+  spec.first_seed = unit.at("first_seed").get<std::uint64_t>();
+  const std::uint64_t seed = spec.first_seed + static_cast<std::uint64_t>(trial);
+  SerialEvaluator serial;  // one unit per rank at a time: the rank's core is this unit's
+  const SeededProblem problem = spec.family->problem(seed, serial);
+  nlohmann::json runs = nlohmann::json::array();
+  if (spec.optimizers.empty()) return {{"seed", seed}, {"runs", runs}, {"basis", problem.basis}};  // the basis only
+  const ComparePlan plan = plan_compare(spec);
+  for (const auto& o : plan.optimizers) {
+    const CompareRun run = run_one(spec, plan, {o, trial, seed, {}}, *problem.task, serial, {}, false);
+    runs.push_back({{"optimizer", o}, {"result", run.result.to_json()}});
+  }
+  return {{"seed", seed}, {"runs", runs}, {"basis", problem.basis}};
+}
 
 bool CompareMeasure::success(const RunResult& r) const {
   if (kind == ProblemMeasure::reward) return target && -r.best.fitness >= *target;
@@ -256,13 +356,18 @@ nlohmann::json CompareSummary::to_json(const CompareMeasure& measure) const {
 }
 
 void check_compare_finished(const ComparePlan& plan, const std::vector<CompareRun>& finished) {
-  const auto trials = static_cast<std::size_t>(plan.trials);
+  std::vector<char> seen(plan.optimizers.size() * static_cast<std::size_t>(plan.trials), 0);
   for (std::size_t i = 0; i < finished.size(); ++i) {
     const CompareRun& r = finished[i];
-    const std::string expected = plan.optimizers.at(i / trials);
-    if (r.optimizer != expected || r.trial != static_cast<int>(i % trials))
-      throw StateError("finished run " + std::to_string(i) + " is " + r.optimizer + " trial " +
-                       std::to_string(r.trial) + ", expected " + expected + " trial " + std::to_string(i % trials));
+    const std::string what =
+        "finished run " + std::to_string(i) + " (" + r.optimizer + " trial " + std::to_string(r.trial) + ")";
+    if (std::find(plan.optimizers.begin(), plan.optimizers.end(), r.optimizer) == plan.optimizers.end() ||
+        r.trial < 0 || r.trial >= plan.trials)
+      throw StateError(what + " is not a run of this comparison");
+    if (r.seed != plan.first_seed + static_cast<std::uint64_t>(r.trial))
+      throw StateError(what + " has seed " + std::to_string(r.seed) + ", expected " +
+                       std::to_string(plan.first_seed + static_cast<std::uint64_t>(r.trial)));
+    if (seen[run_index(plan, r)]++) throw StateError(what + " is there twice");
   }
 }
 
@@ -286,28 +391,41 @@ ComparePlan plan_compare(const CompareSpec& spec) {
   return plan;
 }
 
-CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const CompareCallbacks& callbacks) {
+CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const CompareCallbacks& callbacks,
+                      UnitExecutor* units) {
   CompareResult result;
   result.plan = plan_compare(spec);
   const ComparePlan& plan = result.plan;
-  result.evaluator = evaluator.describe();
+  result.evaluator = units ? units->describe() : evaluator.describe();
   result.runs = spec.finished;
-  Problems problems(*plan.family, evaluator, callbacks);
-  const std::size_t resumed_runs = spec.finished.size();
-  for (std::size_t n = 0; n < plan.optimizers.size(); ++n) {
-    for (int trial = 0; trial < plan.trials; ++trial) {
-      // Runs go in the order optimiser, then trial; those of spec.finished are done.
-      const std::size_t index = n * static_cast<std::size_t>(plan.trials) + static_cast<std::size_t>(trial);
-      if (index < resumed_runs) continue;
-      const std::uint64_t seed = plan.first_seed + static_cast<std::uint64_t>(trial);
-      const Task& task = *problems.of(seed).task;
-      result.runs.push_back(run_one(spec, plan, {plan.optimizers[n], trial, seed, {}}, task, evaluator, callbacks,
-                                    index == resumed_runs));
-      if (callbacks.finished) callbacks.finished(result.runs.back());
-    }
+  std::vector<char> done(plan.optimizers.size() * static_cast<std::size_t>(plan.trials), 0);
+  for (const auto& r : spec.finished) done[run_index(plan, r)] = 1;
+  std::map<std::uint64_t, SeededProblem> bases;
+  if (units) {
+    run_trials_as_units(spec, plan, *units, callbacks, result, bases);
+  } else {
+    Problems problems(*plan.family, evaluator, callbacks);
+    bool first_unfinished = true;  // the run a checkpoint may hold the state of
+    for (std::size_t n = 0; n < plan.optimizers.size(); ++n)
+      for (int trial = 0; trial < plan.trials; ++trial) {
+        const CompareRun key{plan.optimizers[n], trial, plan.first_seed + static_cast<std::uint64_t>(trial), {}};
+        if (done[run_index(plan, key)]) continue;
+        const Task& task = *problems.of(key.seed).task;
+        result.runs.push_back(run_one(spec, plan, key, task, evaluator, callbacks, first_unfinished));
+        first_unfinished = false;
+        if (callbacks.finished) callbacks.finished(result.runs.back());
+      }
+    // Seeds whose runs all finished before a resume: their bases again, for the results' list of bases.
+    if (plan.family->seeded())
+      for (int trial = 0; trial < plan.trials; ++trial)
+        problems.of(plan.first_seed + static_cast<std::uint64_t>(trial));
+    bases = problems.all();
   }
+  // Optimiser, then trial, however the runs were resumed or where they ran.
+  std::sort(result.runs.begin(), result.runs.end(),
+            [&](const CompareRun& a, const CompareRun& b) { return run_index(plan, a) < run_index(plan, b); });
   if (callbacks.line) callbacks.line("compare: " + std::to_string(result.runs.size()) + " runs done");
-  summarise_bases(problems.all(), result);
+  summarise_bases(bases, result);
   for (const auto& name : plan.optimizers) result.summaries.push_back(summarise(name, result.runs, plan.measure));
   return result;
 }

@@ -15,6 +15,8 @@
 
 namespace compctl {
 
+class UnitExecutor;
+
 /// One optimiser's run on one trial seed.
 struct CompareRun {
   std::string optimizer;
@@ -125,10 +127,16 @@ struct CompareCallbacks {
 
 /// Resolves and checks spec (unknown optimiser, bad parameter, bad budget: ConfigError) without running.
 ComparePlan plan_compare(const CompareSpec& spec);
-/// Throws StateError when finished runs are not the plan's first runs in its order.
+/// Throws StateError when a finished run is not one of the plan's (optimiser, trial, seed), or is there twice.
 void check_compare_finished(const ComparePlan& plan, const std::vector<CompareRun>& finished);
-/// Runs the comparison: the same bits for the same spec, whatever the evaluator's thread count.
-CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const CompareCallbacks& callbacks = {});
+/// Runs the comparison: the same bits for the same spec, whatever the evaluator's thread count. With units (MPI
+/// ranks: MpiUnitExecutor), each trial seed is a unit that trains its basis and runs every optimiser where it
+/// runs, on one thread, and evaluator is not used; the same bits again, but only finished runs are checkpointed
+/// (callbacks.resume and generation are not called). spec.family must then come from make_task_family().
+CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const CompareCallbacks& callbacks = {},
+                      UnitExecutor* units = nullptr);
+/// One trial seed's runs from its unit description ("kind": "compare-trial"): what run_study_unit runs.
+nlohmann::json run_compare_unit(const nlohmann::json& unit);
 /// Writes dir/compare.json (with "build"), compare.csv, trials.csv and the figure; true when the PNG was made.
 bool write_compare_files(const std::string& dir, const CompareResult& result);
 /// Writes dir/basis/seed-<seed>.json: what CompareCallbacks::basis gets, for a folder of results.

@@ -3,12 +3,14 @@
 #include <compctl/core/error.hpp>
 
 #include "bbob.hpp"
+#include "compare.hpp"
 
 namespace compctl {
 
 nlohmann::json run_study_unit(const nlohmann::json& unit) {
   const std::string kind = unit.value("kind", "");
   if (kind == "bbob-problem") return run_bbob_unit(unit);
+  if (kind == "compare-trial") return run_compare_unit(unit);
   throw ConfigError("unit.kind", "'" + kind + "'", "is not a kind of unit this compctl knows");
 }
 

@@ -4,7 +4,10 @@
 #include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/studies/compare.hpp>
+#include <compctl/studies/units.hpp>
+#include <compctl/tasks/registry.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -170,8 +173,42 @@ TEST(Compare, BadSpecsThrowBeforeAnyRun) {
   spec.trials = 0;
   EXPECT_THROW(plan_compare(spec), ConfigError);
   spec.trials = 2;
-  spec.finished = {{"cma-es", 1, 2, {}}};  // trial 1 before trial 0
+  spec.finished = {{"cma-es", 1, 2, {}}};  // in any order: runs spread over MPI ranks finish in any order
+  EXPECT_NO_THROW(plan_compare(spec));
+  spec.finished = {{"cma-es", 1, 2, {}}, {"cma-es", 1, 2, {}}};  // twice
   EXPECT_THROW(plan_compare(spec), StateError);
+  spec.finished = {{"cma-es", 1, 7, {}}};  // trial 1's seed is 2
+  EXPECT_THROW(plan_compare(spec), StateError);
+  spec.finished = {{"cma-es", 2, 3, {}}};  // there are 2 trials
+  EXPECT_THROW(plan_compare(spec), StateError);
+}
+
+// The trial seeds as units of work (what MPI ranks run, here on threads): the same runs and bases as run in
+// turn, also when resumed from runs finished out of order; a family without a recipe is refused.
+TEST(Compare, TrialsAsUnitsGiveTheSameRunsAndBases) {
+  CompareSpec spec = small_spec("fit:T4", kTinyFit);
+  spec.optimizers = {"cma-es", "random-search"};
+  SerialEvaluator serial;
+  const CompareResult in_turn = compare(spec, serial);
+  ThreadUnitExecutor units(run_study_unit, 2);
+  std::vector<std::string> finished;
+  CompareCallbacks callbacks;
+  callbacks.finished = [&](const CompareRun& r) { finished.push_back(r.optimizer + std::to_string(r.trial)); };
+  const CompareResult as_units = compare(spec, serial, callbacks, &units);
+  EXPECT_EQ(runs_without_timings(as_units).dump(), runs_without_timings(in_turn).dump());
+  EXPECT_EQ(as_units.to_json()["bases"].dump(), in_turn.to_json()["bases"].dump());
+  EXPECT_EQ(as_units.evaluator["name"], "threads");
+  EXPECT_EQ(finished.size(), 6u);
+
+  spec.finished = {in_turn.runs[4], in_turn.runs[0]};  // random-search trial 1, cma-es trial 0
+  finished.clear();
+  const CompareResult resumed = compare(spec, serial, callbacks, &units);
+  EXPECT_EQ(finished.size(), 4u);
+  EXPECT_EQ(runs_without_timings(resumed).dump(), runs_without_timings(in_turn).dump());
+
+  spec.finished.clear();
+  spec.family = std::make_shared<PlainTaskFamily>(make_task("sphere", {{"dimension", 2}}));
+  EXPECT_THROW(compare(spec, serial, {}, &units), ConfigError);
 }
 
 }  // namespace

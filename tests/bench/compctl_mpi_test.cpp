@@ -315,6 +315,55 @@ pid_t serving_rank(int rank, const fs::path& checkpoint, double wait) {
   return -1;
 }
 
+// compare.json's runs and bases, without wall times and the evaluator.
+std::string compare_results(const fs::path& dir) {
+  nlohmann::json j = read_json(dir / "compare.json");
+  for (auto& r : j["runs"]) r.erase("seconds");
+  return nlohmann::json{{"runs", j["runs"]}, {"bases", j["bases"]}}.dump();
+}
+
+// The trial seeds of a comparison on a compositional task are units that ranks run whole, their bases trained
+// there; killed (rank 0, by SIGKILL) after some trials, the comparison resumes on 2 ranks and ends with the
+// serial run's results.
+TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZeroIsKilled) {
+  const fs::path serial = fresh_dir("cfit_serial"), out = fresh_dir("cfit_mpi"), ck = fresh_dir("cfit_ck");
+  const std::string arguments =
+      "compare --task fit:T4 --task-settings "
+      "'{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}' "
+      "--optimizers cma-es,rbm-es --trials 4 --max-evals 6000 --target 0 --quiet";
+  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + " --threads 1 --out " + serial.string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  Job job(compctl_under_mpi(3, arguments + " --evaluator mpi --out " + out.string() + " --checkpoint " + ck.string()));
+  // Kill rank 0 once the first trial's runs are checkpointed and before the last trial's.
+  std::size_t done = 0;
+  const auto start = Clock::now();
+  while (done < 2 && std::chrono::duration<double>(Clock::now() - start).count() < 120.0) {
+    const nlohmann::json j = nlohmann::json::parse(read_text(ck / "checkpoint.json"), nullptr, false);
+    if (!j.is_discarded()) done = j["state"]["done"].size();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GE(done, 2u) << job.output_so_far();
+  const pid_t rank0 = serving_rank(0, ck, 10.0);
+  ASSERT_GT(rank0, 0) << job.output_so_far();
+  ::kill(rank0, SIGKILL);
+  const Outcome killed = job.finish(60.0);
+  ASSERT_TRUE(killed.finished) << killed.output;
+  EXPECT_NE(killed.exit_code, 0) << killed.output;
+  const std::size_t saved = read_json(ck / "checkpoint.json")["state"]["done"].size();
+  ASSERT_LT(saved, 8u) << "the comparison ended before rank 0 was killed";
+
+  const Outcome resumed = run(compctl_under_mpi(2, "compare --resume " + ck.string() + " --evaluator mpi --quiet"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed after " + std::to_string(saved) + " finished runs"), std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(compare_results(out), compare_results(serial));
+  EXPECT_EQ(read_text(out / "basis" / "seed-3.json"), read_text(serial / "basis" / "seed-3.json"));
+  fs::remove_all(serial);
+  fs::remove_all(out);
+  fs::remove_all(ck);
+}
+
 TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
   const fs::path checkpoint = fresh_dir("killed_worker");
   Job job(compctl_under_mpi(3, long_snake_run(checkpoint)));
