@@ -13,6 +13,14 @@ option(COMPCTL_BUILD_BENCH "Build the compctl program and the Google Benchmarks"
 option(COMPCTL_BUILD_EXAMPLES "Build the examples" ${compctl_top_level})
 option(COMPCTL_NATIVE "Compile with -march=native (faster, but bytes differ from a portable build)" OFF)
 option(COMPCTL_WERROR "Treat warnings as errors" OFF)
+# Precompiled headers (json, Eigen, the standard library; GoogleTest in the tests) in the libraries, the program and
+# the tests. Off by default under ccache (-DCMAKE_CXX_COMPILER_LAUNCHER=ccache), which then caches each compile.
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  set(compctl_pch_default OFF)
+else()
+  set(compctl_pch_default ON)
+endif()
+option(COMPCTL_PCH "Precompile the heavy third-party headers (faster full builds)" ${compctl_pch_default})
 option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benchmarks too (ctest runs none)" ON)
 # Sanitizers for CI and debugging, e.g. -DCOMPCTL_SANITIZE=address,undefined or =thread: every target of this
 # project (libraries, tests, examples, the compctl program) is compiled and linked with them, and any report

@@ -19,6 +19,15 @@ function(compctl_warnings target)
   endif()
 endfunction()
 
+# compctl_precompile(target [headers...]): precompiled headers of the third-party headers nearly every source
+# includes (<nlohmann/json.hpp> alone costs each compile about 2 s of parsing). Not for the installed package's users.
+function(compctl_precompile target)
+  if(COMPCTL_PCH)
+    target_precompile_headers(${target} PRIVATE <nlohmann/json.hpp> <Eigen/Core> <algorithm> <cmath> <filesystem>
+                                                <functional> <memory> <optional> <string> <vector> ${ARGN})
+  endif()
+endfunction()
+
 include(${CMAKE_CURRENT_LIST_DIR}/compctl_dependencies.cmake)
 
 # compctl_library(name folder [USES folders its sources may include...] [INTERNAL headers not installed...])
@@ -40,6 +49,9 @@ function(compctl_library name folder)
   file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/compctl)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/include/compctl/${folder} SYMBOLIC)
   compctl_warnings(${name})
+  if(NOT folder STREQUAL "sims")
+    compctl_precompile(${name})
+  endif()
   foreach(header ${headers})
     file(RELATIVE_PATH relative ${CMAKE_CURRENT_SOURCE_DIR} ${header})
     get_filename_component(subfolder ${relative} DIRECTORY)
