@@ -6,7 +6,7 @@ add_executable(compctl_cli ${cli_sources})
 set_target_properties(compctl_cli PROPERTIES OUTPUT_NAME compctl RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(compctl_cli PRIVATE compctl::compctl compctl_studies CLI11::CLI11)
 compctl_warnings(compctl_cli)
-compctl_precompile(compctl_cli)
+compctl_precompile(compctl_cli <CLI/CLI.hpp>)
 install(TARGETS compctl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Microbenchmarks: one binary per bench/micro/<name>_bench.cpp, named bench_<name>.
