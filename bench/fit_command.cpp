@@ -17,7 +17,8 @@ namespace {
 
 // The experiment: the paper's settings, then the "fitting" object, then the flags.
 FitSpec fit_spec(const Settings& settings) {
-  nlohmann::json experiment = settings.object("fitting");
+  nlohmann::json experiment = with_reading(settings.object("fitting"), settings.text("reading"),
+                                           settings.has("reading") ? settings.source("reading") : "reading");
   nlohmann::json learner = experiment.value("learner", nlohmann::json::object());
   learner["optimizer"] = settings.text("optimizer", learner.value("optimizer", std::string("rbm-es")));
   if (settings.has("optimizer_params")) learner["optimizer_parameters"] = settings.object("optimizer_params");
@@ -115,6 +116,9 @@ void add_fit_command(CLI::App& app) {
   f.add(*command, "scenarios", FlagType::text, "scratch,pretrained (default both)");
   f.add(*command, "baselines", FlagType::integer,
         "train the monolithic baselines for the first N seeds and write the forgetting table (default 0)");
+  f.add(*command, "reading", FlagType::text,
+        "experiment 1's sampling: strict (100 samples, two periods), coarse (20, two periods; the default) or "
+        "control-rate (20, one period); other samples via --fitting");
   f.add(*command, "fitting", FlagType::json,
         "every experiment setting as a JSON object (network, samples, tau, learner, basis, targets)");
   f.add(*command, "out", FlagType::text, "results folder (default results/fit)");

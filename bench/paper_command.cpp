@@ -48,8 +48,9 @@ PaperSpec paper_spec(const Settings& settings) {
   if (spec.out.empty()) throw ConfigError(settings.source("out"), "''", "must name a folder");
   if (fs::exists(spec.out) && !fs::is_directory(spec.out))
     throw ConfigError(settings.source("out"), "'" + spec.out + "'", "is a file, not a folder");
-  spec.fit =
-      FittingExperiment::from_json(experiment_json(settings, "fitting", "max_epochs", "max_epochs", kPaperMaxEpochs));
+  spec.fit = FittingExperiment::from_json(
+      with_reading(experiment_json(settings, "fitting", "max_epochs", "max_epochs", kPaperMaxEpochs),
+                   settings.text("reading"), settings.has("reading") ? settings.source("reading") : "reading"));
   spec.snake =
       SnakeExperiment::from_json(experiment_json(settings, "snake", "max_evaluations", "episodes", kPaperEpisodes));
   spec.names = [&settings](const std::string& key) { return settings.has(key) ? settings.source(key) : ""; };
@@ -119,6 +120,9 @@ void add_paper_command(CLI::App& app) {
   f.add(*command, "episodes", FlagType::integer, "snake: episodes per style");
   f.add(*command, "optimizer", FlagType::text, "optimiser of both experiments (default rbm-es, the paper's)");
   f.add(*command, "optimizer-params", FlagType::json, "the optimiser's parameters as a JSON object");
+  f.add(*command, "reading", FlagType::text,
+        "experiment 1's sampling: strict, coarse (the default) or control-rate, as compctl fit --reading; experiment 1 "
+        "also runs under strict, beside it");
   f.add(*command, "fitting", FlagType::json, "experiment 1's settings as a JSON object, as compctl fit --fitting");
   f.add(*command, "snake", FlagType::json, "experiment 2's settings as a JSON object, as compctl snake --snake");
   add_config_flag(*command, f);

@@ -13,13 +13,13 @@ const std::vector<FittingReading>& fitting_readings() {
   return all;
 }
 
-FittingSamples fitting_reading(const std::string& name) {
+FittingSamples fitting_reading(const std::string& name, const std::string& field) {
   std::string known;
   for (const auto& reading : fitting_readings()) {
     if (reading.name == name) return reading.samples;
     known += (known.empty() ? "" : ", ") + reading.name;
   }
-  throw ConfigError("reading", "'" + name + "'", "unknown; choose one of " + known);
+  throw ConfigError(field, "'" + name + "'", "unknown; choose one of " + known);
 }
 
 std::optional<std::string> reading_name(const FittingSamples& samples) {

@@ -19,8 +19,8 @@ struct FittingReading {
 /// strict (100 samples over two periods of 50: FittingSamples' default), coarse (20 samples over two periods
 /// of 10), control-rate (20 samples over one period: experiment 2's 50 ms control rate on a 1 Hz rhythm).
 const std::vector<FittingReading>& fitting_readings();
-/// The samples of the named reading. Throws ConfigError ("reading", the name, the known readings).
-FittingSamples fitting_reading(const std::string& name);
+/// The samples of the named reading. Throws ConfigError (field, the name, the known readings).
+FittingSamples fitting_reading(const std::string& name, const std::string& field = "reading");
 /// The name of the reading whose samples these are; none for custom samples.
 std::optional<std::string> reading_name(const FittingSamples& samples);
 

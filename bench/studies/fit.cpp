@@ -9,6 +9,7 @@
 #include <compctl/core/statistics.hpp>
 #include <compctl/tasks/experiments/fitting_results.hpp>
 #include <compctl/tasks/experiments/fitting_trials.hpp>
+#include <compctl/tasks/fitting_reading.hpp>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
@@ -130,6 +131,24 @@ std::vector<FitForgetting> run_baselines(const FitSpec& spec, const FunctionFitt
 }
 
 }  // namespace
+
+nlohmann::json with_reading(nlohmann::json experiment, const std::optional<std::string>& reading,
+                            const std::string& source) {
+  if (!experiment.is_object()) return experiment;  // FittingExperiment::from_json() names the mistake
+  if (!reading) {
+    if (!experiment.contains("samples") && !experiment.contains("reading")) experiment["reading"] = kDefaultReading;
+    return experiment;
+  }
+  fitting_reading(*reading, source);
+  if (experiment.contains("samples")) {
+    const std::string named = reading_name(FittingSamples::from_json(experiment["samples"])).value_or("custom");
+    if (named != *reading)
+      throw ConfigError(source, "'" + *reading + "'",
+                        "the experiment's samples are those of reading '" + named + "': give one of the two");
+  }
+  experiment["reading"] = *reading;
+  return experiment;
+}
 
 nlohmann::json FitSpec::identity() const {
   return {{"experiment", experiment.to_json()},

@@ -14,6 +14,16 @@
 
 namespace compctl {
 
+/// The reading fit and paper run unless told: the one under which the paper's RBM-ES learns its targets, as the
+/// paper reports that it does (README, "Experiment 1's reading").
+inline constexpr const char* kDefaultReading = "coarse";
+
+/// experiment (a "fitting" settings object) with its reading set: reading when given (ConfigError naming source
+/// when unknown, or when the object's samples are another reading's), else the object's own samples or reading,
+/// else kDefaultReading.
+nlohmann::json with_reading(nlohmann::json experiment, const std::optional<std::string>& reading,
+                            const std::string& source);
+
 /// Per scenario, every trial's saved state in the order of seeds (nullopt: not begun).
 using FitTrialStates = std::map<std::string, std::vector<std::optional<TrialState>>>;
 

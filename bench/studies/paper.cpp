@@ -4,9 +4,11 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/search_space.hpp>
+#include <compctl/optimizers/rbm_es.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <compctl/tasks/controllers/table_sub_controller.hpp>
+#include <compctl/tasks/fitting_reading.hpp>
 #include <filesystem>
 
 #include "output.hpp"
@@ -84,6 +86,24 @@ FitSpec PaperSpec::fit_spec() const {
   return s;
 }
 
+std::vector<std::pair<std::string, FitSpec>> PaperSpec::fit_beside_specs() const {
+  std::vector<std::pair<std::string, FitSpec>> specs;
+  if (reading_name(fit.samples) != "strict") {
+    FitSpec strict = fit_spec();
+    strict.experiment.samples = fitting_reading("strict");
+    specs.emplace_back("strict", std::move(strict));
+  }
+  if (fit.learner.optimizer != "random-search") {
+    // The same evaluations per epoch as RBM-ES: one candidate per offspring.
+    FitSpec random = fit_spec();
+    random.experiment.learner.optimizer = "random-search";
+    random.experiment.learner.optimizer_parameters = {
+        {"batch", fit.learner.optimizer_parameters.value("offspring", RbmEsParameters{}.offspring)}};
+    specs.emplace_back("random-search", std::move(random));
+  }
+  return specs;
+}
+
 SnakeStudySpec PaperSpec::snake_spec(std::uint64_t seed) const {
   SnakeStudySpec s;
   s.experiment = snake.to_json();
@@ -119,6 +139,13 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) 
   if (callbacks.before_fit) callbacks.before_fit(fit, fit_callbacks);
   result.fit = fit_study(fit, fit_callbacks);
   if (callbacks.after_fit) callbacks.after_fit(result.fit);
+  for (auto& [label, beside_spec] : spec.fit_beside_specs()) {
+    tell(callbacks.line, "paper: experiment 1 again, " + label);
+    const auto beside_start = std::chrono::steady_clock::now();
+    PaperFitBeside beside{label, "fit-" + label, fit_study(beside_spec, {callbacks.progress, callbacks.line, nullptr})};
+    beside.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - beside_start).count();
+    result.fit_beside.push_back(std::move(beside));
+  }
   const auto fit_end = std::chrono::steady_clock::now();
   result.snake = run_snake_seeds(spec, callbacks);
   const auto end = std::chrono::steady_clock::now();
@@ -133,6 +160,7 @@ nlohmann::json PaperResult::settings_json() const {
           {"seed", spec.first_seed},
           {"threads", spec.threads},
           {"fit_trials", spec.fit_trials},
+          {"reading", reading_name(spec.fit.samples).value_or("custom")},
           {"max_epochs", learner.max_epochs},
           {"threshold", learner.threshold ? double_to_json(*learner.threshold) : nlohmann::json("none")},
           {"snake_trials", spec.snake_seeds},
@@ -146,6 +174,7 @@ nlohmann::json PaperResult::settings_json() const {
 nlohmann::json paper_sizes_json() {
   return {{"seed", "not given"},
           {"fit_trials", kPaperFitTrials},
+          {"reading", "not given (how many samples the error sums over)"},
           {"max_epochs", kPaperMaxEpochs},
           {"threshold", 0.9},
           {"snake_trials", "1 (an example run)"},
@@ -165,6 +194,9 @@ nlohmann::json PaperResult::differences() const {
     add("fit_trials", spec.fit_trials, kPaperFitTrials,
         "fewer trials per scenario, so that the default run takes minutes on 2 cores; medians and quartiles are "
         "noisier");
+  add("reading", reading_name(spec.fit.samples).value_or("custom"), "not given",
+      "the paper does not say how many samples its error sums over; the answer decides whether its RBM-ES reaches "
+      "the threshold (README, \"Experiment 1's reading\"); experiment 1 is shown under strict too");
   if (fit.max_epochs != static_cast<std::uint64_t>(kPaperMaxEpochs))
     add("max_epochs", fit.max_epochs, kPaperMaxEpochs,
         "a different epoch limit per task: a trial stopped by it counts as not reached");
@@ -192,26 +224,40 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
     folders.push_back(seed_folder(r.seed));
   }
   const nlohmann::json fit_json = fit.to_json();
-  nlohmann::json paper = {
-      {"command", "paper"},
-      {"size", spec.full ? "full" : "reduced"},
-      {"settings", settings_json()},
-      {"paper_sizes", paper_sizes_json()},
-      {"seeds",
-       {{"fit", seed_range(spec.first_seed, spec.fit_trials)},
-        {"snake", seed_range(spec.first_seed, spec.snake_seeds)}}},
-      {"reduced", differences()},
-      {"fit",
-       {{"folder", "fit"},
-        {"experiment", fit_json.at("experiment")},
-        {"summary", fit_json.at("summary")},
-        {"table", fit_epochs_table(fit_json)}}},
-      {"snake",
-       {{"folder", "snake"},
-        {"experiment", snake.front().json.at("experiment")},
-        {"summary", snake_seeds_summary(runs.get<std::vector<nlohmann::json>>())},
-        {"runs", folders}}},
-      {"seconds", {{"fit", fit_seconds}, {"snake", snake_seconds}, {"total", fit_seconds + snake_seconds}}}};
+  nlohmann::json beside = nlohmann::json::array(), beside_seconds = nlohmann::json::object();
+  for (const auto& b : fit_beside) {
+    const nlohmann::json j = b.result.to_json();
+    beside.push_back({{"label", b.label},
+                      {"folder", b.folder},
+                      {"experiment", j.at("experiment")},
+                      {"summary", j.at("summary")},
+                      {"table", fit_epochs_table(j)}});
+    beside_seconds[b.label] = b.seconds;
+  }
+  nlohmann::json paper = {{"command", "paper"},
+                          {"size", spec.full ? "full" : "reduced"},
+                          {"settings", settings_json()},
+                          {"paper_sizes", paper_sizes_json()},
+                          {"seeds",
+                           {{"fit", seed_range(spec.first_seed, spec.fit_trials)},
+                            {"snake", seed_range(spec.first_seed, spec.snake_seeds)}}},
+                          {"reduced", differences()},
+                          {"fit",
+                           {{"folder", "fit"},
+                            {"experiment", fit_json.at("experiment")},
+                            {"summary", fit_json.at("summary")},
+                            {"table", fit_epochs_table(fit_json)}}},
+                          {"fit_beside", beside},
+                          {"snake",
+                           {{"folder", "snake"},
+                            {"experiment", snake.front().json.at("experiment")},
+                            {"summary", snake_seeds_summary(runs.get<std::vector<nlohmann::json>>())},
+                            {"runs", folders}}},
+                          {"seconds",
+                           {{"fit", fit_seconds},
+                            {"fit_beside", beside_seconds},
+                            {"snake", snake_seconds},
+                            {"total", fit_seconds + snake_seconds}}}};
   if (!build.is_null()) paper["build"] = build;
   if (!command_line.empty()) paper["command_line"] = command_line;
   return paper;
@@ -220,6 +266,7 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
 void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line) {
   prepare_output_folder(dir);
   write_fit_files((fs::path(dir) / "fit").string(), result.fit);
+  for (const auto& b : result.fit_beside) write_fit_files((fs::path(dir) / b.folder).string(), b.result);
   std::vector<nlohmann::json> runs;
   for (const auto& r : result.snake) {
     const std::string seed_dir = (fs::path(dir) / seed_folder(r.seed)).string();

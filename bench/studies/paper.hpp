@@ -38,7 +38,18 @@ struct PaperSpec {
 
   /// Experiment 1's FitSpec and seed's SnakeStudySpec, as paper_study() runs them.
   FitSpec fit_spec() const;
+  /// The runs of experiment 1 beside the main one: label and spec (PaperFitBeside).
+  std::vector<std::pair<std::string, FitSpec>> fit_beside_specs() const;
   SnakeStudySpec snake_spec(std::uint64_t seed) const;
+};
+
+/// Experiment 1 run again beside the main run, with one thing changed: under the strict reading, or with
+/// random search as the optimiser (the same seeds, reading and budget in epochs).
+struct PaperFitBeside {
+  std::string label;   ///< "strict" | "random-search"
+  std::string folder;  ///< "fit-strict" | "fit-random-search"
+  FitResult result;
+  double seconds = 0;
 };
 
 /// What paper_study() tells as it goes, and the hooks of a checkpoint; every member may be empty.
@@ -65,6 +76,7 @@ struct PaperSnakeRun {
 struct PaperResult {
   PaperSpec spec;  ///< as run (without names)
   FitResult fit;
+  std::vector<PaperFitBeside> fit_beside;  ///< strict (unless the main run's reading is strict), random-search
   std::vector<PaperSnakeRun> snake;
   double fit_seconds = 0, snake_seconds = 0;
 

@@ -93,24 +93,6 @@ std::string join(const std::vector<std::string>& items, const std::string& empty
   return s;
 }
 
-// Targets whose median epochs equal the epoch limit in some scenario: most of their trials did not reach the
-// threshold, and the comparison says little.
-std::vector<std::string> targets_at_limit(const nlohmann::json& table, const std::vector<std::string>& targets,
-                                          const nlohmann::json& experiment) {
-  std::vector<std::string> names;
-  const nlohmann::json& limit = experiment.at("learner").at("max_epochs");
-  if (!limit.is_number() || limit.get<double>() <= 0.0) return names;
-  for (const auto& t : targets)
-    for (const char* scenario : {"scratch", "pretrained"}) {
-      const nlohmann::json* row = table_row(table, scenario, t);
-      if (row && number_of(row->at("epochs").at("median"), "median") >= limit.get<double>()) {
-        names.push_back(t);
-        break;
-      }
-    }
-  return names;
-}
-
 }  // namespace
 
 nlohmann::json fit_epochs_table(const nlohmann::json& fit) {
@@ -121,6 +103,7 @@ nlohmann::json fit_epochs_table(const nlohmann::json& fit) {
   for (const auto& name : names) {
     for (const std::string scenario : {"scratch", "pretrained"}) {
       std::vector<double> epochs, errors;
+      nlohmann::json reached_all = nlohmann::json::array();
       int reached = 0;
       for (const auto& trial : fit.at("trials")) {
         if (trial.at("scenario") != scenario) continue;
@@ -129,6 +112,7 @@ nlohmann::json fit_epochs_table(const nlohmann::json& fit) {
           epochs.push_back(number_of(task.at("epochs"), "epochs"));
           errors.push_back(number_of(task.at("error"), "error"));
           reached += task.at("reached_threshold").get<bool>() ? 1 : 0;
+          reached_all.push_back(task.at("reached_threshold").get<bool>());
         }
       }
       if (epochs.empty()) continue;
@@ -140,6 +124,8 @@ nlohmann::json fit_epochs_table(const nlohmann::json& fit) {
                         {{"median", double_to_json(median(epochs))},
                          {"q1", double_to_json(quantile(epochs, 0.25))},
                          {"q3", double_to_json(quantile(epochs, 0.75))}}},
+                       {"epochs_all", epochs},
+                       {"reached_all", reached_all},
                        {"error_median", double_to_json(median(errors))}});
     }
   }
@@ -247,12 +233,6 @@ struct Report {
   }
 };
 
-// Experiment 1's targets by how pre-training changed their median epochs, for the verdict.
-struct PretrainingEffect {
-  std::vector<std::string> faster, slower, same;  // every function with both scenarios
-  std::vector<std::string> targets;
-};
-
 void how_it_was_made(Report& r, const nlohmann::json& paper) {
   const nlohmann::json& settings = paper.at("settings");
   const nlohmann::json& seconds = paper.at("seconds");
@@ -299,7 +279,7 @@ void settings_and_seeds(Report& r, const nlohmann::json& paper) {
        << paper.at("snake").at("experiment").dump(1) << "\n```\n</details>\n\n";
 }
 
-PretrainingEffect experiment1_table(Report& r, const nlohmann::json& fit) {
+void experiment1_table(Report& r, const nlohmann::json& fit) {
   const nlohmann::json& table = fit.at("table");
   const nlohmann::json& learner = fit.at("experiment").at("learner");
   r.md << "## Experiment 1: incremental learning of periodic functions (Figs. 4-6)\n\n"
@@ -311,11 +291,9 @@ PretrainingEffect experiment1_table(Report& r, const nlohmann::json& fit) {
        << "| function | scratch | reached | pretrained on the basis | reached | scratch / pretrained (medians; > 1: "
           "pretrained faster) |\n"
        << "|---|---|---|---|---|---|\n";
-  PretrainingEffect effect;
   std::vector<std::string> names;
   for (const auto& n : fit.at("experiment").at("basis")) names.push_back(n.get<std::string>());
-  for (const auto& n : fit.at("experiment").at("targets"))
-    names.push_back(n.get<std::string>()), effect.targets.push_back(n.get<std::string>());
+  for (const auto& n : fit.at("experiment").at("targets")) names.push_back(n.get<std::string>());
   auto cell = [](const nlohmann::json* row) { return row ? median_quartiles(row->at("epochs")) : std::string("-"); };
   auto reached = [](const nlohmann::json* row) {
     return row ? row->at("reached").dump() + "/" + row->at("trials").dump() : std::string("-");
@@ -329,7 +307,6 @@ PretrainingEffect experiment1_table(Report& r, const nlohmann::json& fit) {
       const double a = number_of(scratch->at("epochs").at("median"), "median");
       const double b = number_of(pretrained->at("epochs").at("median"), "median");
       ratio = fixed_number(a / b, 2);
-      (b < a ? effect.faster : b > a ? effect.slower : effect.same).push_back(name);
     }
     r.md << "| " << name << " | " << cell(scratch) << " | " << reached(scratch) << " | " << cell(pretrained) << " | "
          << reached(pretrained) << " | " << ratio << " |\n";
@@ -338,7 +315,50 @@ PretrainingEffect experiment1_table(Report& r, const nlohmann::json& fit) {
       << "\n(The basis functions B1-B3 are learnt only in the pretrained scenario, first, on an empty controller.)\n\n";
   r.figure("fit/fig4_learned_vs_target.png", "Fig. 4: learned (solid) vs target (dashed), one trial");
   r.figure("fit/fig5_epochs.png", "Fig. 5: epochs to the threshold, scratch vs pretrained");
-  return effect;
+}
+
+// Experiment 1's runs of the paper's optimiser, labelled by reading: the main run, then the strict one.
+std::vector<std::pair<std::string, const nlohmann::json*>> reading_runs(const nlohmann::json& paper) {
+  std::vector<std::pair<std::string, const nlohmann::json*>> runs = {
+      {dump_value(paper.at("settings").at("reading")), &paper.at("fit")}};
+  for (const auto& b : paper.at("fit_beside"))
+    if (b.at("label") != "random-search") runs.push_back({b.at("label").get<std::string>(), &b});
+  return runs;
+}
+
+// Experiment 1 under each reading run (the main one, then the beside runs of another reading), side by side:
+// per function and scenario, median [q1, q3] epochs and the trials that reached the threshold.
+void readings_side_by_side(Report& r, const nlohmann::json& paper) {
+  const auto runs = reading_runs(paper);
+  if (runs.size() < 2) return;
+  r.md << "### Experiment 1 under each reading\n\n"
+       << "The paper does not say how many samples its error sums over (section IV: \"the error\" of the learned "
+          "function, threshold 0.9). The reading decides whether its RBM-ES learns: under `strict` (100 samples "
+          "over two periods, so 0.9 is a mean squared error of 0.009) the fixed sigma2 = 0.4 is far too large for "
+          "the threshold's basin; under `coarse` (20 samples over two periods) it reaches the threshold. This run's "
+          "default reading is the first column pair; the paper reports that its optimiser learns every target, "
+          "which is why `coarse` is the default. Epochs: median [q1, q3], reached/trials.\n\n| function |";
+  for (const auto& [name, run] : runs) r.md << " " << name << ": scratch | " << name << ": pretrained |";
+  r.md << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) r.md << "---|---|";
+  r.md << "\n";
+  std::vector<std::string> names;
+  for (const auto& n : paper.at("fit").at("experiment").at("basis")) names.push_back(n.get<std::string>());
+  for (const auto& n : paper.at("fit").at("experiment").at("targets")) names.push_back(n.get<std::string>());
+  for (const auto& name : names) {
+    r.md << "| " << name << " |";
+    for (const auto& [reading, run] : runs)
+      for (const char* scenario : {"scratch", "pretrained"}) {
+        const nlohmann::json* row = table_row(run->at("table"), scenario, name);
+        r.md << " "
+             << (row ? median_quartiles(row->at("epochs")) + ", " + row->at("reached").dump() + "/" +
+                           row->at("trials").dump()
+                     : std::string("-"))
+             << " |";
+      }
+    r.md << "\n";
+  }
+  r.md << "\n";
 }
 
 // The row's weights >= 0.05, largest first: "B1 0.62, T1 0.31".
@@ -452,33 +472,159 @@ void experiment2_figures(Report& r, const nlohmann::json& snake) {
   }
 }
 
-// The verdict on "pre-training speeds up every target", from the targets' medians.
-void pretraining_verdict(Report& r, const PretrainingEffect& effect, const nlohmann::json& fit) {
-  std::vector<std::string> faster, slower, same;
-  auto among = [](const std::vector<std::string>& list, const std::string& t) {
-    return std::find(list.begin(), list.end(), t) != list.end();
-  };
-  for (const auto& t : effect.targets) {
-    if (among(effect.faster, t)) faster.push_back(t);
-    if (among(effect.slower, t)) slower.push_back(t);
-    if (among(effect.same, t)) same.push_back(t);
+// "= 0.034" or "< 0.001".
+std::string p_text(double p) { return p < 0.001 ? "< 0.001" : "= " + fixed_number(p, 3); }
+
+// Two rows of fit_epochs_table() compared: a Mann-Whitney U test with the misses ranked last (every miss is
+// censored at the same epoch limit), level 0.05, and the ratio of median epochs a / b with its bootstrap 95 %
+// interval (a miss counts with the whole limit).
+struct EpochsComparison {
+  std::string reached;  // "3/5 vs 5/5"
+  std::string p;        // "= 0.012"
+  std::string n;        // "5 + 5"
+  std::string ratio;    // "3.10 [1.20, 9.00]"
+  bool none_reached = false;
+  bool significant = false;
+  bool b_faster = false;  // b ranks earlier than a (U of a above its mean under the null)
+};
+
+EpochsComparison compare_epochs(const nlohmann::json& a, const nlohmann::json& b) {
+  std::vector<CensoredTime> times[2];
+  std::vector<double> epochs[2];
+  int reached[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const nlohmann::json& row = k == 0 ? a : b;
+    for (std::size_t i = 0; i < row.at("epochs_all").size(); ++i) {
+      const double e = number_of(row.at("epochs_all")[i], "epochs");
+      const bool hit = row.at("reached_all")[i].get<bool>();
+      times[k].push_back({e, hit});
+      epochs[k].push_back(std::max(e, 1.0));
+      reached[k] += hit ? 1 : 0;
+    }
   }
-  const std::size_t compared = faster.size() + slower.size() + same.size();
-  if (compared == 0) {
-    r.md << "- Pre-training: not compared (this run lacks one of the two scenarios).\n";
-    return;
+  const TestResult test = mann_whitney_misses_last(times[0], times[1]);
+  const Interval ratio = median_ratio_interval(epochs[0], epochs[1], 1);
+  EpochsComparison c;
+  c.reached = std::to_string(reached[0]) + "/" + std::to_string(epochs[0].size()) + " vs " +
+              std::to_string(reached[1]) + "/" + std::to_string(epochs[1].size());
+  c.p = p_text(test.p_value);
+  c.n = std::to_string(epochs[0].size()) + " + " + std::to_string(epochs[1].size());
+  c.ratio =
+      fixed_number(ratio.estimate, 2) + " [" + fixed_number(ratio.lower, 2) + ", " + fixed_number(ratio.upper, 2) + "]";
+  c.none_reached = reached[0] + reached[1] == 0;
+  c.significant = test.p_value < 0.05;
+  c.b_faster = test.statistic > static_cast<double>(epochs[0].size() * epochs[1].size()) / 2.0;
+  return c;
+}
+
+// Scratch against pretrained on one target of one run of experiment 1, with the verdict on the paper's claim.
+struct PretrainingTest {
+  std::string target;
+  EpochsComparison c;
+  std::string verdict;  // "holds" | "does not hold (...)" | "cannot be decided at this n"
+};
+
+std::vector<PretrainingTest> pretraining_tests(const nlohmann::json& run) {
+  std::vector<PretrainingTest> tests;
+  const nlohmann::json& table = run.at("table");
+  for (const auto& name : run.at("experiment").at("targets")) {
+    const std::string target = name.get<std::string>();
+    const nlohmann::json* scratch = table_row(table, "scratch", target);
+    const nlohmann::json* pretrained = table_row(table, "pretrained", target);
+    if (!scratch || !pretrained) continue;
+    PretrainingTest t{target, compare_epochs(*scratch, *pretrained), ""};
+    if (t.c.none_reached)
+      t.verdict = "does not hold (no trial reached the threshold in either scenario)";
+    else if (t.c.significant)
+      t.verdict = t.c.b_faster ? "holds" : "does not hold (pretrained slower)";
+    else
+      t.verdict = "cannot be decided at this n";
+    tests.push_back(t);
   }
-  r.md << "- Pre-training speeds up every target (the paper): "
-       << (faster.size() == compared ? "**reproduced**"
-           : faster.empty()          ? "**not reproduced**"
-                                     : "**partly**")
-       << ". Pretrained faster than scratch for " << join(faster, "none");
-  if (!slower.empty()) r.md << "; slower for " << join(slower, "none");
-  if (!same.empty()) r.md << "; equal for " << join(same, "none");
-  const std::vector<std::string> at_limit = targets_at_limit(fit.at("table"), effect.targets, fit.at("experiment"));
-  if (!at_limit.empty())
-    r.md << " (median at the epoch limit, in both scenarios or one, for " << join(at_limit, "none") << ")";
-  r.md << ".\n";
+  return tests;
+}
+
+// The statistics table behind the pre-training verdicts, per reading and target.
+void pretraining_statistics(Report& r, const nlohmann::json& paper) {
+  r.md << "### Statistics: does pre-training speed up each target?\n\n"
+       << "Per reading and target, scratch against pretrained: a two-sided Mann-Whitney U test with every miss "
+          "ranked after every trial that reached the threshold (misses tie among themselves; each is censored at "
+          "the same epoch limit), normal approximation with tie and continuity correction, level 0.05. Effect: "
+          "median epochs scratch / pretrained (> 1: pretrained faster; a miss counts with the whole limit) with a "
+          "bootstrap 95 % percentile interval (10000 resamples of each scenario, seed 1).\n\n"
+       << "| reading | target | reached (scratch vs pretrained) | p | n | median ratio [95 %] | verdict |\n"
+       << "|---|---|---|---|---|---|---|\n";
+  for (const auto& [reading, run] : reading_runs(paper))
+    for (const PretrainingTest& t : pretraining_tests(*run))
+      r.md << "| " << reading << " | " << t.target << " | " << t.c.reached << " | " << t.c.p << " | " << t.c.n << " | "
+           << t.c.ratio << " | " << t.verdict << " |\n";
+  r.md << "\n";
+}
+
+// The random-search run of experiment 1 (PaperFitBeside "random-search"), or null.
+const nlohmann::json* random_search_fit(const nlohmann::json& paper) {
+  for (const auto& b : paper.at("fit_beside"))
+    if (b.at("label") == "random-search") return &b;
+  return nullptr;
+}
+
+// Per scenario and function: the paper's optimiser against random search on the same seeds, reading and
+// budget; returns "T1 (scratch): rbm-es faster, p = ..." lines for the verdict.
+std::vector<std::string> random_search_table(Report& r, const nlohmann::json& paper) {
+  std::vector<std::string> lines;
+  const nlohmann::json* random = random_search_fit(paper);
+  if (!random) return lines;
+  const std::string optimizer = dump_value(paper.at("fit").at("experiment").at("learner").at("optimizer"));
+  r.md << "### Random search beside " << optimizer << " (experiment 1)\n\n"
+       << "The same seeds, reading and epoch limit; random search draws "
+       << dump_value(random->at("experiment").at("learner").at("optimizer_parameters").value("batch", nlohmann::json()))
+       << " candidates per epoch uniformly from the initial region (the evaluations of one RBM-ES generation), and "
+          "keeps the best. Test and effect as in the statistics below (Mann-Whitney U, misses ranked last; ratio "
+          "of median epochs random search / "
+       << optimizer << ", > 1: " << optimizer << " faster).\n\n"
+       << "| function | scenario | reached (" << optimizer
+       << " vs random search) | p | n | median ratio [95 %] | "
+          "verdict |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& row : paper.at("fit").at("table")) {
+    const std::string scenario = row.at("scenario").get<std::string>();
+    const std::string function = row.at("function").get<std::string>();
+    const nlohmann::json* other = table_row(random->at("table"), scenario, function);
+    if (!other) continue;
+    const EpochsComparison c = compare_epochs(*other, row);
+    const EpochsComparison shown = compare_epochs(row, *other);  // reached in the column's order
+    const std::string verdict = c.none_reached   ? "neither reaches the threshold"
+                                : !c.significant ? "no difference at this n"
+                                : c.b_faster     ? optimizer + " faster"
+                                                 : "random search faster";
+    r.md << "| " << function << " | " << scenario << " | " << shown.reached << " | " << c.p << " | " << c.n << " | "
+         << c.ratio << " | " << verdict << " |\n";
+    lines.push_back(function + " " + scenario + ": " + verdict + " (p " + c.p + ")");
+  }
+  r.md << "\n";
+  return lines;
+}
+
+// The verdicts on "pre-training speeds up every target", per reading, from pretraining_tests().
+void pretraining_verdict(Report& r, const nlohmann::json& paper) {
+  for (const auto& [reading, run] : reading_runs(paper)) {
+    const std::vector<PretrainingTest> tests = pretraining_tests(*run);
+    if (tests.empty()) {
+      r.md << "- Pre-training (" << reading << "): not compared (this run lacks one of the two scenarios).\n";
+      continue;
+    }
+    std::size_t holds = 0;
+    for (const auto& t : tests) holds += t.verdict == "holds" ? 1 : 0;
+    r.md << "- Pre-training speeds up every target (the paper), reading " << reading << ": "
+         << (holds == tests.size() ? "**holds**"
+             : holds == 0          ? "**not shown**"
+                                   : "**partly**")
+         << ". ";
+    for (std::size_t i = 0; i < tests.size(); ++i) {
+      const PretrainingTest& t = tests[i];
+      r.md << (i ? "; " : "") << t.target << " " << t.verdict << ", p " << t.c.p << ", n = " << t.c.n;
+    }
+    r.md << ".\n";
+  }
 }
 
 // The snake claims: turn directions, going straight, re-use of earlier sub-controllers.
@@ -487,6 +633,17 @@ void snake_verdict(Report& r, const nlohmann::json& ss) {
   auto median_of = [&](const char* style, const char* field) {
     return report_number(number_of(per_style[style][field]["median"], field));
   };
+  r.md << "- Reward per style, median over " << ss.at("seeds").size()
+       << " seeds with its bootstrap 95 % interval (10000 resamples, seed 1):";
+  for (const auto& name : ss.at("styles")) {
+    const std::string style = name.get<std::string>();
+    std::vector<double> rewards;
+    for (const auto& v : per_style[style]["reward"]["all"]) rewards.push_back(number_of(v, "reward"));
+    const Interval m = median_interval(rewards, 1);
+    r.md << (style == ss.at("styles")[0] ? " " : "; ") << style << " " << report_number(m.estimate) << " ["
+         << report_number(m.lower) << ", " << report_number(m.upper) << "]";
+  }
+  r.md << ".\n";
   if (per_style.contains("left"))
     r.md << "- Turning left: s > 0 in " << ss.at("left_turns_with_s_positive") << " of " << ss.at("left_turns")
          << " runs, median heading " << median_of("left", "heading_degrees") << " deg.\n";
@@ -506,13 +663,17 @@ void snake_verdict(Report& r, const nlohmann::json& ss) {
   }
 }
 
-void does_it_reproduce(Report& r, const nlohmann::json& paper, const PretrainingEffect& effect,
-                       const std::vector<std::string>& claim_lines) {
+void does_it_reproduce(Report& r, const nlohmann::json& paper, const std::vector<std::string>& claim_lines,
+                       const std::vector<std::string>& random_lines) {
   const nlohmann::json& ss = paper.at("snake").at("summary");
   r.md << "## Does it reproduce?\n\nComputed from the tables above (medians over "
        << dump_value(paper.at("settings").at("fit_trials")) << " fit trials and " << ss.at("seeds").size()
        << " snake seeds):\n\n";
-  pretraining_verdict(r, effect, paper.at("fit"));
+  pretraining_verdict(r, paper);
+  if (!random_lines.empty())
+    r.md << "- Does the paper's optimiser learn experiment 1, or is the task easy at this budget? Against random "
+            "search (same seeds, reading and budget): "
+         << join(random_lines, "") << ".\n";
   if (!claim_lines.empty()) r.md << "- The gating table's reading (Fig. 6): " << join(claim_lines, "") << ".\n";
   snake_verdict(r, ss);
   if (!paper.at("reduced").empty())
@@ -521,6 +682,8 @@ void does_it_reproduce(Report& r, const nlohmann::json& paper, const Pretraining
   if (!r.missing.empty())
     r.md << "- Figures missing (gnuplot not installed or failed; their .gp scripts are written next to the data): "
          << join(r.missing, "") << ".\n";
+  r.md << "\n";
+  pretraining_statistics(r, paper);
 }
 
 }  // namespace
@@ -530,12 +693,14 @@ std::string paper_report_markdown(const nlohmann::json& paper, const std::string
   r.out = out;
   how_it_was_made(r, paper);
   settings_and_seeds(r, paper);
-  const PretrainingEffect effect = experiment1_table(r, paper.at("fit"));
+  experiment1_table(r, paper.at("fit"));
+  readings_side_by_side(r, paper);
+  const std::vector<std::string> random_lines = random_search_table(r, paper);
   const std::vector<std::string> claim_lines = gating_table(r, paper.at("fit").at("summary"));
   r.figure("fit/fig6_gating.png", "Fig. 6: gating weights after all training (mean over trials)");
   experiment2_table(r, paper.at("snake"));
   experiment2_figures(r, paper.at("snake"));
-  does_it_reproduce(r, paper, effect, claim_lines);
+  does_it_reproduce(r, paper, claim_lines, random_lines);
   return r.md.str();
 }
 

@@ -8,8 +8,9 @@
 namespace compctl {
 
 /// Per scenario and function, from fit.json's trials: {"scenario", "function", "trials", "reached",
-/// "epochs": {"median", "q1", "q3"}, "error_median"}, rows in the functions' order (basis, then targets),
-/// scratch before pretrained. Throws StateError or a JSON error on a malformed fit.json.
+/// "epochs": {"median", "q1", "q3"}, "epochs_all", "reached_all" (per trial, in the order of seeds), "error_median"},
+/// rows in the functions' order (basis, then targets), scratch before pretrained. Throws StateError or a JSON error on
+/// a malformed fit.json.
 nlohmann::json fit_epochs_table(const nlohmann::json& fit);
 
 /// The snake runs (the snake.json of each seed, in the order of seeds) over seeds: {"seeds", "styles" (training

@@ -15,7 +15,7 @@ namespace compctl {
 struct FittingExperiment {
   LearnerSettings learner;           ///< optimiser, threshold 0.9, 20000 epochs, region [-0.5, 0.5]
   RecurrentNetworkSettings network;  ///< 7 neurons, 1 input, 1 output: 56 parameters
-  FittingSamples samples;
+  FittingSamples samples;  ///< JSON: "samples", or "reading" (a name of fitting_readings()); to_json() writes both
   double tau = 4.0;
   std::vector<std::string> basis = basis_names();
   std::vector<std::string> targets = target_names();

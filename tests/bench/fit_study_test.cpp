@@ -178,3 +178,33 @@ TEST(FitStudy, BaselinesGiveAForgettingTablePerSeedAndTheFilesAreWritten) {
 
 }  // namespace
 }  // namespace compctl
+
+namespace compctl {
+namespace {
+
+TEST(FitReading, TheDefaultIsCoarseAGivenReadingWinsAndCustomSamplesStay) {
+  const auto reading_of = [](const nlohmann::json& experiment) {
+    return FittingExperiment::from_json(experiment).to_json().at("reading").get<std::string>();
+  };
+  EXPECT_EQ(std::string(kDefaultReading), "coarse");
+  EXPECT_EQ(reading_of(with_reading(nlohmann::json::object(), std::nullopt, "--reading")), "coarse");
+  EXPECT_EQ(reading_of(with_reading(nlohmann::json::object(), "strict", "--reading")), "strict");
+  const nlohmann::json custom = {{"samples", {{"steps", 30}}}};
+  EXPECT_EQ(reading_of(with_reading(custom, std::nullopt, "--reading")), "custom");
+  // A reading's own samples given beside its name are no conflict; to_json() writes both and reads back.
+  const nlohmann::json written = FittingExperiment::from_json({{"reading", "control-rate"}}).to_json();
+  EXPECT_EQ(written.at("samples").at("period"), 20);
+  EXPECT_EQ(reading_of(with_reading(written, "control-rate", "--reading")), "control-rate");
+  try {
+    with_reading(custom, "coarse", "--reading");
+    FAIL() << "no error for a reading against other samples";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "--reading");
+    EXPECT_EQ(e.value(), "'coarse'");
+  }
+  EXPECT_THROW(with_reading(nlohmann::json::object(), "fine", "--reading"), ConfigError);
+  EXPECT_THROW(FittingExperiment::from_json({{"reading", "custom"}}), ConfigError);
+}
+
+}  // namespace
+}  // namespace compctl

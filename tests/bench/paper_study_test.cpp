@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/studies/paper.hpp>
+#include <compctl/tasks/fitting_reading.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -77,19 +78,46 @@ TEST_F(PaperStudy, RecordsBothExperimentsAndWhatIsReduced) {
   EXPECT_EQ(j["snake"]["runs"], nlohmann::json({"snake/seed-4", "snake/seed-5"}));
   std::vector<std::string> reduced;
   for (const auto& d : j["reduced"]) reduced.push_back(d["setting"]);
-  EXPECT_EQ(reduced, (std::vector<std::string>{"fit_trials", "max_epochs", "snake_trials", "episodes", "optimizer"}));
+  // The reading is always named: the paper does not give it.
+  EXPECT_EQ(reduced,
+            (std::vector<std::string>{"fit_trials", "reading", "max_epochs", "snake_trials", "episodes", "optimizer"}));
   EXPECT_EQ(result_->to_json(nlohmann::json{{"version", "x"}}, "compctl paper")["command_line"], "compctl paper");
   ASSERT_GE(lines_->size(), 3u);
   EXPECT_EQ(lines_->front(), "paper: experiment 1 (fit), 1 trials per scenario");
   EXPECT_NE(std::find(lines_->begin(), lines_->end(), "paper: experiment 2 (snake), seed 5 (2/2)"), lines_->end());
 }
 
+TEST_F(PaperStudy, RunsRandomSearchBesideOnTheSameSeedsAndBudget) {
+  // The tiny spec's reading is strict already: no second strict run, random search with a generation's evaluations.
+  ASSERT_EQ(result_->fit_beside.size(), 1u);
+  const PaperFitBeside& random = result_->fit_beside[0];
+  EXPECT_EQ(random.label, "random-search");
+  EXPECT_EQ(random.result.spec.experiment.learner.optimizer, "random-search");
+  EXPECT_EQ(random.result.spec.experiment.learner.optimizer_parameters, nlohmann::json({{"batch", 9}}));
+  EXPECT_EQ(random.result.spec.experiment.learner.max_epochs, 200u);
+  EXPECT_EQ(random.result.spec.first_seed, 4u);
+  EXPECT_EQ(random.result.trials.size(), result_->fit.trials.size());
+}
+
+TEST(PaperStudySpec, AnotherReadingThanStrictAlsoRunsUnderStrict) {
+  PaperSpec spec;
+  spec.fit.samples = fitting_reading("coarse");
+  const auto beside = spec.fit_beside_specs();
+  ASSERT_EQ(beside.size(), 2u);
+  EXPECT_EQ(beside[0].first, "strict");
+  EXPECT_EQ(reading_name(beside[0].second.experiment.samples), "strict");
+  EXPECT_EQ(beside[0].second.experiment.learner.optimizer, spec.fit.learner.optimizer);
+  EXPECT_EQ(beside[1].first, "random-search");
+  EXPECT_EQ(reading_name(beside[1].second.experiment.samples), "coarse");
+}
+
 TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
   const fs::path dir = fs::temp_directory_path() / ("compctl_paper_study_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   write_paper_files(dir.string(), *result_, "compctl paper --tiny");
-  for (const char* file : {"paper.json", "report.md", "fit/fit.json", "fit/fit.csv", "snake/summary.json",
-                           "snake/summary.csv", "snake/seed-4/snake.json", "snake/seed-5/controller.json"})
+  for (const char* file :
+       {"paper.json", "report.md", "fit/fit.json", "fit/fit.csv", "snake/summary.json", "snake/summary.csv",
+        "snake/seed-4/snake.json", "snake/seed-5/controller.json", "fit-random-search/fit.json"})
     EXPECT_TRUE(fs::is_regular_file(dir / file)) << file;
   std::ifstream in(dir / "report.md");
   std::stringstream report;
@@ -97,7 +125,8 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
   for (const char* section :
        {"## How this was made", "## Settings and seeds", "## Experiment 1: incremental learning of periodic functions",
         "### Gating table (Fig. 6)", "## Experiment 2: locomotion styles of a planar snake", "## Does it reproduce?",
-        "- Command: `compctl paper --tiny`"})
+        "- Command: `compctl paper --tiny`", "### Random search beside cma-es (experiment 1)",
+        "### Statistics: does pre-training speed up each target?", "| strict | T4 |", "- Reward per style"})
     EXPECT_NE(report.str().find(section), std::string::npos) << section;
   fs::remove_all(dir);
 }
