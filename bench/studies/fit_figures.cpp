@@ -50,56 +50,80 @@ void learned_vs_target(const std::string& out, const FunctionFitting& objective,
   render_figure(out, "fig4_learned_vs_target", script.str(), 300 * columns, 260 * rows);
 }
 
-// Fig. 5: epochs per function and scenario, bars at the median, error bars from q1 to q3, and the epoch limit
-// drawn across: a bar that ends on it is a median trial that never reached the threshold.
+// Fig. 5 as the paper draws it: per function and scenario a bar of the mean epochs over the trials (a trial that
+// missed the threshold counts with the epochs it used, the whole limit), the median and quartiles marked on it,
+// and every trial as a point, a miss as a red cross on the limit.
 void epochs_bars(const std::string& out, const std::vector<ScenarioResult>& results,
-                 const std::vector<std::string>& names, const nlohmann::json& epoch_limit) {
-  std::ostringstream data;
-  data << "# function scratch_median q1 q3 pretrained_median q1 q3 (epochs; NaN where the scenario lacks it)\n";
-  for (const auto& name : names) {
-    data << name;
-    for (const std::string scenario : {"scratch", "pretrained"}) {
+                 const std::vector<std::string>& names, const nlohmann::json& report) {
+  const nlohmann::json::json_pointer limit_at("/experiment/learner/max_epochs"), reading_at("/experiment/reading");
+  const nlohmann::json epoch_limit = report.contains(limit_at) ? report.at(limit_at) : nlohmann::json();
+  const std::string reading = report.contains(reading_at) ? report.at(reading_at).get<std::string>() : "custom";
+  std::ostringstream bars, trials;
+  bars << "# x function mean median q1 q3 scenario(0 scratch, 1 pretrained) misses trials (epochs)\n";
+  trials << "# x epochs reached(1) or missed(0), one line per trial\n";
+  bool any[2] = {false, false};
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (int k = 0; k < 2; ++k) {
+      const std::string scenario = k == 0 ? "scratch" : "pretrained";
       std::vector<double> epochs;
+      int misses = 0;
+      const double x = static_cast<double>(i) + (k == 0 ? -0.2 : 0.2);
       for (const auto& r : results)
         if (r.scenario == scenario)
           for (const auto& t : r.tasks)
-            if (t.name == name) epochs.push_back(static_cast<double>(t.epochs));
-      data << ' ' << data_number(median(epochs)) << ' '
-           << data_number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.25)) << ' '
-           << data_number(quantile(epochs.empty() ? std::vector<double>{NAN} : epochs, 0.75));
+            if (t.name == names[i]) {
+              epochs.push_back(static_cast<double>(t.epochs));
+              misses += t.reached_threshold ? 0 : 1;
+              trials << data_number(x) << ' ' << t.epochs << ' ' << (t.reached_threshold ? 1 : 0) << '\n';
+            }
+      if (epochs.empty()) continue;
+      any[k] = true;
+      double mean = 0.0;
+      for (double e : epochs) mean += e / static_cast<double>(epochs.size());
+      bars << data_number(x) << ' ' << names[i] << ' ' << data_number(std::max(mean, 1.0)) << ' '
+           << data_number(std::max(median(epochs), 1.0)) << ' ' << data_number(std::max(quantile(epochs, 0.25), 1.0))
+           << ' ' << data_number(std::max(quantile(epochs, 0.75), 1.0)) << ' ' << k << ' ' << misses << ' '
+           << epochs.size() << '\n';
     }
-    data << '\n';
-  }
-  write_output(out, "fig5_epochs.dat", data.str());
-  std::ostringstream script;
-  script << "set title 'epochs to reach the threshold: median, bars from q1 to q3'\nset style data histogram\n"
-            "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.6 border -1\nset logscale y\n"
-            "set ylabel 'epochs'\nset grid ytics\nset key top left\n";
+  if (!any[0] && !any[1]) return;
+  write_output(out, "fig5_epochs.dat", bars.str());
+  write_output(out, "fig5_trials.dat", trials.str());
+  std::ostringstream script, xtics;
+  for (std::size_t i = 0; i < names.size(); ++i) xtics << (i ? ", " : "") << "'" << names[i] << "' " << i;
+  script << "set title 'epochs to reach the threshold, reading " << reading
+         << ": bar = mean over trials (a miss counts with the whole limit)'\n"
+         << "set style fill solid 0.5 border -1\nset boxwidth 0.36\nset logscale y\nset ylabel 'epochs'\n"
+         << "set grid ytics\nset key outside bottom center horizontal\nset xrange [-0.6:" << names.size()
+         << "-0.4]\nset xtics (" << xtics.str() << ")\n";
   if (epoch_limit.is_number() && epoch_limit.get<double>() > 0.0) {
     const std::string limit = data_number(epoch_limit.get<double>());
     // Up to the next power of ten with room for the label, so that the log axis keeps its decade labels.
     const double top = std::pow(10.0, std::ceil(std::log10(epoch_limit.get<double>() * 1.5)));
-    script << "set yrange [*:" << data_number(top) << "]\n"
+    script << "set yrange [0.8:" << data_number(top) << "]\n"
            << "set arrow from graph 0, first " << limit << " to graph 1, first " << limit
            << " nohead dt 2 lw 2 lc rgb '#d62728' front\n"
-           << "set label 'epoch limit " << limit
-           << ": a bar up to it did not reach the threshold' at graph 0.99, first " << limit
+           << "set label 'epoch limit " << limit << "' at graph 0.99, first " << limit
            << " * 1.25 right tc rgb '#d62728' front\n";
   }
-  // Only the scenarios that ran: gnuplot refuses a histogram column of NaN alone.
-  const auto ran = [&](const std::string& scenario) {
-    return std::any_of(results.begin(), results.end(), [&](const ScenarioResult& r) { return r.scenario == scenario; });
-  };
   std::vector<std::string> plots;
-  if (ran("scratch")) plots.push_back("using 2:3:4:xtic(1) title 'scratch' lc rgb '#1f77b4'");
-  if (ran("pretrained"))
-    plots.push_back(std::string("using 5:6:7") + (plots.empty() ? ":xtic(1)" : "") +
-                    " title 'pretrained on B1-B3' lc rgb '#2ca02c'");
-  if (plots.empty()) return;
-  script << "plot 'fig5_epochs.dat' " << plots[0];
-  for (std::size_t i = 1; i < plots.size(); ++i) script << ", '' " << plots[i];
+  if (any[0])
+    plots.push_back("'fig5_epochs.dat' using 1:($7 == 0 ? $3 : 1/0) with boxes lc rgb '#1f77b4' title 'scratch: mean'");
+  if (any[1])
+    plots.push_back(
+        "'fig5_epochs.dat' using 1:($7 == 1 ? $3 : 1/0) with boxes lc rgb '#2ca02c' title 'pretrained on B1-B3: "
+        "mean'");
+  plots.push_back(
+      "'fig5_epochs.dat' using 1:4:5:6 with yerrorbars pt 7 ps 1.2 lw 2 lc rgb 'black' title 'median, bar q1 to q3'");
+  plots.push_back(
+      "'fig5_trials.dat' using 1:($3 == 1 ? $2 : 1/0) with points pt 6 ps 0.6 lc rgb '#555555' title 'a trial "
+      "that reached the threshold'");
+  plots.push_back(
+      "'fig5_trials.dat' using 1:($3 == 0 ? $2 : 1/0) with points pt 2 ps 1.5 lw 2 lc rgb '#d62728' title 'a trial "
+      "that missed it (counted at the limit)'");
+  script << "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) script << (i ? ", " : "") << plots[i];
   script << '\n';
-  render_figure(out, "fig5_epochs", script.str());
+  render_figure(out, "fig5_epochs", script.str(), 1000, 560);
 }
 
 // Fig. 6: the mean gating table of the pretrained scenario, one group per function, log scale.
@@ -167,8 +191,7 @@ void write_fit_figures(const std::string& out, const FunctionFitting& objective,
   std::vector<std::string> names;
   for (std::size_t j = 0; j < objective.task_count(); ++j) names.push_back(objective.task_name(j));
   learned_vs_target(out, objective, results);
-  const nlohmann::json::json_pointer limit("/experiment/learner/max_epochs");
-  epochs_bars(out, results, names, report.contains(limit) ? report.at(limit) : nlohmann::json());
+  epochs_bars(out, results, names, report);
   gating_table(out, report);
   forgetting(out, report);
 }

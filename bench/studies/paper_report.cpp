@@ -314,7 +314,8 @@ void experiment1_table(Report& r, const nlohmann::json& fit) {
   r.md
       << "\n(The basis functions B1-B3 are learnt only in the pretrained scenario, first, on an empty controller.)\n\n";
   r.figure("fit/fig4_learned_vs_target.png", "Fig. 4: learned (solid) vs target (dashed), one trial");
-  r.figure("fit/fig5_epochs.png", "Fig. 5: epochs to the threshold, scratch vs pretrained");
+  r.figure("fit/fig5_epochs.png", "Fig. 5, reading " + dump_value(fit.at("experiment").at("reading")) +
+                                      ": epochs to the threshold, scratch vs pretrained");
 }
 
 // Experiment 1's runs of the paper's optimiser, labelled by reading: the main run, then the strict one.
@@ -359,6 +360,9 @@ void readings_side_by_side(Report& r, const nlohmann::json& paper) {
     r.md << "\n";
   }
   r.md << "\n";
+  for (std::size_t i = 1; i < runs.size(); ++i)
+    r.figure(runs[i].second->at("folder").get<std::string>() + "/fig5_epochs.png",
+             "Fig. 5, reading " + runs[i].first + ": epochs to the threshold, scratch vs pretrained");
 }
 
 // The row's weights >= 0.05, largest first: "B1 0.62, T1 0.31".
@@ -379,13 +383,14 @@ std::string large_weights(const std::map<std::string, double>& row) {
 
 // The mean gating table of the pretrained trials (Fig. 6) and the paper's reading of it checked; returns one
 // "T1 holds" line per claim checked (none without a pretrained scenario).
-std::vector<std::string> gating_table(Report& r, const nlohmann::json& summary) {
+std::vector<std::string> gating_table(Report& r, const nlohmann::json& summary, const std::string& reading) {
   std::vector<std::string> claim_lines;
   if (!summary.contains("pretrained") || !summary["pretrained"].contains("gating")) return claim_lines;
   const nlohmann::json& gating = summary["pretrained"]["gating"];
   std::vector<std::string> order;
   for (const auto& n : summary["pretrained"]["order"]) order.push_back(n.get<std::string>());
-  r.md << "### Gating table (Fig. 6)\n\nMean over the pretrained trials of each row's gating weights w_ks (row: the "
+  r.md << "### Gating table (Fig. 6), reading " << reading
+       << "\n\nMean over the pretrained trials of each row's gating weights w_ks (row: the "
           "task; column: the sub-controller; `.` where the sub-controller did not exist yet):\n\n| task |";
   for (const auto& n : order) r.md << ' ' << n << " |";
   r.md << "\n|---|";
@@ -414,7 +419,7 @@ std::vector<std::string> gating_table(Report& r, const nlohmann::json& summary) 
     r.md << "| " << claim.target << " | " << claim.paper << " | " << claim.rule << " | "
          << (holds ? "holds" : "does not hold") << " (weights >= 0.05: " << (weights.empty() ? "none" : weights)
          << ") |\n";
-    claim_lines.push_back(claim.target + (holds ? " holds" : " does not hold"));
+    claim_lines.push_back(reading + " " + claim.target + (holds ? " holds" : " does not hold"));
   }
   r.md << "\n";
   return claim_lines;
@@ -696,8 +701,13 @@ std::string paper_report_markdown(const nlohmann::json& paper, const std::string
   experiment1_table(r, paper.at("fit"));
   readings_side_by_side(r, paper);
   const std::vector<std::string> random_lines = random_search_table(r, paper);
-  const std::vector<std::string> claim_lines = gating_table(r, paper.at("fit").at("summary"));
-  r.figure("fit/fig6_gating.png", "Fig. 6: gating weights after all training (mean over trials)");
+  std::vector<std::string> claim_lines;
+  for (const auto& [reading, run] : reading_runs(paper)) {
+    const std::vector<std::string> lines = gating_table(r, run->at("summary"), reading);
+    claim_lines.insert(claim_lines.end(), lines.begin(), lines.end());
+    r.figure(run->at("folder").get<std::string>() + "/fig6_gating.png",
+             "Fig. 6, reading " + reading + ": gating weights after all training (mean over trials)");
+  }
   experiment2_table(r, paper.at("snake"));
   experiment2_figures(r, paper.at("snake"));
   does_it_reproduce(r, paper, claim_lines, random_lines);
