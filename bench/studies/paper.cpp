@@ -148,6 +148,22 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) 
   }
   const auto fit_end = std::chrono::steady_clock::now();
   result.snake = run_snake_seeds(spec, callbacks);
+  if (spec.snake.learner.optimizer != "random-search")
+    for (std::int64_t i = 0; i < spec.snake_seeds; ++i) {
+      PaperSnakeRun run;
+      run.seed = spec.first_seed + static_cast<std::uint64_t>(i);
+      tell(callbacks.line, "paper: experiment 2 with random search, seed " + std::to_string(run.seed));
+      SnakeStudySpec snake = spec.snake_spec(run.seed);
+      snake.optimizer = "random-search";
+      snake.optimizer_parameters = nlohmann::json::object();
+      snake.out = (fs::path(spec.out) / ("snake-random-search/seed-" + std::to_string(run.seed))).string();
+      SnakeStudyCallbacks hooks;
+      hooks.progress = callbacks.progress;
+      hooks.line = callbacks.line;
+      run.result = snake_study(snake, hooks);
+      run.json = run.result->to_json();
+      result.snake_random.push_back(std::move(run));
+    }
   const auto end = std::chrono::steady_clock::now();
   result.fit_seconds = std::chrono::duration<double>(fit_end - start).count();
   result.snake_seconds = std::chrono::duration<double>(end - fit_end).count();
@@ -258,6 +274,11 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
                             {"fit_beside", beside_seconds},
                             {"snake", snake_seconds},
                             {"total", fit_seconds + snake_seconds}}}};
+  if (!snake_random.empty()) {
+    std::vector<nlohmann::json> random_runs;
+    for (const auto& r : snake_random) random_runs.push_back(r.json);
+    paper["snake_random_search"] = {{"folder", "snake-random-search"}, {"summary", snake_seeds_summary(random_runs)}};
+  }
   if (!build.is_null()) paper["build"] = build;
   if (!command_line.empty()) paper["command_line"] = command_line;
   return paper;

@@ -78,6 +78,9 @@ struct PaperResult {
   FitResult fit;
   std::vector<PaperFitBeside> fit_beside;  ///< strict (unless the main run's reading is strict), random-search
   std::vector<PaperSnakeRun> snake;
+  /// Experiment 2 with random search (the same seeds and episodes), for the verdict; empty when the main
+  /// optimiser is random search.
+  std::vector<PaperSnakeRun> snake_random;
   double fit_seconds = 0, snake_seconds = 0;
 
   /// paper.json's "settings": this run's.

@@ -609,6 +609,58 @@ std::vector<std::string> random_search_table(Report& r, const nlohmann::json& pa
   return lines;
 }
 
+// Per style, the paper's optimiser against random search on the same seeds and episodes: median reward with
+// its bootstrap interval, a two-sided Mann-Whitney U test on the rewards; returns the verdict's words.
+std::string snake_random_search(Report& r, const nlohmann::json& paper) {
+  if (!paper.contains("snake_random_search")) return "";
+  const nlohmann::json& ours = paper.at("snake").at("summary").at("per_style");
+  const nlohmann::json& random = paper.at("snake_random_search").at("summary").at("per_style");
+  const std::string optimizer = dump_value(paper.at("snake").at("experiment").at("learner").at("optimizer"));
+  const auto rewards = [](const nlohmann::json& style) {
+    std::vector<double> values;
+    for (const auto& v : style.at("reward").at("all")) values.push_back(number_of(v, "reward"));
+    return values;
+  };
+  const auto with_interval = [](const std::vector<double>& values) {
+    const Interval m = median_interval(values, 1);
+    return report_number(m.estimate) + " [" + report_number(m.lower) + ", " + report_number(m.upper) + "]";
+  };
+  r.md << "### Random search beside " << optimizer << " (experiment 2)\n\n"
+       << "The same seeds and episodes per style; random search draws 16 candidates per generation uniformly from "
+          "the initial region. Reward: median over seeds [bootstrap 95 %]; test: two-sided Mann-Whitney U on the "
+          "rewards, level 0.05.\n\n| style | "
+       << optimizer << " | random search | p | n | verdict |\n|---|---|---|---|---|---|\n";
+  std::vector<std::string> better, easy, undecided;
+  for (const auto& name : paper.at("snake").at("summary").at("styles")) {
+    const std::string style = name.get<std::string>();
+    if (!random.contains(style)) continue;
+    const std::vector<double> a = rewards(ours.at(style)), b = rewards(random.at(style));
+    std::vector<CensoredTime> ta, tb;
+    for (double v : a) ta.push_back({v, true});
+    for (double v : b) tb.push_back({v, true});
+    const TestResult test = mann_whitney_misses_last(ta, tb);
+    const bool ours_higher = test.statistic > static_cast<double>(a.size() * b.size()) / 2.0;
+    std::string verdict;
+    if (test.p_value >= 0.05) {
+      verdict =
+          median(a) > median(b) ? "cannot be decided at this n" : "random search as good (task easy at this budget)";
+      (median(a) > median(b) ? undecided : easy).push_back(style);
+    } else if (ours_higher) {
+      verdict = optimizer + " better";
+      better.push_back(style);
+    } else {
+      verdict = "random search better (task easy at this budget)";
+      easy.push_back(style);
+    }
+    r.md << "| " << style << " | " << with_interval(a) << " | " << with_interval(b) << " | " << p_text(test.p_value)
+         << " | " << a.size() << " + " << b.size() << " | " << verdict << " |\n";
+  }
+  r.md << "\n";
+  return optimizer + " learns beyond random search for " + join(better, "none") +
+         "; random search does as well or better (the task is easy at this budget) for " + join(easy, "none") +
+         "; higher median but not significant for " + join(undecided, "none");
+}
+
 // The verdicts on "pre-training speeds up every target", per reading, from pretraining_tests().
 void pretraining_verdict(Report& r, const nlohmann::json& paper) {
   for (const auto& [reading, run] : reading_runs(paper)) {
@@ -669,7 +721,7 @@ void snake_verdict(Report& r, const nlohmann::json& ss) {
 }
 
 void does_it_reproduce(Report& r, const nlohmann::json& paper, const std::vector<std::string>& claim_lines,
-                       const std::vector<std::string>& random_lines) {
+                       const std::vector<std::string>& random_lines, const std::string& snake_random) {
   const nlohmann::json& ss = paper.at("snake").at("summary");
   r.md << "## Does it reproduce?\n\nComputed from the tables above (medians over "
        << dump_value(paper.at("settings").at("fit_trials")) << " fit trials and " << ss.at("seeds").size()
@@ -681,6 +733,9 @@ void does_it_reproduce(Report& r, const nlohmann::json& paper, const std::vector
          << join(random_lines, "") << ".\n";
   if (!claim_lines.empty()) r.md << "- The gating table's reading (Fig. 6): " << join(claim_lines, "") << ".\n";
   snake_verdict(r, ss);
+  if (!snake_random.empty())
+    r.md << "- Does the paper's optimiser learn experiment 2, or is the task easy at this budget? " << snake_random
+         << ".\n";
   if (!paper.at("reduced").empty())
     r.md << "- This run is smaller than the paper's or differs from it (above): `compctl paper --full` runs the "
             "paper's sizes.\n";
@@ -709,8 +764,9 @@ std::string paper_report_markdown(const nlohmann::json& paper, const std::string
              "Fig. 6, reading " + reading + ": gating weights after all training (mean over trials)");
   }
   experiment2_table(r, paper.at("snake"));
+  const std::string snake_random = snake_random_search(r, paper);
   experiment2_figures(r, paper.at("snake"));
-  does_it_reproduce(r, paper, claim_lines, random_lines);
+  does_it_reproduce(r, paper, claim_lines, random_lines, snake_random);
   return r.md.str();
 }
 

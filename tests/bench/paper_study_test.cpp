@@ -97,6 +97,10 @@ TEST_F(PaperStudy, RunsRandomSearchBesideOnTheSameSeedsAndBudget) {
   EXPECT_EQ(random.result.spec.experiment.learner.max_epochs, 200u);
   EXPECT_EQ(random.result.spec.first_seed, 4u);
   EXPECT_EQ(random.result.trials.size(), result_->fit.trials.size());
+  ASSERT_EQ(result_->snake_random.size(), result_->snake.size());
+  EXPECT_EQ(result_->snake_random[1].seed, 5u);
+  EXPECT_EQ(result_->snake_random[1].json.at("experiment").at("learner").at("optimizer"), "random-search");
+  EXPECT_EQ(result_->snake_random[1].json.at("experiment").at("learner").at("max_evaluations"), 20);
 }
 
 TEST(PaperStudySpec, AnotherReadingThanStrictAlsoRunsUnderStrict) {
@@ -126,7 +130,8 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
        {"## How this was made", "## Settings and seeds", "## Experiment 1: incremental learning of periodic functions",
         "### Gating table (Fig. 6)", "## Experiment 2: locomotion styles of a planar snake", "## Does it reproduce?",
         "- Command: `compctl paper --tiny`", "### Random search beside cma-es (experiment 1)",
-        "### Statistics: does pre-training speed up each target?", "| strict | T4 |", "- Reward per style"})
+        "### Statistics: does pre-training speed up each target?", "| strict | T4 |", "- Reward per style",
+        "### Random search beside cma-es (experiment 2)", "- Does the paper's optimiser learn experiment 2"})
     EXPECT_NE(report.str().find(section), std::string::npos) << section;
   fs::remove_all(dir);
 }
