@@ -1,5 +1,7 @@
 #include "paper.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
@@ -91,6 +93,8 @@ std::vector<std::pair<std::string, FitSpec>> PaperSpec::fit_beside_specs() const
   if (reading_name(fit.samples) != "strict") {
     FitSpec strict = fit_spec();
     strict.experiment.samples = fitting_reading("strict");
+    if (!full)
+      strict.experiment.learner.max_epochs = std::min(strict.experiment.learner.max_epochs, kReducedStrictEpochs);
     specs.emplace_back("strict", std::move(strict));
   }
   if (fit.learner.optimizer != "random-search") {

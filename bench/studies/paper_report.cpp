@@ -1,5 +1,7 @@
 #include "paper_report.hpp"
 
+#include "paper.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
@@ -338,7 +340,15 @@ void readings_side_by_side(Report& r, const nlohmann::json& paper) {
           "over two periods, so 0.9 is a mean squared error of 0.009) the fixed sigma2 = 0.4 is far too large for "
           "the threshold's basin; under `coarse` (20 samples over two periods) it reaches the threshold. This run's "
           "default reading is the first column pair; the paper reports that its optimiser learns every target, "
-          "which is why `coarse` is the default. Epochs: median [q1, q3], reached/trials.\n\n| function |";
+          "which is why `coarse` is the default. Epochs: median [q1, q3], reached/trials; epoch limit";
+  for (const auto& [name, run] : runs)
+    r.md << (name == runs.front().first ? " " : ", ") << name << " "
+         << dump_value(run->at("experiment").at("learner").at("max_epochs"));
+  r.md << (paper.at("size") == "reduced" && runs.size() > 1
+               ? " (at the reduced size the strict run stops at " + std::to_string(kReducedStrictEpochs) +
+                     " epochs, where most of its runs would otherwise spend the whole limit; --full: the paper's)"
+               : std::string())
+       << ".\n\n| function |";
   for (const auto& [name, run] : runs) r.md << " " << name << ": scratch | " << name << ": pretrained |";
   r.md << "\n|---|";
   for (std::size_t i = 0; i < runs.size(); ++i) r.md << "---|---|";
