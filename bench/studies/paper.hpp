@@ -20,6 +20,9 @@ inline constexpr std::int64_t kPaperEpisodes = 600;
 inline constexpr std::int64_t kFullSnakeSeeds = 25;
 inline constexpr std::int64_t kReducedFitTrials = 5;
 inline constexpr std::int64_t kReducedSnakeSeeds = 3;
+/// The epoch limit of the strict run beside a reduced one: under strict most of the paper's optimiser's runs miss
+/// and go to the limit, and at 20000 epochs that run alone took 27 of a 30-minute default run.
+inline constexpr std::uint64_t kReducedStrictEpochs = 1000;
 
 /// What a paper run asks for.
 struct PaperSpec {
@@ -38,7 +41,18 @@ struct PaperSpec {
 
   /// Experiment 1's FitSpec and seed's SnakeStudySpec, as paper_study() runs them.
   FitSpec fit_spec() const;
+  /// The runs of experiment 1 beside the main one: label and spec (PaperFitBeside).
+  std::vector<std::pair<std::string, FitSpec>> fit_beside_specs() const;
   SnakeStudySpec snake_spec(std::uint64_t seed) const;
+};
+
+/// Experiment 1 run again beside the main run, with one thing changed: under the strict reading, or with
+/// random search as the optimiser (the same seeds, reading and budget in epochs).
+struct PaperFitBeside {
+  std::string label;   ///< "strict" | "random-search"
+  std::string folder;  ///< "fit-strict" | "fit-random-search"
+  FitResult result;
+  double seconds = 0;
 };
 
 /// What paper_study() tells as it goes, and the hooks of a checkpoint; every member may be empty.
@@ -65,7 +79,11 @@ struct PaperSnakeRun {
 struct PaperResult {
   PaperSpec spec;  ///< as run (without names)
   FitResult fit;
+  std::vector<PaperFitBeside> fit_beside;  ///< strict (unless the main run's reading is strict), random-search
   std::vector<PaperSnakeRun> snake;
+  /// Experiment 2 with random search (the same seeds and episodes), for the verdict; empty when the main
+  /// optimiser is random search.
+  std::vector<PaperSnakeRun> snake_random;
   double fit_seconds = 0, snake_seconds = 0;
 
   /// paper.json's "settings": this run's.
