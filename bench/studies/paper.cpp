@@ -93,8 +93,7 @@ std::vector<std::pair<std::string, FitSpec>> PaperSpec::fit_beside_specs() const
   if (reading_name(fit.samples) != "strict") {
     FitSpec strict = fit_spec();
     strict.experiment.samples = fitting_reading("strict");
-    if (!full)
-      strict.experiment.learner.max_epochs = std::min(strict.experiment.learner.max_epochs, kReducedStrictEpochs);
+    strict.experiment.learner.max_epochs = std::min(strict.experiment.learner.max_epochs, kStrictBesideEpochs);
     specs.emplace_back("strict", std::move(strict));
   }
   if (fit.learner.optimizer != "random-search") {

@@ -20,9 +20,9 @@ inline constexpr std::int64_t kPaperEpisodes = 600;
 inline constexpr std::int64_t kFullSnakeSeeds = 25;
 inline constexpr std::int64_t kReducedFitTrials = 5;
 inline constexpr std::int64_t kReducedSnakeSeeds = 3;
-/// The epoch limit of the strict run beside a reduced one: under strict most of the paper's optimiser's runs miss
-/// and go to the limit, and at 20000 epochs that run alone took 27 of a 30-minute default run.
-inline constexpr std::uint64_t kReducedStrictEpochs = 1000;
+/// The epoch limit of the strict run beside the main one, at both sizes: under strict most of the paper's
+/// optimiser's runs miss and go to the limit; at 20000 epochs that run alone took 27 of a 30-minute default run.
+inline constexpr std::uint64_t kStrictBesideEpochs = 1000;
 
 /// What a paper run asks for.
 struct PaperSpec {

@@ -344,11 +344,9 @@ void readings_side_by_side(Report& r, const nlohmann::json& paper) {
   for (const auto& [name, run] : runs)
     r.md << (name == runs.front().first ? " " : ", ") << name << " "
          << dump_value(run->at("experiment").at("learner").at("max_epochs"));
-  r.md << (paper.at("size") == "reduced" && runs.size() > 1
-               ? " (at the reduced size the strict run stops at " + std::to_string(kReducedStrictEpochs) +
-                     " epochs, where most of its runs would otherwise spend the whole limit; --full: the paper's)"
-               : std::string())
-       << ".\n\n| function |";
+  r.md << " (the strict run beside stops after at most " << kStrictBesideEpochs
+       << " epochs: most of its runs would spend the whole limit, which at 20000 epochs took 27 of a 30-minute "
+          "default run).\n\n| function |";
   for (const auto& [name, run] : runs) r.md << " " << name << ": scratch | " << name << ": pretrained |";
   r.md << "\n|---|";
   for (std::size_t i = 0; i < runs.size(); ++i) r.md << "---|---|";

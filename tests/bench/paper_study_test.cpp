@@ -111,7 +111,10 @@ TEST(PaperStudySpec, AnotherReadingThanStrictAlsoRunsUnderStrict) {
   EXPECT_EQ(beside[0].first, "strict");
   EXPECT_EQ(reading_name(beside[0].second.experiment.samples), "strict");
   EXPECT_EQ(beside[0].second.experiment.learner.optimizer, spec.fit.learner.optimizer);
+  EXPECT_EQ(spec.fit.learner.max_epochs, 20000u);
+  EXPECT_EQ(beside[0].second.experiment.learner.max_epochs, kStrictBesideEpochs);  // at most, at both sizes
   EXPECT_EQ(beside[1].first, "random-search");
+  EXPECT_EQ(beside[1].second.experiment.learner.max_epochs, 20000u);
   EXPECT_EQ(reading_name(beside[1].second.experiment.samples), "coarse");
 }
 
