@@ -14,13 +14,9 @@ option(COMPCTL_BUILD_EXAMPLES "Build the examples" ${compctl_top_level})
 option(COMPCTL_NATIVE "Compile with -march=native (faster, but bytes differ from a portable build)" OFF)
 option(COMPCTL_WERROR "Treat warnings as errors" OFF)
 # Precompiled headers (json, Eigen, the standard library; GoogleTest in the tests) in the libraries, the program and
-# the tests. Off by default under ccache (-DCMAKE_CXX_COMPILER_LAUNCHER=ccache), which then caches each compile.
-if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
-  set(compctl_pch_default OFF)
-else()
-  set(compctl_pch_default ON)
-endif()
-option(COMPCTL_PCH "Precompile the heavy third-party headers (faster full builds)" ${compctl_pch_default})
+# the tests. Off by default: in CI (.ci/run on 2 cores) they did not shorten the Release build (17 min 40 s against
+# 17 min 55 s the run before) and the AddressSanitizer build took much longer with them (README, "Building").
+option(COMPCTL_PCH "Precompile the heavy third-party headers" OFF)
 option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benchmarks too (ctest runs none)" ON)
 # Sanitizers for CI and debugging, e.g. -DCOMPCTL_SANITIZE=address,undefined or =thread: every target of this
 # project (libraries, tests, examples, the compctl program) is compiled and linked with them, and any report
