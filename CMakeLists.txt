@@ -14,8 +14,8 @@ option(COMPCTL_BUILD_EXAMPLES "Build the examples" ${compctl_top_level})
 option(COMPCTL_NATIVE "Compile with -march=native (faster, but bytes differ from a portable build)" OFF)
 option(COMPCTL_WERROR "Treat warnings as errors" OFF)
 # Precompiled headers (json, Eigen, the standard library; GoogleTest in the tests) in the libraries, the program and
-# the tests. Off by default: in CI (.ci/run on 2 cores) they did not shorten the Release build (17 min 40 s against
-# 17 min 55 s the run before) and the AddressSanitizer build took much longer with them (README, "Building").
+# the tests. Off by default: in .ci/run on 2 cores they did not shorten the Release build, and the AddressSanitizer
+# build took 38 min 29 s with them against 20 min 47 s the run before without them (README).
 option(COMPCTL_PCH "Precompile the heavy third-party headers" OFF)
 option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benchmarks too (ctest runs none)" ON)
 # Sanitizers for CI and debugging, e.g. -DCOMPCTL_SANITIZE=address,undefined or =thread: every target of this
