@@ -42,6 +42,7 @@ PaperSpec paper_spec(const Settings& settings) {
   };
   spec.fit_trials = size("fit_trials", kPaperFitTrials, kReducedFitTrials);
   spec.snake_seeds = size("snake_trials", kFullSnakeSeeds, kReducedSnakeSeeds);
+  spec.sensitivity_trials = spec.full ? kFullSensitivityTrials : kReducedSensitivityTrials;
   spec.first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX / 2));
   spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   spec.out = settings.text("out", "results/paper");

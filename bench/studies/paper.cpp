@@ -107,6 +107,16 @@ std::vector<std::pair<std::string, FitSpec>> PaperSpec::fit_beside_specs() const
   return specs;
 }
 
+SensitivitySpec PaperSpec::sensitivity_spec() const {
+  SensitivitySpec s;
+  s.experiment = fit;
+  s.trials = static_cast<int>(sensitivity_trials);
+  s.first_seed = first_seed;
+  s.max_epochs = std::min(sensitivity_epochs, fit.learner.max_epochs);
+  s.threads = threads;
+  return s;
+}
+
 SnakeStudySpec PaperSpec::snake_spec(std::uint64_t seed) const {
   SnakeStudySpec s;
   s.experiment = snake.to_json();
@@ -123,7 +133,10 @@ void check_paper_spec(const PaperSpec& spec) {
   };
   count("fit_trials", spec.fit_trials);
   count("snake_trials", spec.snake_seeds);
+  count("sensitivity_trials", spec.sensitivity_trials);
+  count("sensitivity_epochs", static_cast<std::int64_t>(spec.sensitivity_epochs));
   check_fit_spec(spec.fit_spec());
+  check_sensitivity_spec(spec.sensitivity_spec());
   // Each experiment's first task: its sub-controller's parameters and one gating coefficient.
   check_optimizer(spec, spec.fit.learner, RecurrentNetwork(spec.fit.network).parameter_count() + 1, "fitting");
   plan_snake_study(spec.snake_spec(spec.first_seed));
@@ -149,6 +162,8 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) 
     beside.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - beside_start).count();
     result.fit_beside.push_back(std::move(beside));
   }
+  tell(callbacks.line, "paper: the sensitivity table, " + std::to_string(spec.sensitivity_trials) + " trials per cell");
+  result.sensitivity = sensitivity_study(spec.sensitivity_spec(), callbacks.progress);
   const auto fit_end = std::chrono::steady_clock::now();
   result.snake = run_snake_seeds(spec, callbacks);
   if (spec.snake.learner.optimizer != "random-search")
@@ -267,6 +282,7 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
                             {"summary", fit_json.at("summary")},
                             {"table", fit_epochs_table(fit_json)}}},
                           {"fit_beside", beside},
+                          {"sensitivity", sensitivity.to_json()},
                           {"snake",
                            {{"folder", "snake"},
                             {"experiment", snake.front().json.at("experiment")},
@@ -275,6 +291,7 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
                           {"seconds",
                            {{"fit", fit_seconds},
                             {"fit_beside", beside_seconds},
+                            {"sensitivity", sensitivity.seconds},
                             {"snake", snake_seconds},
                             {"total", fit_seconds + snake_seconds}}}};
   if (!snake_random.empty()) {
@@ -305,6 +322,11 @@ void write_paper_files(const std::string& dir, const PaperResult& result, const 
   write_output(snake_dir, "summary.csv", snake_seeds_csv(runs));
   write_snake_rewards_figure(snake_dir, paper.at("snake").at("summary"));
   write_output(dir, "paper.json", paper.dump(1) + "\n");
+  nlohmann::json sensitivity = paper.at("sensitivity");
+  sensitivity["settings"]["threads"] = result.sensitivity.spec.threads;
+  sensitivity["seconds"] = result.sensitivity.seconds;
+  sensitivity["build"] = paper.at("build");
+  write_output(dir, "sensitivity.json", sensitivity.dump(1) + "\n");
   write_output(dir, "report.md", paper_report_markdown(paper, dir));
 }
 

@@ -2,6 +2,7 @@
 /// The paper reproduction as one call: experiment 1 (fit_study) then experiment 2 (snake_study over seeds), at a
 /// reduced size or the paper's; `compctl paper` is flags -> PaperSpec -> paper_study() -> write_paper_files().
 #include <compctl/studies/fit.hpp>
+#include <compctl/studies/sensitivity.hpp>
 #include <compctl/studies/snake.hpp>
 #include <cstdint>
 #include <functional>
@@ -23,6 +24,11 @@ inline constexpr std::int64_t kReducedSnakeSeeds = 3;
 /// The epoch limit of the strict run beside the main one, at both sizes: under strict most of the paper's
 /// optimiser's runs miss and go to the limit; at 20000 epochs that run alone took 27 of a 30-minute default run.
 inline constexpr std::uint64_t kStrictBesideEpochs = 1000;
+/// The sensitivity table's trials per cell (reduced, --full) and its epoch limit per function at both sizes: a
+/// cell's cost is mostly its misses', so the limit keeps the table within the default's 3-minute goal.
+inline constexpr std::int64_t kReducedSensitivityTrials = 3;
+inline constexpr std::int64_t kFullSensitivityTrials = 10;
+inline constexpr std::uint64_t kSensitivityEpochs = 500;
 
 /// What a paper run asks for.
 struct PaperSpec {
@@ -30,6 +36,8 @@ struct PaperSpec {
   SnakeExperiment snake;                          ///< experiment 2
   std::int64_t fit_trials = kReducedFitTrials;    ///< per scenario, seeds first_seed ..
   std::int64_t snake_seeds = kReducedSnakeSeeds;  ///< snake runs, seeds first_seed ..
+  std::int64_t sensitivity_trials = kReducedSensitivityTrials;  ///< per cell of the sensitivity table
+  std::uint64_t sensitivity_epochs = kSensitivityEpochs;        ///< its limit (at most experiment 1's)
   std::uint64_t first_seed = 1;
   int threads = 2;                  ///< same bits for any count
   bool full = false;                ///< recorded: the paper's sizes were asked for
@@ -44,6 +52,8 @@ struct PaperSpec {
   /// The runs of experiment 1 beside the main one: label and spec (PaperFitBeside).
   std::vector<std::pair<std::string, FitSpec>> fit_beside_specs() const;
   SnakeStudySpec snake_spec(std::uint64_t seed) const;
+  /// The sensitivity table: experiment 1's settings, the paper's seeds, sensitivity_trials and _epochs.
+  SensitivitySpec sensitivity_spec() const;
 };
 
 /// Experiment 1 run again beside the main run, with one thing changed: under the strict reading, or with
@@ -80,11 +90,12 @@ struct PaperResult {
   PaperSpec spec;  ///< as run (without names)
   FitResult fit;
   std::vector<PaperFitBeside> fit_beside;  ///< strict (unless the main run's reading is strict), random-search
+  SensitivityResult sensitivity;           ///< the sensitivity table (sensitivity.json)
   std::vector<PaperSnakeRun> snake;
   /// Experiment 2 with random search (the same seeds and episodes), for the verdict; empty when the main
   /// optimiser is random search.
   std::vector<PaperSnakeRun> snake_random;
-  double fit_seconds = 0, snake_seconds = 0;
+  double fit_seconds = 0, snake_seconds = 0;  ///< fit_seconds: experiment 1 with its runs beside and the table
 
   /// paper.json's "settings": this run's.
   nlohmann::json settings_json() const;
@@ -101,7 +112,7 @@ void check_paper_spec(const PaperSpec& spec);
 /// Runs both experiments (check_paper_spec() first): the same bits for the same spec, whatever spec.threads.
 PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {});
 /// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
-/// "build") and report.md.
+/// "build"), sensitivity.json and report.md.
 void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line = "");
 
 }  // namespace compctl

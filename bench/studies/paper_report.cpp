@@ -373,6 +373,46 @@ void readings_side_by_side(Report& r, const nlohmann::json& paper) {
              "Fig. 5, reading " + runs[i].first + ": epochs to the threshold, scratch vs pretrained");
 }
 
+// The sensitivity table (paper.json's "sensitivity"): per reading and optimiser row, each function's reached
+// trials and median epochs, "≥" when the median is a miss's (a lower bound).
+void sensitivity_table(Report& r, const nlohmann::json& paper) {
+  if (!paper.contains("sensitivity")) return;
+  const nlohmann::json& table = paper.at("sensitivity");
+  const nlohmann::json& settings = table.at("settings");
+  const std::string limit = dump_value(settings.at("max_epochs"));
+  r.md << "### Sensitivity to the reading and to RBM-ES's sigma2 (experiment 1, scratch)\n\n"
+       << "Each function learnt from scratch on a fresh controller, " << dump_value(settings.at("trials"))
+       << " trials per cell (seeds " << dump_value(settings.at("first_seed")) << " + i - 1, the same in every cell), "
+       << "**epoch limit " << limit << "** per function (not the main run's "
+       << dump_value(paper.at("fit").at("experiment").at("learner").at("max_epochs"))
+       << ": the table has to stay within the default run's few minutes, so a miss here may still reach the "
+          "threshold later). Cell: reached/trials, median epochs (a miss counts with the limit; \"≥\": at least "
+          "half the trials missed, so the median is only a lower bound). RBM-ES with the paper's parameters but "
+          "its fixed sampling variance sigma2 as given; CMA-ES with its own defaults (its step size adapts, so "
+          "sigma2 does not apply: one row per reading). Numbers in `sensitivity.json`.\n\n| reading | optimiser |";
+  std::vector<std::string> functions;
+  for (const auto& f : settings.at("functions")) functions.push_back(f.get<std::string>());
+  for (const auto& f : functions) r.md << " " << f << " |";
+  r.md << "\n|---|---|";
+  for (std::size_t i = 0; i < functions.size(); ++i) r.md << "---|";
+  const nlohmann::json& cells = table.at("cells");
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const nlohmann::json& cell = cells[k];
+    if (cell.at("function") == functions.front()) {
+      const nlohmann::json& parameters = cell.at("optimizer_parameters");
+      r.md << "\n| " << dump_value(cell.at("reading")) << " | " << dump_value(cell.at("optimizer"))
+           << (parameters.contains("variance")
+                   ? ", sigma2 = " + short_number(number_of(parameters.at("variance"), "variance"))
+                   : std::string(", defaults"))
+           << " |";
+    }
+    r.md << " " << cell.at("reached").dump() << "/" << cell.at("trials").dump() << ", "
+         << (cell.at("median_censored").get<bool>() ? "≥ " : "")
+         << report_number(number_of(cell.at("epochs_median"), "epochs_median")) << " |";
+  }
+  r.md << "\n\n";
+}
+
 // The row's weights >= 0.05, largest first: "B1 0.62, T1 0.31".
 std::string large_weights(const std::map<std::string, double>& row) {
   std::vector<std::pair<double, std::string>> sorted;
@@ -763,6 +803,7 @@ std::string paper_report_markdown(const nlohmann::json& paper, const std::string
   settings_and_seeds(r, paper);
   experiment1_table(r, paper.at("fit"));
   readings_side_by_side(r, paper);
+  sensitivity_table(r, paper);
   const std::vector<std::string> random_lines = random_search_table(r, paper);
   std::vector<std::string> claim_lines;
   for (const auto& [reading, run] : reading_runs(paper)) {

@@ -4,6 +4,7 @@
 
 #include "bbob.hpp"
 #include "compare.hpp"
+#include "sensitivity.hpp"
 
 namespace compctl {
 
@@ -11,6 +12,7 @@ nlohmann::json run_study_unit(const nlohmann::json& unit) {
   const std::string kind = unit.value("kind", "");
   if (kind == "bbob-problem") return run_bbob_unit(unit);
   if (kind == "compare-trial") return run_compare_unit(unit);
+  if (kind == "fit-sensitivity-trial") return run_sensitivity_unit(unit);
   throw ConfigError("unit.kind", "'" + kind + "'", "is not a kind of unit this compctl knows");
 }
 

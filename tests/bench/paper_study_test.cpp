@@ -27,6 +27,8 @@ PaperSpec tiny_spec(int threads) {
       {{"episode", {{"control_steps", 20}}}, {"learner", {{"optimizer", "cma-es"}, {"max_evaluations", 20}}}});
   spec.fit_trials = 1;
   spec.snake_seeds = 2;
+  spec.sensitivity_trials = 1;
+  spec.sensitivity_epochs = 20;
   spec.first_seed = 4;
   spec.threads = threads;
   return spec;
@@ -103,6 +105,24 @@ TEST_F(PaperStudy, RunsRandomSearchBesideOnTheSameSeedsAndBudget) {
   EXPECT_EQ(result_->snake_random[1].json.at("experiment").at("learner").at("max_evaluations"), 20);
 }
 
+TEST_F(PaperStudy, ComputesTheSensitivityTableOnThePapersSeeds) {
+  const SensitivityResult& table = result_->sensitivity;
+  EXPECT_EQ(table.spec.trials, 1);
+  EXPECT_EQ(table.spec.first_seed, 4u);
+  EXPECT_EQ(table.spec.max_epochs, 20u);
+  EXPECT_EQ(table.cells.size(), 3u * 4u * 5u);  // readings x (3 sigma2 + CMA-ES) x (B1, T1-T4)
+  const nlohmann::json j = result_->to_json();
+  EXPECT_EQ(j.at("sensitivity"), table.to_json());
+  EXPECT_TRUE(j.at("seconds").contains("sensitivity"));
+  // At most the experiment's own limit.
+  PaperSpec spec = tiny_spec(1);
+  spec.sensitivity_epochs = 1000;
+  EXPECT_EQ(spec.sensitivity_spec().max_epochs, 200u);
+  const SensitivitySpec defaults = PaperSpec().sensitivity_spec();
+  EXPECT_EQ(defaults.max_epochs, kSensitivityEpochs);
+  EXPECT_EQ(defaults.trials, kReducedSensitivityTrials);
+}
+
 TEST(PaperStudySpec, AnotherReadingThanStrictAlsoRunsUnderStrict) {
   PaperSpec spec;
   spec.fit.samples = fitting_reading("coarse");
@@ -124,7 +144,7 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
   write_paper_files(dir.string(), *result_, "compctl paper --tiny");
   for (const char* file :
        {"paper.json", "report.md", "fit/fit.json", "fit/fit.csv", "snake/summary.json", "snake/summary.csv",
-        "snake/seed-4/snake.json", "snake/seed-5/controller.json", "fit-random-search/fit.json"})
+        "snake/seed-4/snake.json", "snake/seed-5/controller.json", "fit-random-search/fit.json", "sensitivity.json"})
     EXPECT_TRUE(fs::is_regular_file(dir / file)) << file;
   std::ifstream in(dir / "report.md");
   std::stringstream report;
@@ -134,7 +154,9 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
         "### Gating table (Fig. 6)", "## Experiment 2: locomotion styles of a planar snake", "## Does it reproduce?",
         "- Command: `compctl paper --tiny`", "### Random search beside cma-es (experiment 1)",
         "### Statistics: does pre-training speed up each target?", "| strict | T4 |", "- Reward per style",
-        "### Random search beside cma-es (experiment 2)", "- Does the paper's optimiser learn experiment 2"})
+        "### Random search beside cma-es (experiment 2)", "- Does the paper's optimiser learn experiment 2",
+        "### Sensitivity to the reading and to RBM-ES's sigma2", "**epoch limit 20** per function",
+        "| control-rate | rbm-es, sigma2 = 0.01 |", "| coarse | cma-es, defaults |"})
     EXPECT_NE(report.str().find(section), std::string::npos) << section;
   fs::remove_all(dir);
 }

@@ -1,0 +1,126 @@
+// sensitivity_study() as a library call (bench/studies/sensitivity.hpp): the table at a tiny size (2 trials per
+// cell, at most 40 epochs per function), its structure, its seeds and its thread-count independence.
+#include <gtest/gtest.h>
+
+#include <compctl/core/error.hpp>
+#include <compctl/studies/sensitivity.hpp>
+#include <compctl/studies/units.hpp>
+#include <compctl/tasks/fitting_reading.hpp>
+#include <set>
+#include <string>
+
+namespace compctl {
+namespace {
+
+SensitivitySpec tiny_spec(int threads) {
+  SensitivitySpec spec;
+  spec.trials = 2;
+  spec.first_seed = 3;
+  spec.max_epochs = 40;
+  spec.threads = threads;
+  return spec;
+}
+
+class Sensitivity : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { result_ = new SensitivityResult(sensitivity_study(tiny_spec(1))); }
+  static void TearDownTestSuite() { delete result_; }
+  static SensitivityResult* result_;
+};
+SensitivityResult* Sensitivity::result_ = nullptr;
+
+const SensitivityCell& cell_of(const SensitivityResult& r, const std::string& reading, const nlohmann::json& params,
+                               const std::string& function) {
+  for (const auto& c : r.cells)
+    if (c.reading == reading && c.optimizer_parameters == params && c.function == function) return c;
+  throw std::runtime_error("no cell " + reading + " " + params.dump() + " " + function);
+}
+
+TEST_F(Sensitivity, HasACellForEveryReadingOptimiserAndFunction) {
+  const SensitivityResult& r = *result_;
+  const std::vector<std::string> functions = {"B1", "T1", "T2", "T3", "T4"};
+  EXPECT_EQ(r.spec.function_names(), functions);
+  ASSERT_EQ(r.cells.size(), fitting_readings().size() * (kSensitivityVariances.size() + 1) * functions.size());
+  std::set<std::string> seen;
+  for (const auto& reading : fitting_readings())
+    for (const auto& f : functions) {
+      for (double v : kSensitivityVariances) {
+        const SensitivityCell& c = cell_of(r, reading.name, {{"variance", v}}, f);
+        EXPECT_EQ(c.optimizer, "rbm-es");
+        seen.insert(reading.name + f + std::to_string(v));
+      }
+      EXPECT_EQ(cell_of(r, reading.name, nlohmann::json::object(), f).optimizer, "cma-es");
+    }
+  EXPECT_EQ(seen.size(), fitting_readings().size() * kSensitivityVariances.size() * functions.size());
+}
+
+TEST_F(Sensitivity, CellsCountTrialsWithinTheLimit) {
+  int reached = 0, missed = 0;
+  for (const auto& c : result_->cells) {
+    ASSERT_EQ(c.epochs.size(), 2u);
+    ASSERT_EQ(c.reached.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_GE(c.epochs[i], 1u);
+      EXPECT_LE(c.epochs[i], 40u);
+      if (!c.reached[i]) {
+        EXPECT_EQ(c.epochs[i], 40u) << c.reading << " " << c.function;  // a miss uses the limit
+      }
+      (c.reached[i] ? reached : missed) += 1;
+    }
+    const nlohmann::json j = c.to_json();
+    EXPECT_GE(j.at("reached_fraction").get<double>(), 0.0);
+    EXPECT_LE(j.at("reached_fraction").get<double>(), 1.0);
+    EXPECT_EQ(j.at("reached").get<int>(), c.reached_count());
+    // 2 trials: the median interpolates a miss's epochs as soon as one trial missed.
+    EXPECT_EQ(c.median_censored(), c.reached_count() < 2);
+    if (c.reached_count() == 2) {
+      EXPECT_LT(c.median_epochs(), 40.0);
+    }
+  }
+  // The table tells cells apart: within 40 epochs some trials reach the threshold and some do not.
+  EXPECT_GT(reached, 0);
+  EXPECT_GT(missed, 0);
+  // The paper's RBM-ES under the strict reading misses (issue 14: 0/25 on T1, T2 and T4 at 20000 epochs).
+  EXPECT_EQ(cell_of(*result_, "strict", {{"variance", 0.4}}, "T1").reached_count(), 0);
+}
+
+TEST_F(Sensitivity, SameResultsOnTwoThreadsAndAsUnits) {
+  const SensitivityResult two = sensitivity_study(tiny_spec(2));
+  EXPECT_EQ(two.to_json(), result_->to_json());
+  // A row's trial as the one unit runner every rank runs: the same epochs as the table's cells.
+  const SensitivitySpec spec = tiny_spec(1);
+  const nlohmann::json unit = {
+      {"kind", "fit-sensitivity-trial"},
+      {"experiment", spec.cell_experiment("coarse", "cma-es", nlohmann::json::object()).to_json()},
+      {"seed", 4}};
+  const nlohmann::json tasks = run_study_unit(unit).at("tasks");
+  ASSERT_EQ(tasks.size(), 5u);
+  for (std::size_t f = 0; f < 5; ++f) {
+    const SensitivityCell& c = cell_of(*result_, "coarse", nlohmann::json::object(), spec.function_names()[f]);
+    EXPECT_EQ(tasks[f].at("epochs").get<std::uint64_t>(), c.epochs[1]);  // seed 4 is trial 2
+    EXPECT_EQ(tasks[f].at("reached").get<bool>(), c.reached[1]);
+  }
+}
+
+TEST(SensitivitySpecCheck, NamesTheBadSetting) {
+  SensitivitySpec spec = tiny_spec(1);
+  spec.variances = {0.4, 0.0};
+  try {
+    check_sensitivity_spec(spec);
+    FAIL() << "variance 0 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "sensitivity.variances[1]");
+  }
+  spec = tiny_spec(1);
+  spec.readings = {"coarse", "loose"};
+  EXPECT_THROW(check_sensitivity_spec(spec), ConfigError);
+  spec = tiny_spec(1);
+  spec.functions = {"T1", "T1"};
+  EXPECT_THROW(check_sensitivity_spec(spec), ConfigError);
+  spec = tiny_spec(1);
+  spec.trials = 0;
+  EXPECT_THROW(sensitivity_study(spec), ConfigError);
+}
+
+}  // namespace
+}  // namespace compctl
