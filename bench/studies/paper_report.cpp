@@ -245,11 +245,16 @@ void how_it_was_made(Report& r, const nlohmann::json& paper) {
        << "- Command: `" << paper.value("command_line", std::string("(not recorded)")) << "`\n"
        << "- Build: " << paper.at("build").dump() << "\n"
        << "- Wall time: " << fixed_number(number_of(seconds.at("total"), "total"), 1) << " s in all (experiment 1 "
-       << fixed_number(number_of(seconds.at("fit"), "fit"), 1) << " s, experiment 2 "
-       << fixed_number(number_of(seconds.at("snake"), "snake"), 1) << " s) on " << settings.at("threads")
-       << " threads\n"
+       << fixed_number(number_of(seconds.at("fit"), "fit"), 1) << " s with its runs beside"
+       << (seconds.contains("sensitivity")
+               ? " and the sensitivity table's " +
+                     fixed_number(number_of(seconds.at("sensitivity"), "sensitivity"), 1) + " s"
+               : std::string())
+       << ", experiment 2 " << fixed_number(number_of(seconds.at("snake"), "snake"), 1) << " s) on "
+       << settings.at("threads") << " threads\n"
        << "- Files: `paper.json` (everything below, as numbers), `fit/` (fit.json, fit.csv, summary.txt, figures), "
-          "`snake/summary.json`, `snake/summary.csv`, `snake/seed-N/` (snake.json, controller.json, figures)\n\n";
+          "`snake/summary.json`, `snake/summary.csv`, `snake/seed-N/` (snake.json, controller.json, figures), "
+          "`sensitivity.json` (the sensitivity table)\n\n";
 }
 
 void settings_and_seeds(Report& r, const nlohmann::json& paper) {
