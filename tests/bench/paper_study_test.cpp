@@ -156,7 +156,8 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
         "### Statistics: does pre-training speed up each target?", "| strict | T4 |", "- Reward per style",
         "### Random search beside cma-es (experiment 2)", "- Does the paper's optimiser learn experiment 2",
         "### Sensitivity to the reading and to RBM-ES's sigma2", "**epoch limit 20** per function",
-        "| control-rate | rbm-es, sigma2 = 0.01 |", "| coarse | cma-es, defaults |"})
+        "| control-rate | rbm-es, sigma2 = 0.01 |", "| coarse | cma-es, defaults |",
+        " s with its runs beside and the sensitivity table's ", "`sensitivity.json` (the sensitivity table)"})
     EXPECT_NE(report.str().find(section), std::string::npos) << section;
   fs::remove_all(dir);
 }
