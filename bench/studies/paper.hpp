@@ -25,7 +25,7 @@ inline constexpr std::int64_t kReducedSnakeSeeds = 3;
 /// optimiser's runs miss and go to the limit; at 20000 epochs that run alone took 27 of a 30-minute default run.
 inline constexpr std::uint64_t kStrictBesideEpochs = 1000;
 /// The sensitivity table's trials per cell (reduced, --full) and its epoch limit per function at both sizes: a
-/// cell's cost is mostly its misses', so the limit keeps the table within the default's 3-minute goal.
+/// cell's cost is mostly its misses', so the limit bounds it (13.7 s of the default run, measured at a load of 4-5).
 inline constexpr std::int64_t kReducedSensitivityTrials = 3;
 inline constexpr std::int64_t kFullSensitivityTrials = 10;
 inline constexpr std::uint64_t kSensitivityEpochs = 500;
