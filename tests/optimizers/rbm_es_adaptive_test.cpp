@@ -7,20 +7,12 @@
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/test_functions.hpp>
 
+#include "make_function.hpp"
+
 namespace compctl {
 namespace {
 
-TestFunction make_function(TestFunctionKind kind, int dimension, double lo, double hi, bool hard_bounds) {
-  TestFunctionSettings s;
-  s.dimension = dimension;
-  s.init_lower = lo;
-  s.init_upper = hi;
-  if (hard_bounds) {
-    s.lower = lo;
-    s.upper = hi;
-  }
-  return TestFunction(kind, s);
-}
+using test::make_function;
 
 RunResult run_to(const TestFunction& task, std::uint64_t seed, double target, std::uint64_t budget,
                  const nlohmann::json& params = nlohmann::json::object()) {

@@ -19,10 +19,12 @@
 #include <thread>
 #include <vector>
 
+#include "../angles.hpp"
+
 namespace compctl {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using test::kDeg;
 
 // A head-to-tail travelling wave x_i = offset + amplitude sin(2 pi t - i 2 pi / N) without the CPG, set at
 // every substep, as the episode does.

@@ -11,10 +11,12 @@
 #include <thread>
 #include <vector>
 
+#include "../angles.hpp"
+
 namespace compctl {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using test::kDeg;
 
 SnakeEpisodeResult sinusoid(const SnakeDefinition& d, double offset_degrees, SnakeStyle style,
                             const SnakeEpisodeSettings& settings = {}) {

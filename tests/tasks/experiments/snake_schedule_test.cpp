@@ -7,10 +7,12 @@
 #include <compctl/tasks/experiments/snake_schedule.hpp>
 #include <numbers>
 
+#include "../../angles.hpp"
+
 namespace compctl {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using test::kDeg;
 
 SnakeLocomotionSettings settings_with(int steps) {
   SnakeLocomotionSettings s;
