@@ -38,6 +38,13 @@ PaperCallbacks PaperCheckpointing::callbacks(Progress& progress) {
     return before_snake(snake, hooks, progress);
   };
   c.after_snake = [this](const SnakeStudyResult& result) { after_snake(result); };
+  c.kept_snake = [this, &progress](const SnakeStudySpec& snake) {
+    std::optional<nlohmann::json> kept = kept_run(snake);
+    if (kept)
+      progress.line("paper: snake seed " + std::to_string(snake.seed) + " done before, read from " + snake.out +
+                    "/snake.json");
+    return kept;
+  };
   return c;
 }
 

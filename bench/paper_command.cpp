@@ -11,6 +11,7 @@
 #include "flags.hpp"
 #include "interruptible.hpp"
 #include "paper_checkpoint.hpp"
+#include "problem.hpp"
 
 namespace compctl::cli {
 namespace {
@@ -69,15 +70,17 @@ struct PaperCommand {
     Settings given = flags.settings();
     if (full) given.set_flag("full", true);
     // Both experiments give the same bits on any thread count, and the results go where --out says.
-    CheckpointSession session(checkpoint, "paper", given, {"out", "threads"});
+    CheckpointSession session(checkpoint, "paper", given, {"out", "threads", "evaluator"});
     PaperSpec spec = paper_spec(session.settings());
+    // With mpi, the snake seeds and the sensitivity table's trials are units that ranks run whole.
+    const std::unique_ptr<UnitExecutor> units = resolve_unit_executor(session.settings());
     if (session.active()) spec.checkpoint = session.folder();
     PaperCheckpointing checkpointing(session, spec);
     begin_results(spec.out, "paper");
 
     run_interruptible("paper", spec.out, session, [&] {
       Progress progress(quiet);
-      const PaperResult result = paper_study(spec, checkpointing.callbacks(progress));
+      const PaperResult result = paper_study(spec, checkpointing.callbacks(progress), units.get());
       write_paper_files(spec.out, result, this_command_line());
       end_results(spec.out, "paper", "complete");
       std::printf("%s", result.fit.summary_table().c_str());
@@ -113,6 +116,9 @@ void add_paper_command(CLI::App& app) {
   f.add(*command, "seed", FlagType::integer, "first seed (default 1): fit trial i and snake run i use seed + i - 1");
   f.add(*command, "threads", FlagType::integer,
         "threads (default 2): fit trials in parallel, snake episodes of a generation");
+  f.add(*command, "evaluator", FlagType::text,
+        "openmp (the default) or mpi (under mpiexec): the snake seeds and the sensitivity table's trials spread "
+        "over the ranks, each a unit one rank runs whole");
   f.add(*command, "trials", FlagType::integer,
         "fit trials per scenario and snake seeds, both (overridden by the two below)");
   f.add(*command, "fit-trials", FlagType::integer, "fit trials per scenario");

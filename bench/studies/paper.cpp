@@ -6,6 +6,8 @@
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/core/search_space.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/optimizers/rbm_es.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
@@ -77,6 +79,60 @@ std::vector<PaperSnakeRun> run_snake_seeds(const PaperSpec& spec, const PaperCal
   return runs;
 }
 
+SnakeStudySpec random_search_spec(const PaperSpec& spec, std::uint64_t seed) {
+  SnakeStudySpec snake = spec.snake_spec(seed);
+  snake.optimizer = "random-search";
+  snake.optimizer_parameters = nlohmann::json::object();
+  snake.out = (fs::path(spec.out) / ("snake-random-search/seed-" + std::to_string(seed))).string();
+  return snake;
+}
+
+// Experiment 2 (and random search's, when asked) with one unit per seed, in result.snake and result.snake_random in
+// the order of seeds whatever order the units end in.
+void run_snake_units(const PaperSpec& spec, bool random_search, const PaperCallbacks& callbacks, UnitExecutor& units,
+                     PaperResult& result) {
+  std::vector<SnakeStudySpec> specs;
+  for (std::int64_t i = 0; i < spec.snake_seeds; ++i) specs.push_back(spec.snake_spec(spec.first_seed + i));
+  if (random_search)
+    for (std::int64_t i = 0; i < spec.snake_seeds; ++i) specs.push_back(random_search_spec(spec, spec.first_seed + i));
+  std::vector<std::optional<PaperSnakeRun>> runs(specs.size());
+  std::vector<nlohmann::json> list;
+  std::vector<std::size_t> index;  // per unit, its place in specs
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const bool main = k < static_cast<std::size_t>(spec.snake_seeds);
+    std::optional<nlohmann::json> kept;
+    if (main && callbacks.kept_snake) kept = callbacks.kept_snake(specs[k]);
+    if (kept) {
+      runs[k] = PaperSnakeRun{specs[k].seed, std::nullopt, std::move(*kept)};
+    } else {
+      list.push_back(snake_seed_unit(specs[k]));
+      index.push_back(k);
+    }
+  }
+  std::string failure;
+  std::size_t ended = 0;
+  units.run(list, [&](std::size_t unit, UnitOutcome& outcome) {
+    const std::size_t k = index[unit];
+    const std::string name = std::string(k < static_cast<std::size_t>(spec.snake_seeds) ? "snake" : "random search") +
+                             " seed " + std::to_string(specs[k].seed);
+    if (!outcome.error.empty() && failure.empty()) failure = name + ": " + outcome.error;
+    if (!outcome.error.empty() || outcome.interrupted) return;
+    PaperSnakeRun run;
+    run.seed = specs[k].seed;
+    run.result = snake_study_from_unit(specs[k], outcome.result);
+    run.json = run.result->to_json();
+    if (k < static_cast<std::size_t>(spec.snake_seeds) && callbacks.after_snake) callbacks.after_snake(*run.result);
+    runs[k] = std::move(run);
+    tell(callbacks.line, "paper: experiment 2, " + name + " done (" + std::to_string(++ended) + "/" +
+                             std::to_string(list.size()) + ")");
+  });
+  if (stop_requested()) throw Interrupted("stopped on request");
+  if (!failure.empty()) throw EvaluationError(0, failure);
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    (k < static_cast<std::size_t>(spec.snake_seeds) ? result.snake : result.snake_random)
+        .push_back(std::move(*runs[k]));
+}
+
 }  // namespace
 
 FitSpec PaperSpec::fit_spec() const {
@@ -143,7 +199,7 @@ void check_paper_spec(const PaperSpec& spec) {
   check_optimizer(spec, spec.snake.learner, spec.snake.locomotion.prototype().parameter_count() + 1, "snake");
 }
 
-PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) {
+PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks, UnitExecutor* units) {
   check_paper_spec(spec);
   PaperResult result;
   result.spec = spec;
@@ -163,18 +219,17 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks) 
     result.fit_beside.push_back(std::move(beside));
   }
   tell(callbacks.line, "paper: the sensitivity table, " + std::to_string(spec.sensitivity_trials) + " trials per cell");
-  result.sensitivity = sensitivity_study(spec.sensitivity_spec(), callbacks.progress);
+  result.sensitivity = sensitivity_study(spec.sensitivity_spec(), callbacks.progress, units);
   const auto fit_end = std::chrono::steady_clock::now();
-  result.snake = run_snake_seeds(spec, callbacks);
-  if (spec.snake.learner.optimizer != "random-search")
+  const bool random_search = spec.snake.learner.optimizer != "random-search";
+  if (units) run_snake_units(spec, random_search, callbacks, *units, result);
+  if (!units) result.snake = run_snake_seeds(spec, callbacks);
+  if (!units && random_search)
     for (std::int64_t i = 0; i < spec.snake_seeds; ++i) {
       PaperSnakeRun run;
       run.seed = spec.first_seed + static_cast<std::uint64_t>(i);
       tell(callbacks.line, "paper: experiment 2 with random search, seed " + std::to_string(run.seed));
-      SnakeStudySpec snake = spec.snake_spec(run.seed);
-      snake.optimizer = "random-search";
-      snake.optimizer_parameters = nlohmann::json::object();
-      snake.out = (fs::path(spec.out) / ("snake-random-search/seed-" + std::to_string(run.seed))).string();
+      SnakeStudySpec snake = random_search_spec(spec, run.seed);
       SnakeStudyCallbacks hooks;
       hooks.progress = callbacks.progress;
       hooks.line = callbacks.line;

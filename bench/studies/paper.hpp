@@ -13,6 +13,8 @@
 
 namespace compctl {
 
+class UnitExecutor;
+
 /// The paper's sizes (section IV: 25 trials, 20000 epochs; section V: 600 episodes per style; it shows one snake
 /// run, --full runs 25 seeds so that the report shows a distribution) and the reduced default's.
 inline constexpr std::int64_t kPaperFitTrials = 25;
@@ -76,6 +78,9 @@ struct PaperCallbacks {
   /// training (nullopt: train); may set spec.resume and the save hooks of callbacks.
   std::function<std::optional<nlohmann::json>(SnakeStudySpec&, SnakeStudyCallbacks&)> before_snake;
   std::function<void(const SnakeStudyResult&)> after_snake;
+  /// With units, instead of before_snake: the snake.json of this seed kept from before an interruption (nullopt:
+  /// train).
+  std::function<std::optional<nlohmann::json>(const SnakeStudySpec&)> kept_snake;
 };
 
 /// One snake seed: its training (nullopt when taken from PaperCallbacks::before_snake) and its snake.json.
@@ -109,8 +114,11 @@ struct PaperResult {
 nlohmann::json paper_sizes_json();
 /// Throws ConfigError (bad counts, experiment, optimiser name or parameter) naming the setting as spec.names does.
 void check_paper_spec(const PaperSpec& spec);
-/// Runs both experiments (check_paper_spec() first): the same bits for the same spec, whatever spec.threads.
-PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {});
+/// Runs both experiments (check_paper_spec() first): the same bits for the same spec, whatever spec.threads. With
+/// units (e.g. MPI ranks: MpiUnitExecutor), each snake seed (and random search's) is a unit a rank trains whole and
+/// the sensitivity table's trials are units; callbacks.before_snake is then not called (no seed is checkpointed
+/// part-way); the same bits for any number of ranks.
+PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {}, UnitExecutor* units = nullptr);
 /// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
 /// "build"), sensitivity.json and report.md.
 void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line = "");

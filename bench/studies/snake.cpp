@@ -377,6 +377,63 @@ SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbac
   return result;
 }
 
+namespace {
+
+template <typename T>
+nlohmann::json optional_json(const std::optional<T>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json();
+}
+
+template <typename T>
+std::optional<T> optional_from(const nlohmann::json& value) {
+  return value.is_null() ? std::nullopt : std::optional<T>(value.get<T>());
+}
+
+}  // namespace
+
+nlohmann::json snake_seed_unit(const SnakeStudySpec& spec) {
+  return {{"kind", "snake-seed"},
+          {"experiment", spec.experiment},
+          {"optimizer", optional_json(spec.optimizer)},
+          {"optimizer_parameters", optional_json(spec.optimizer_parameters)},
+          {"episodes", optional_json(spec.episodes)},
+          {"styles", spec.styles},
+          {"reward_mode", optional_json(spec.reward_mode)},
+          {"seed", spec.seed},
+          {"threads", spec.threads},
+          {"out", spec.out},
+          {"resume", spec.resume ? spec.resume->to_json() : nlohmann::json()}};
+}
+
+nlohmann::json run_snake_seed_unit(const nlohmann::json& unit) {
+  SnakeStudySpec spec;
+  spec.experiment = unit.at("experiment");
+  spec.optimizer = optional_from<std::string>(unit.at("optimizer"));
+  spec.optimizer_parameters = optional_from<nlohmann::json>(unit.at("optimizer_parameters"));
+  spec.episodes = optional_from<std::uint64_t>(unit.at("episodes"));
+  spec.styles = unit.at("styles").get<std::vector<std::string>>();
+  spec.reward_mode = optional_from<std::string>(unit.at("reward_mode"));
+  spec.seed = unit.at("seed").get<std::uint64_t>();
+  spec.threads = unit.at("threads").get<int>();
+  spec.out = unit.at("out").get<std::string>();
+  if (!unit.at("resume").is_null()) spec.resume = SnakeTrainingState::from_json(unit.at("resume"));
+  // The state after the last style holds everything the result is made of; rank 0 replays the episodes.
+  std::optional<SnakeTrainingState> last;
+  SnakeStudyCallbacks callbacks;
+  callbacks.save = [&](const SnakeTrainingState& state) { last = state; };
+  const SnakeStudyResult result = snake_study(spec, callbacks);
+  if (!last) last = spec.resume;
+  if (!last) throw StateError("snake seed " + std::to_string(spec.seed) + ": the training ended before any style");
+  return {{"state", last->to_json()}, {"seconds", result.seconds}};
+}
+
+SnakeStudyResult snake_study_from_unit(SnakeStudySpec spec, const nlohmann::json& unit_result) {
+  spec.resume = SnakeTrainingState::from_json(unit_result.at("state"));
+  SnakeStudyResult result = snake_study(spec);
+  result.seconds = unit_result.at("seconds").get<double>();
+  return result;
+}
+
 nlohmann::json SnakeStudyResult::to_json() const {
   nlohmann::json report = {{"command", "snake"},
                            {"experiment", experiment.to_json()},

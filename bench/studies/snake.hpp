@@ -70,6 +70,13 @@ struct SnakeStudyResult {
 SnakeExperiment plan_snake_study(const SnakeStudySpec& spec);
 /// Trains the styles in order: the same bits for the same spec, whatever the thread count or resume point.
 SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks = {});
+/// spec as a unit of work ("kind": "snake-seed", without names and replays) that a rank trains whole.
+nlohmann::json snake_seed_unit(const SnakeStudySpec& spec);
+/// Trains a snake-seed unit: {"state": its final SnakeTrainingState, "seconds": its training's}.
+nlohmann::json run_snake_seed_unit(const nlohmann::json& unit);
+/// snake_study(spec)'s result from its unit's result, the same bits: the episodes replayed from the final state
+/// (as a resume does), seconds the unit's training's.
+SnakeStudyResult snake_study_from_unit(SnakeStudySpec spec, const nlohmann::json& unit_result);
 /// Writes dir/snake.json (with "build"), controller.json, summary.txt and the figures.
 void write_snake_files(const std::string& dir, const SnakeStudyResult& result);
 

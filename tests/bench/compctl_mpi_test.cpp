@@ -237,6 +237,62 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
   EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
 }
 
+// Every result file of two paper runs (b's folder named as a's), byte for byte apart from wall times and the
+// command line: JSON without "seconds" and "command_line", report.md without its Command and Wall time lines; the
+// figures' data and scripts, not the images.
+void expect_same_paper_files(const fs::path& a, const fs::path& b) {
+  int files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(a)) {
+    if (!entry.is_regular_file() || entry.path().extension() == ".png" || entry.path().filename() == "status.json")
+      continue;
+    const fs::path relative = fs::relative(entry.path(), a);
+    std::string x = read_text(entry.path());
+    std::string y = std::regex_replace(read_text(b / relative), std::regex(b.string()), a.string());
+    if (entry.path().extension() == ".json") {
+      const auto strip = [](std::string text) {
+        nlohmann::json j = nlohmann::json::parse(text);
+        std::vector<nlohmann::json*> todo = {&j};
+        while (!todo.empty()) {
+          nlohmann::json* v = todo.back();
+          todo.pop_back();
+          if (v->is_object()) {
+            v->erase("seconds");
+            v->erase("command_line");
+          }
+          if (v->is_structured())
+            for (auto& child : *v) todo.push_back(&child);
+        }
+        return j.dump(1);
+      };
+      x = strip(x);
+      y = strip(y);
+    }
+    if (relative == "report.md") {
+      const std::regex specific("- (Command|Wall time): [^\n]*\n");
+      x = std::regex_replace(x, specific, "");
+      y = std::regex_replace(y, specific, "");
+    }
+    EXPECT_EQ(x, y) << relative;
+    ++files;
+  }
+  EXPECT_GT(files, 25);
+}
+
+TEST(CompctlMpi, PaperSpreadsSnakeSeedsOverRanksAndWritesTheSerialFiles) {
+  const fs::path a = fresh_dir("paper_serial"), b = fresh_dir("paper_mpi");
+  const std::string arguments =
+      "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
+      "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --out ";
+  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 2");
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --threads 2 --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
+  expect_same_paper_files(a, b);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 // Each rank's own exit code, printed by a shell around it that then exits 0 (mpiexec would otherwise
 // end the job at the first non-zero exit and the others could not report).
 std::vector<std::string> exit_lines(const std::string& output) {

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <compctl/core/error.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/studies/paper.hpp>
+#include <compctl/studies/units.hpp>
 #include <compctl/tasks/fitting_reading.hpp>
 #include <filesystem>
 #include <fstream>
@@ -68,6 +70,52 @@ TEST_F(PaperStudy, SameBitsForOneAndTwoThreads) {
   ASSERT_EQ(two.snake.size(), 2u);
   EXPECT_EQ(two.snake[1].seed, 5u);
   EXPECT_EQ(result_->snake[1].result->controller_json(), two.snake[1].result->controller_json());
+}
+
+// A snake.json without its wall times (the training's and each generation's).
+nlohmann::json without_seconds(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("seconds");
+    for (auto& [key, value] : j.items()) value = without_seconds(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_seconds(value);
+  }
+  return j;
+}
+
+TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
+  ThreadUnitExecutor units(run_study_unit, 2);
+  std::vector<std::uint64_t> asked, trained;
+  PaperCallbacks callbacks;
+  callbacks.kept_snake = [&](const SnakeStudySpec& s) {
+    asked.push_back(s.seed);
+    return std::optional<nlohmann::json>();
+  };
+  callbacks.after_snake = [&](const SnakeStudyResult& r) { trained.push_back(r.seed); };
+  const PaperResult as_units = paper_study(tiny_spec(1), callbacks, &units);
+  EXPECT_EQ(results_of(as_units), results_of(*result_));
+  ASSERT_EQ(as_units.snake.size(), 2u);
+  ASSERT_EQ(as_units.snake_random.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(as_units.snake[i].seed, result_->snake[i].seed);
+    EXPECT_EQ(without_seconds(as_units.snake[i].json), without_seconds(result_->snake[i].json)) << i;
+    EXPECT_EQ(without_seconds(as_units.snake_random[i].json), without_seconds(result_->snake_random[i].json)) << i;
+    EXPECT_EQ(as_units.snake[i].result->controller_json(), result_->snake[i].result->controller_json());
+    EXPECT_GT(as_units.snake[i].result->seconds, 0.0);  // the training's, where it ran
+  }
+  EXPECT_EQ(asked, (std::vector<std::uint64_t>{4, 5}));
+  std::sort(trained.begin(), trained.end());
+  EXPECT_EQ(trained, (std::vector<std::uint64_t>{4, 5}));  // random search's seeds are not the paper's checkpoint
+
+  // A seed kept from before an interruption is taken, not trained again.
+  trained.clear();
+  callbacks.kept_snake = [&](const SnakeStudySpec& s) {
+    return s.seed == 5 ? std::optional<nlohmann::json>(result_->snake[1].json) : std::nullopt;
+  };
+  const PaperResult resumed = paper_study(tiny_spec(2), callbacks, &units);
+  EXPECT_EQ(trained, (std::vector<std::uint64_t>{4}));
+  EXPECT_FALSE(resumed.snake[1].result.has_value());
+  EXPECT_EQ(results_of(resumed), results_of(*result_));
 }
 
 TEST_F(PaperStudy, RecordsBothExperimentsAndWhatIsReduced) {
