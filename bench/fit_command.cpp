@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "flags.hpp"
 #include "interruptible.hpp"
+#include "problem.hpp"
 #include "progress.hpp"
 
 namespace compctl::cli {
@@ -52,9 +53,11 @@ void print_resumed(const FitTrialStates& resume) {
 
 void run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quiet) {
   // Trials give the same bits on any thread count, so the threads may change on resume.
-  CheckpointSession session(checkpoint, "fit", given, {"out", "threads"});
+  CheckpointSession session(checkpoint, "fit", given, {"out", "threads", "evaluator"});
   const Settings& settings = session.settings();
   FitSpec spec = fit_spec(settings);
+  // With mpi, each trial is a unit a rank runs whole; the checkpoint then records finished trials only.
+  const std::unique_ptr<UnitExecutor> units = resolve_unit_executor(settings);
   const std::string out = settings.text("out", "results/fit");
   session.begin(spec.identity());
   if (session.resuming())
@@ -82,7 +85,7 @@ void run_fit(const Settings& given, const CheckpointFlags& checkpoint, bool quie
       state = saved;
       if (session.active()) session.write_text(saved);
     };
-    const FitResult result = fit_study(spec, callbacks);
+    const FitResult result = fit_study(spec, callbacks, units.get());
 
     write_fit_files(out, result);
     end_results(out, "fit", "complete");
@@ -113,6 +116,8 @@ void add_fit_command(CLI::App& app) {
   f.add(*command, "threshold", FlagType::number, "error threshold that ends a task (default 0.9, the paper's)");
   f.add(*command, "max-epochs", FlagType::integer, "epoch (generation) limit per task (default 20000, the paper's)");
   f.add(*command, "threads", FlagType::integer, "trials run in parallel on this many threads (default 2)");
+  f.add(*command, "evaluator", FlagType::text,
+        "openmp (the default) or mpi (under mpiexec): each trial a unit one rank runs whole");
   f.add(*command, "scenarios", FlagType::text, "scratch,pretrained (default both)");
   f.add(*command, "baselines", FlagType::integer,
         "train the monolithic baselines for the first N seeds and write the forgetting table (default 0)");

@@ -72,7 +72,7 @@ struct PaperCommand {
     // Both experiments give the same bits on any thread count, and the results go where --out says.
     CheckpointSession session(checkpoint, "paper", given, {"out", "threads", "evaluator"});
     PaperSpec spec = paper_spec(session.settings());
-    // With mpi, the snake seeds and the sensitivity table's trials are units that ranks run whole.
+    // With mpi, the fit trials, the sensitivity table's trials and the snake seeds are units that ranks run whole.
     const std::unique_ptr<UnitExecutor> units = resolve_unit_executor(session.settings());
     if (session.active()) spec.checkpoint = session.folder();
     PaperCheckpointing checkpointing(session, spec);
@@ -117,8 +117,8 @@ void add_paper_command(CLI::App& app) {
   f.add(*command, "threads", FlagType::integer,
         "threads (default 2): fit trials in parallel, snake episodes of a generation");
   f.add(*command, "evaluator", FlagType::text,
-        "openmp (the default) or mpi (under mpiexec): the snake seeds and the sensitivity table's trials spread "
-        "over the ranks, each a unit one rank runs whole");
+        "openmp (the default) or mpi (under mpiexec): the fit trials (and those beside), the sensitivity table's "
+        "trials and the snake seeds spread over the ranks, each a unit one rank runs whole");
   f.add(*command, "trials", FlagType::integer,
         "fit trials per scenario and snake seeds, both (overridden by the two below)");
   f.add(*command, "fit-trials", FlagType::integer, "fit trials per scenario");

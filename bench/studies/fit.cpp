@@ -7,6 +7,8 @@
 #include <compctl/core/evaluator.hpp>
 #include <compctl/core/names.hpp>
 #include <compctl/core/statistics.hpp>
+#include <compctl/core/stop.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/tasks/experiments/fitting_results.hpp>
 #include <compctl/tasks/experiments/fitting_trials.hpp>
 #include <compctl/tasks/fitting_reading.hpp>
@@ -100,6 +102,48 @@ std::vector<ScenarioResult> run_scenario(const FitSpec& spec, const std::string&
   tell(callbacks.line,
        "fit " + scenario + ": " + std::to_string(spec.trials) + " trials in " + short_number(seconds) + " s");
   return batch;
+}
+
+// Every scenario's trials not finished before, one unit each, into results (per scenario, in the order of seeds).
+void run_trials_as_units(const FitSpec& spec, UnitExecutor& units, const FitCallbacks& callbacks,
+                         CheckpointText& checkpoint, std::map<std::string, std::vector<ScenarioResult>>& results) {
+  std::vector<nlohmann::json> list;
+  const nlohmann::json experiment = spec.experiment.to_json();
+  for (const auto& scenario : spec.scenarios) {
+    auto& rows = results[scenario] = std::vector<ScenarioResult>(static_cast<std::size_t>(spec.trials));
+    const auto resumed = spec.resume.find(scenario);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const std::optional<TrialState>* state =
+          resumed == spec.resume.end() || k >= resumed->second.size() ? nullptr : &resumed->second[k];
+      if (state && *state && (*state)->finished) {
+        rows[k] = (*state)->done;
+        continue;
+      }
+      list.push_back({{"kind", "fit-trial"},
+                      {"experiment", experiment},
+                      {"scenario", scenario},
+                      {"seed", spec.first_seed + k},
+                      {"trial", k},
+                      {"resume", state && *state ? (*state)->to_json() : nlohmann::json()}});
+    }
+  }
+  std::string failure;
+  std::size_t ended = 0;
+  units.run(list, [&](std::size_t u, UnitOutcome& outcome) {
+    const std::string scenario = list[u].at("scenario").get<std::string>();
+    const auto k = list[u].at("trial").get<std::size_t>();
+    if (!outcome.error.empty() && failure.empty())
+      failure = "fit " + scenario + " seed " + list[u].at("seed").dump() + ": " + outcome.error;
+    if (!outcome.error.empty() || outcome.interrupted) return;
+    TrialState state;
+    state.done = ScenarioResult::from_json(outcome.result);
+    state.finished = true;
+    if (callbacks.checkpoint) checkpoint.save(scenario, k, state);
+    results[scenario][k] = std::move(state.done);
+    tell(callbacks.progress, "fit: " + std::to_string(++ended) + "/" + std::to_string(list.size()) + " trials");
+  });
+  if (stop_requested()) throw Interrupted("stopped on request");
+  if (!failure.empty()) throw EvaluationError(0, failure);
 }
 
 // The monolithic baselines on the first spec.baselines seeds, against the pretrained compositional controller of
@@ -203,15 +247,26 @@ nlohmann::json fit_finished_trials(const FitSpec& spec, const std::string& state
   return trials;
 }
 
-FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks) {
+nlohmann::json run_fit_trial_unit(const nlohmann::json& unit) {
+  TrialsCheckpointing checkpointing;
+  if (!unit.at("resume").is_null()) checkpointing.resume.push_back(TrialState::from_json(unit.at("resume")));
+  const std::vector<ScenarioResult> trial =
+      fit_trials(FittingExperiment::from_json(unit.at("experiment")), unit.at("scenario").get<std::string>(),
+                 {unit.at("seed").get<std::uint64_t>()}, 1, {}, checkpointing);
+  return trial.at(0).to_json();
+}
+
+FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks, UnitExecutor* units) {
   check_fit_spec(spec);
   FitResult result;
   result.spec = spec;
   result.spec.resume.clear();
   const FunctionFitting objective = spec.experiment.objective();
   CheckpointText checkpoint(spec, callbacks.checkpoint);
+  std::map<std::string, std::vector<ScenarioResult>> by_scenario;
+  if (units) run_trials_as_units(spec, *units, callbacks, checkpoint, by_scenario);
   for (const auto& scenario : spec.scenarios)
-    for (auto& r : run_scenario(spec, scenario, objective, callbacks, checkpoint))
+    for (auto& r : units ? by_scenario.at(scenario) : run_scenario(spec, scenario, objective, callbacks, checkpoint))
       result.trials.push_back(std::move(r));
   result.baseline_settings.learner = spec.experiment.learner;
   if (spec.baselines > 0)

@@ -14,6 +14,8 @@
 
 namespace compctl {
 
+class UnitExecutor;
+
 /// The reading fit and paper run unless told: the one under which the paper's RBM-ES learns its targets, as the
 /// paper reports that it does (README, "Experiment 1's reading").
 inline constexpr const char* kDefaultReading = "coarse";
@@ -80,8 +82,12 @@ FitTrialStates read_fit_checkpoint(const FitSpec& spec, const nlohmann::json& st
 /// The trials that a state FitCallbacks::checkpoint wrote has finished, as fit.json lists trials: an interrupted
 /// study's partial results. Throws StateError or a JSON error.
 nlohmann::json fit_finished_trials(const FitSpec& spec, const std::string& state);
-/// Runs the study (check_fit_spec() first): the same bits for the same spec, whatever spec.threads.
-FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks = {});
+/// Runs the study (check_fit_spec() first): the same bits for the same spec, whatever spec.threads. With units (e.g.
+/// MPI ranks), each trial of each scenario is a unit a rank runs whole ("fit-trial"), the same bits for any number of
+/// ranks; the checkpoint then records finished trials only. The baselines run here.
+FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks = {}, UnitExecutor* units = nullptr);
+/// Runs a fit-trial unit: {"experiment", "scenario", "seed", "resume": TrialState or null} -> the ScenarioResult.
+nlohmann::json run_fit_trial_unit(const nlohmann::json& unit);
 /// Creates dir and writes dir/fit.json (with "build"), fit.csv, summary.txt and the figures' data, scripts and PNGs.
 void write_fit_files(const std::string& dir, const FitResult& result);
 

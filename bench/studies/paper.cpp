@@ -209,12 +209,13 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks, 
   FitSpec fit = spec.fit_spec();
   FitCallbacks fit_callbacks{callbacks.progress, callbacks.line, nullptr};
   if (callbacks.before_fit) callbacks.before_fit(fit, fit_callbacks);
-  result.fit = fit_study(fit, fit_callbacks);
+  result.fit = fit_study(fit, fit_callbacks, units);
   if (callbacks.after_fit) callbacks.after_fit(result.fit);
   for (auto& [label, beside_spec] : spec.fit_beside_specs()) {
     tell(callbacks.line, "paper: experiment 1 again, " + label);
     const auto beside_start = std::chrono::steady_clock::now();
-    PaperFitBeside beside{label, "fit-" + label, fit_study(beside_spec, {callbacks.progress, callbacks.line, nullptr})};
+    PaperFitBeside beside{label, "fit-" + label,
+                          fit_study(beside_spec, {callbacks.progress, callbacks.line, nullptr}, units)};
     beside.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - beside_start).count();
     result.fit_beside.push_back(std::move(beside));
   }

@@ -115,9 +115,9 @@ nlohmann::json paper_sizes_json();
 /// Throws ConfigError (bad counts, experiment, optimiser name or parameter) naming the setting as spec.names does.
 void check_paper_spec(const PaperSpec& spec);
 /// Runs both experiments (check_paper_spec() first): the same bits for the same spec, whatever spec.threads. With
-/// units (e.g. MPI ranks: MpiUnitExecutor), each snake seed (and random search's) is a unit a rank trains whole and
-/// the sensitivity table's trials are units; callbacks.before_snake is then not called (no seed is checkpointed
-/// part-way); the same bits for any number of ranks.
+/// units (e.g. MPI ranks: MpiUnitExecutor), every fit trial (main run and those beside), sensitivity trial and snake
+/// seed (and random search's) is a unit a rank runs whole; callbacks.before_snake is then not called (no seed is
+/// checkpointed part-way, kept_snake instead); the same bits for any number of ranks.
 PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {}, UnitExecutor* units = nullptr);
 /// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
 /// "build"), sensitivity.json and report.md.

@@ -5,8 +5,8 @@
 
 namespace compctl {
 
-/// Runs unit by its "kind" ("bbob-problem", "compare-trial", "fit-sensitivity-trial", "snake-seed"); throws ConfigError
-/// for an unknown kind.
+/// Runs unit by its "kind" ("bbob-problem", "compare-trial", "fit-trial", "fit-sensitivity-trial", "snake-seed");
+/// throws ConfigError for an unknown kind.
 nlohmann::json run_study_unit(const nlohmann::json& unit);
 
 }  // namespace compctl

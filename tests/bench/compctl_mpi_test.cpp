@@ -237,10 +237,10 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
   EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
 }
 
-// Every result file of two paper runs (b's folder named as a's), byte for byte apart from wall times and the
+// Every result file of two paper or fit runs (b's folder named as a's), byte for byte apart from wall times and the
 // command line: JSON without "seconds" and "command_line", report.md without its Command and Wall time lines; the
 // figures' data and scripts, not the images.
-void expect_same_paper_files(const fs::path& a, const fs::path& b) {
+void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least) {
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
     if (!entry.is_regular_file() || entry.path().extension() == ".png" || entry.path().filename() == "status.json")
@@ -275,7 +275,7 @@ void expect_same_paper_files(const fs::path& a, const fs::path& b) {
     EXPECT_EQ(x, y) << relative;
     ++files;
   }
-  EXPECT_GT(files, 25);
+  EXPECT_GE(files, at_least);
 }
 
 TEST(CompctlMpi, PaperSpreadsSnakeSeedsOverRanksAndWritesTheSerialFiles) {
@@ -288,7 +288,20 @@ TEST(CompctlMpi, PaperSpreadsSnakeSeedsOverRanksAndWritesTheSerialFiles) {
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --threads 2 --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
-  expect_same_paper_files(a, b);
+  expect_same_result_files(a, b, 25);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(CompctlMpi, FitTrialsOverRanksAreTheSerialFiles) {
+  const fs::path a = fresh_dir("fit_serial"), b = fresh_dir("fit_mpi");
+  const std::string arguments = "fit --trials 2 --max-epochs 30 --optimizer cma-es --quiet --out ";
+  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  expect_same_result_files(a, b, 4);
+  EXPECT_EQ(read_json(b / "fit.json")["trials"].size(), 4u);  // 2 per scenario
   fs::remove_all(a);
   fs::remove_all(b);
 }

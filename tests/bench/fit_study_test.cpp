@@ -1,9 +1,12 @@
 // fit_study() as a library call (bench/studies/fit.hpp): the function-fitting experiment without the program.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <compctl/core/error.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/studies/fit.hpp>
 #include <compctl/studies/gnuplot.hpp>
+#include <compctl/studies/units.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -101,6 +104,49 @@ TEST(FitStudy, ResumedFromASavedStateGivesTheUninterruptedResults) {
       EXPECT_TRUE(t->finished) << scenario;
     }
   EXPECT_THROW(read_fit_checkpoint(tiny_spec(), nlohmann::json{{"scenarios", {{"scratch", {nullptr}}}}}), StateError);
+}
+
+TEST(FitStudy, TrialsAsUnitsGiveTheSameBitsAndResumeFromAnyCheckpoint) {
+  FitSpec spec = tiny_spec();
+  spec.save_every = 5;
+  std::vector<std::string> in_turn_states;
+  FitCallbacks saving;
+  saving.checkpoint = [&](const std::string& state) { in_turn_states.push_back(state); };
+  const FitResult in_turn = fit_study(spec, saving);
+
+  ThreadUnitExecutor units(run_study_unit, 2);
+  std::vector<std::string> states, progress;
+  FitCallbacks callbacks;
+  callbacks.checkpoint = [&](const std::string& state) { states.push_back(state); };
+  callbacks.progress = [&](const std::string& text) { progress.push_back(text); };
+  const FitResult as_units = fit_study(spec, callbacks, &units);
+  EXPECT_EQ(trials_without_timings(as_units), trials_without_timings(in_turn));
+  EXPECT_EQ(as_units.trials_csv(), in_turn.trials_csv());
+  ASSERT_EQ(states.size(), 6u);  // one per finished trial
+  EXPECT_EQ(progress.back(), "fit: 6/6 trials");
+
+  // From the units' checkpoint after 2 trials, and from one saved part-way through a trial run in turn: only the
+  // trials not finished run again, those part-way from where they were.
+  const auto part_way = std::find_if(in_turn_states.begin(), in_turn_states.end(), [&](const std::string& state) {
+    for (const auto& [scenario, trials] : read_fit_checkpoint(spec, nlohmann::json::parse(state)))
+      for (const auto& t : trials)
+        if (t && !t->finished && t->current) return true;
+    return false;
+  });
+  ASSERT_NE(part_way, in_turn_states.end());
+  for (const std::string& state : {states[1], *part_way}) {
+    FitSpec resumed = spec;
+    resumed.resume = read_fit_checkpoint(spec, nlohmann::json::parse(state));
+    std::size_t open = 0;
+    for (const auto& [scenario, trials] : resumed.resume)
+      for (const auto& t : trials) open += !(t && t->finished);
+    progress.clear();
+    const FitResult again = fit_study(resumed, callbacks, &units);
+    EXPECT_EQ(trials_without_timings(again), trials_without_timings(in_turn));
+    EXPECT_EQ(progress.size(), open);
+  }
+  EXPECT_EQ(progress.back(),
+            "fit: " + std::to_string(progress.size()) + "/" + std::to_string(progress.size()) + " trials");
 }
 
 TEST(FitStudy, BadSpecsAreRefusedBeforeAnyWork) {
