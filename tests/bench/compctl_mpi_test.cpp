@@ -238,7 +238,8 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
 }
 
 // Every result file of two paper or fit runs (b's folder named as a's), byte for byte apart from wall times and the
-// command line: JSON without "seconds" and "command_line", report.md without its Command and Wall time lines; the
+// command line: JSON without "seconds", "command_line" and "checkpoint", report.md without its Command, Wall time and
+// checkpoint lines; the
 // figures' data and scripts, not the images.
 void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least) {
   int files = 0;
@@ -258,6 +259,7 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
           if (v->is_object()) {
             v->erase("seconds");
             v->erase("command_line");
+            v->erase("checkpoint");
           }
           if (v->is_structured())
             for (auto& child : *v) todo.push_back(&child);
@@ -268,7 +270,7 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
       y = strip(y);
     }
     if (relative == "report.md") {
-      const std::regex specific("- (Command|Wall time): [^\n]*\n");
+      const std::regex specific("- (Command|Wall time): [^\n]*\n|[|] `checkpoint` [|][^\n]*\n");
       x = std::regex_replace(x, specific, "");
       y = std::regex_replace(y, specific, "");
     }
@@ -278,17 +280,27 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
   EXPECT_GE(files, at_least);
 }
 
-TEST(CompctlMpi, PaperSpreadsSnakeSeedsOverRanksAndWritesTheSerialFiles) {
+TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWithAnotherRankCount) {
   const fs::path a = fresh_dir("paper_serial"), b = fresh_dir("paper_mpi");
   const std::string arguments =
       "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
       "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --out ";
   const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 2");
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --threads 2 --evaluator mpi"));
+  const fs::path ck = fresh_dir("paper_mpi_checkpoint");
+  const Outcome m =
+      run(compctl_under_mpi(3, arguments + b.string() + " --threads 2 --evaluator mpi --checkpoint " + ck.string()));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
   expect_same_result_files(a, b, 25);
+  // Resume on 2 ranks after losing seed 4's files: seed 3 and the fit trials are taken, seed 4 trains again.
+  fs::remove_all(b / "snake" / "seed-4");
+  const Outcome r = run(compctl_under_mpi(2, "paper --resume " + ck.string() + " --evaluator mpi"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("snake seed 3 done before"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("snake seed 4 done (1/3)"), std::string::npos) << r.output;
+  expect_same_result_files(a, b, 25);
+  fs::remove_all(ck);
   fs::remove_all(a);
   fs::remove_all(b);
 }
