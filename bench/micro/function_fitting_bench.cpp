@@ -1,7 +1,11 @@
 // Evaluations per second of the function-fitting task (one evaluation = one 100-step rollout of the new
 // sub-controller, the mixing of the frozen outputs, and the squared error): from scratch (B1, row 0) and
-// T4 after the basis B1..B3 (row 3), by the cached fast path and by decoding a whole controller.
+// T4 after the basis B1..B3 (row 3), by the cached fast path and by decoding a whole controller; next to the
+// 700 std::tanh calls (7 neurons x 100 steps) of one evaluation, the floor of the fast path at today's bits.
 #include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
 
 #include <compctl/core/rng.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
@@ -51,9 +55,24 @@ void run_bench(benchmark::State& state, std::size_t frozen, std::size_t task, bo
   state.counters["evals/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// One "evaluation" = the 700 tanh calls of a T4 evaluation (independent calls; the RNN has 7 per step).
+void BM_TanhCallsOfOneEvaluation(benchmark::State& state) {
+  Rng rng(5);
+  std::vector<double> a(700);
+  for (double& v : a) v = rng.uniform(-2.0, 2.0);
+  double sum = 0.0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(a.data());
+    for (double v : a) sum += std::tanh(v);
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["evals/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void BM_ScratchB1(benchmark::State& s) { run_bench(s, 0, 0, false); }
 void BM_T4AfterBasis(benchmark::State& s) { run_bench(s, 3, 3, false); }
 void BM_T4AfterBasisByDecoding(benchmark::State& s) { run_bench(s, 3, 3, true); }
+BENCHMARK(BM_TanhCallsOfOneEvaluation);
 BENCHMARK(BM_ScratchB1);
 BENCHMARK(BM_T4AfterBasis);
 BENCHMARK(BM_T4AfterBasisByDecoding);

@@ -21,6 +21,28 @@ inline void update(const double* u, const double* v, int n, int inputs, const do
   }
 }
 
+// respond() of an N-neuron network, N known at compile time: no state memory, the sums in registers, the loops
+// unrolled, the recurrent weights transposed so that the sums of all neurons advance together; every neuron's
+// sum still takes update()'s terms in update()'s order, so the bits are update()'s.
+template <int N>
+void respond_fixed(const double* u, const double* v, int inputs, const double* x, Eigen::Index x_stride,
+                   Eigen::Index steps, int outputs, double* out, Eigen::Index out_stride) {
+  double vt[N][N];  // vt[j][i] = v_ij
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) vt[j][i] = v[i * N + j];
+  double prev[N] = {};
+  for (Eigen::Index t = 0; t < steps; ++t) {
+    const double* xt = x + t * x_stride;
+    double a[N] = {};
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < N; ++i) a[i] += vt[j][i] * prev[j];
+    for (int k = 0; k < inputs; ++k)
+      for (int i = 0; i < N; ++i) a[i] += u[i * inputs + k] * xt[k];
+    for (int i = 0; i < N; ++i) prev[i] = std::tanh(a[i]);
+    for (int m = 0; m < outputs; ++m) out[t * out_stride + m] = prev[m];
+  }
+}
+
 }  // namespace
 
 // The settings' one field list (core/fields.hpp).
@@ -79,6 +101,12 @@ void RecurrentNetwork::respond(const Eigen::Ref<const Eigen::VectorXd>& paramete
                outputs.cols() == inputs.cols());
   const double* u = parameters.data();
   const double* v = u + Eigen::Index{n} * settings_.inputs;
+  // The paper's size (the default) has a kernel of its own: the same bits, faster (docs/function-fitting.md).
+  if (n == 7) {
+    respond_fixed<7>(u, v, settings_.inputs, inputs.data(), inputs.outerStride(), inputs.cols(), settings_.outputs,
+                     outputs.data(), outputs.outerStride());
+    return;
+  }
   // Ping-pong between the two halves of the state instead of copying o(t) back every step.
   double* prev = state.data();
   double* next = prev + n;

@@ -64,23 +64,28 @@ TEST(RecurrentNetwork, HandComputedThreeSteps) {
 }
 
 TEST(RecurrentNetwork, StepMatchesRespondBitForBit) {
-  RecurrentNetwork net({.neurons = 7, .inputs = 2, .outputs = 3});
-  net.set_parameters(random_vector(net.parameter_count(), 5));
-  Eigen::MatrixXd x(2, 40);
-  for (Eigen::Index t = 0; t < 40; ++t) x.col(t) << std::cos(0.1 * t), std::sin(0.3 * t);
-  const Eigen::MatrixXd whole = net.response(x);
-  Eigen::VectorXd state = Eigen::VectorXd::Constant(net.state_size(), 123.0);
-  state.setZero();
-  Eigen::VectorXd out(3);
-  for (Eigen::Index t = 0; t < 40; ++t) {
-    net.step(net.parameters(), state, x.col(t), out);
-    for (Eigen::Index m = 0; m < 3; ++m) EXPECT_EQ(out[m], whole(m, t)) << "t = " << t << ", m = " << m;
+  // step() runs the neuron-by-neuron kernel; respond() runs the transposed one for a small network (7 neurons)
+  // and the neuron-by-neuron one for a large network (40 neurons, past the fixed-size buffer).
+  for (const int neurons : {7, 40}) {
+    RecurrentNetwork net({.neurons = neurons, .inputs = 2, .outputs = 3});
+    net.set_parameters(random_vector(net.parameter_count(), 5, 7.0 / neurons));
+    Eigen::MatrixXd x(2, 40);
+    for (Eigen::Index t = 0; t < 40; ++t) x.col(t) << std::cos(0.1 * t), std::sin(0.3 * t);
+    const Eigen::MatrixXd whole = net.response(x);
+    Eigen::VectorXd state = Eigen::VectorXd::Constant(net.state_size(), 123.0);
+    state.setZero();
+    Eigen::VectorXd out(3);
+    for (Eigen::Index t = 0; t < 40; ++t) {
+      net.step(net.parameters(), state, x.col(t), out);
+      for (Eigen::Index m = 0; m < 3; ++m)
+        EXPECT_EQ(out[m], whole(m, t)) << "neurons = " << neurons << ", t = " << t << ", m = " << m;
+    }
+    // respond() ignores the state it is handed and starts from zero.
+    Eigen::MatrixXd again(3, 40);
+    Eigen::VectorXd dirty = Eigen::VectorXd::Constant(net.state_size(), 9.0);
+    net.respond(net.parameters(), x, again, dirty);
+    EXPECT_EQ(again, whole) << "neurons = " << neurons;
   }
-  // respond() ignores the state it is handed and starts from zero.
-  Eigen::MatrixXd again(3, 40);
-  Eigen::VectorXd dirty = Eigen::VectorXd::Constant(net.state_size(), 9.0);
-  net.respond(net.parameters(), x, again, dirty);
-  EXPECT_EQ(again, whole);
 }
 
 TEST(RecurrentNetwork, ZeroWeightsGiveZeroOutputs) {
