@@ -1,5 +1,6 @@
 #include "paper_checkpoint.hpp"
 
+#include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
 #include <compctl/studies/output.hpp>
@@ -19,13 +20,16 @@ PaperCheckpointing::PaperCheckpointing(CheckpointSession& session, const PaperSp
                  {"fit_trials", spec.fit_trials},
                  {"snake", spec.snake.to_json()},
                  {"snake_trials", spec.snake_seeds},
+                 {"sensitivity_trials", spec.sensitivity_trials},
+                 {"sensitivity_epochs", spec.sensitivity_epochs},
                  {"first_seed", spec.first_seed}});
   if (session.resuming())
     session.checkpoint().restore([&](const nlohmann::json& state) {
       for (const auto& s : state.at("snake_done")) snake_done_.insert(s.get<std::uint64_t>());
+      sensitivity_ = state.value("sensitivity", nlohmann::json());
     });
   else
-    session.write({{"snake_done", nlohmann::json::array()}});
+    write_state();
 }
 
 PaperCallbacks PaperCheckpointing::callbacks(Progress& progress) {
@@ -34,6 +38,9 @@ PaperCallbacks PaperCheckpointing::callbacks(Progress& progress) {
   c.line = [&progress](const std::string& text) { progress.line(text); };
   c.before_fit = [this](FitSpec& fit, FitCallbacks& hooks) { before_fit(fit, hooks); };
   c.after_fit = [this](const FitResult&) { part_.reset(); };
+  c.before_sensitivity = [this, &progress](SensitivitySpec& table, SensitivityCallbacks& hooks) {
+    before_sensitivity(table, hooks, progress);
+  };
   c.before_snake = [this, &progress](SnakeStudySpec& snake, SnakeStudyCallbacks& hooks) {
     return before_snake(snake, hooks, progress);
   };
@@ -63,6 +70,25 @@ void PaperCheckpointing::before_fit(FitSpec& fit, FitCallbacks& hooks) {
   hooks.checkpoint = [part = part_.get()](const std::string& state) { part->write_text(state); };
 }
 
+// The table's units finished before an interruption are taken from the checkpoint; each unit that ends is recorded.
+void PaperCheckpointing::before_sensitivity(SensitivitySpec& table, SensitivityCallbacks& hooks, Progress& progress) {
+  if (!session_.active()) return;
+  if (!sensitivity_.is_null())
+    session_.checkpoint().restore(
+        [&](const nlohmann::json&) { table.resume = read_sensitivity_checkpoint(table, sensitivity_); });
+  const auto kept =
+      std::count_if(table.resume.begin(), table.resume.end(), [](const auto& u) { return u.has_value(); });
+  if (kept > 0)
+    progress.line("paper: sensitivity table, " + std::to_string(kept) + " of " + std::to_string(table.unit_count()) +
+                  " trials done before, read from " + session_.describe());
+  hooks.checkpoint = [this](const nlohmann::json& state) {
+    sensitivity_ = state;
+    write_state();
+  };
+}
+
+void PaperCheckpointing::write_state() { session_.write({{"snake_done", snake_done_}, {"sensitivity", sensitivity_}}); }
+
 std::optional<nlohmann::json> PaperCheckpointing::before_snake(SnakeStudySpec& snake, SnakeStudyCallbacks& hooks,
                                                                Progress& progress) {
   std::optional<nlohmann::json> kept = kept_run(snake);
@@ -91,7 +117,7 @@ void PaperCheckpointing::after_snake(const SnakeStudyResult& result) {
   snake_.reset();
   part_.reset();
   snake_done_.insert(result.seed);
-  session_.write({{"snake_done", snake_done_}});
+  write_state();
 }
 
 std::string PaperCheckpointing::part_dir(const std::string& name) const {

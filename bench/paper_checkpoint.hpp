@@ -1,6 +1,7 @@
 #pragma once
-/// compctl paper's checkpoints: the paper's checkpoint records the snake seeds done ("snake_done"); experiment 1
-/// keeps its checkpoint in DIR/fit and snake seed N in DIR/snake-seed-N, as compctl fit and snake would.
+/// compctl paper's checkpoints: the paper's checkpoint records the snake seeds done ("snake_done") and the
+/// sensitivity table's finished units ("sensitivity"); experiment 1 keeps its checkpoint in DIR/fit and snake seed N
+/// in DIR/snake-seed-N, as compctl fit and snake would.
 #include <compctl/studies/paper.hpp>
 #include <cstdint>
 #include <memory>
@@ -27,6 +28,8 @@ class PaperCheckpointing {
 
  private:
   void before_fit(FitSpec& fit, FitCallbacks& hooks);
+  void before_sensitivity(SensitivitySpec& table, SensitivityCallbacks& hooks, Progress& progress);
+  void write_state();
   std::optional<nlohmann::json> before_snake(SnakeStudySpec& snake, SnakeStudyCallbacks& hooks, Progress& progress);
   void after_snake(const SnakeStudyResult& result);
   std::string part_dir(const std::string& name) const;
@@ -37,6 +40,7 @@ class PaperCheckpointing {
   CheckpointSession& session_;
   const PaperSpec& spec_;
   std::set<std::uint64_t> snake_done_;
+  nlohmann::json sensitivity_;  // the table's state (SensitivityCallbacks::checkpoint); null before its first unit
   std::unique_ptr<CheckpointSession> part_;  // the checkpoint of the part under way
   std::optional<SnakeCheckpointing> snake_;
 };

@@ -220,7 +220,10 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks, 
     result.fit_beside.push_back(std::move(beside));
   }
   tell(callbacks.line, "paper: the sensitivity table, " + std::to_string(spec.sensitivity_trials) + " trials per cell");
-  result.sensitivity = sensitivity_study(spec.sensitivity_spec(), callbacks.progress, units);
+  SensitivitySpec sensitivity = spec.sensitivity_spec();
+  SensitivityCallbacks sensitivity_callbacks{callbacks.progress, nullptr};
+  if (callbacks.before_sensitivity) callbacks.before_sensitivity(sensitivity, sensitivity_callbacks);
+  result.sensitivity = sensitivity_study(sensitivity, sensitivity_callbacks, units);
   const auto fit_end = std::chrono::steady_clock::now();
   const bool random_search = spec.snake.learner.optimizer != "random-search";
   if (units) run_snake_units(spec, random_search, callbacks, *units, result);

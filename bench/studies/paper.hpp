@@ -74,6 +74,8 @@ struct PaperCallbacks {
   /// Before experiment 1: may set spec.resume and spec.save_every, and callbacks.checkpoint.
   std::function<void(FitSpec&, FitCallbacks&)> before_fit;
   std::function<void(const FitResult&)> after_fit;
+  /// Before the sensitivity table: may set spec.resume and callbacks.checkpoint.
+  std::function<void(SensitivitySpec&, SensitivityCallbacks&)> before_sensitivity;
   /// Before a seed's training: the snake.json of this seed kept from before an interruption, taken instead of
   /// training (nullopt: train); may set spec.resume and the save hooks of callbacks.
   std::function<std::optional<nlohmann::json>(SnakeStudySpec&, SnakeStudyCallbacks&)> before_snake;

@@ -35,6 +35,10 @@ std::vector<std::pair<std::string, nlohmann::json>> SensitivitySpec::optimizers(
   return list;
 }
 
+std::size_t SensitivitySpec::unit_count() const {
+  return reading_names().size() * optimizers().size() * static_cast<std::size_t>(trials);
+}
+
 FittingExperiment SensitivitySpec::cell_experiment(const std::string& reading, const std::string& optimizer,
                                                    const nlohmann::json& parameters) const {
   FittingExperiment e = experiment;
@@ -110,6 +114,9 @@ void check_sensitivity_spec(const SensitivitySpec& spec) {
   const std::vector<std::string> readings = spec.reading_names();
   require_distinct(readings, "sensitivity.readings");
   require_distinct(spec.function_names(), "sensitivity.functions");
+  if (!spec.resume.empty() && spec.resume.size() != spec.unit_count())
+    throw ConfigError("sensitivity.resume", std::to_string(spec.resume.size()) + " units",
+                      "must list " + std::to_string(spec.unit_count()));
   // Every row's experiment once (readings, functions, parameters): bad settings stop the table before any work.
   for (const auto& reading : readings)
     for (const auto& [optimizer, parameters] : spec.optimizers())
@@ -126,12 +133,28 @@ nlohmann::json run_sensitivity_unit(const nlohmann::json& unit) {
   return {{"tasks", tasks}};
 }
 
-SensitivityResult sensitivity_study(const SensitivitySpec& spec,
-                                    const std::function<void(const std::string&)>& progress, UnitExecutor* executor) {
+std::vector<std::optional<nlohmann::json>> read_sensitivity_checkpoint(const SensitivitySpec& spec,
+                                                                       const nlohmann::json& state) {
+  const nlohmann::json& list = state.at("units");
+  if (!list.is_array() || list.size() != spec.unit_count())
+    throw StateError("'units' must list " + std::to_string(spec.unit_count()) + " units of the sensitivity table");
+  std::vector<std::optional<nlohmann::json>> resume;
+  for (const auto& unit : list) {
+    if (!unit.is_null() && unit.at("tasks").size() != spec.function_names().size())
+      throw StateError("a unit of the sensitivity table must list " + std::to_string(spec.function_names().size()) +
+                       " functions");
+    resume.push_back(unit.is_null() ? std::nullopt : std::optional<nlohmann::json>(unit));
+  }
+  return resume;
+}
+
+SensitivityResult sensitivity_study(const SensitivitySpec& spec, const SensitivityCallbacks& callbacks,
+                                    UnitExecutor* executor) {
   check_sensitivity_spec(spec);
   const auto start = std::chrono::steady_clock::now();
   SensitivityResult result;
   result.spec = spec;
+  result.spec.resume.clear();
   const std::vector<std::string> functions = spec.function_names();
   // One unit per row (reading, optimiser) and trial: a scratch trial over every function. The cells of a row are
   // its functions, consecutive in result.cells.
@@ -153,22 +176,44 @@ SensitivityResult sensitivity_study(const SensitivitySpec& spec,
         first_cell.push_back(row);
       }
     }
-  std::string failure;
-  std::size_t ended = 0;
-  ThreadUnitExecutor threads(run_sensitivity_unit, spec.threads);
-  (executor ? *executor : threads).run(units, [&](std::size_t k, UnitOutcome& outcome) {
-    if (!outcome.error.empty() && failure.empty())
-      failure =
-          "sensitivity unit " + std::to_string(k + 1) + " (seed " + units[k].at("seed").dump() + "): " + outcome.error;
-    if (!outcome.error.empty() || outcome.interrupted) return;
+  // A unit's result into its row's cells.
+  const auto record = [&](std::size_t k, const nlohmann::json& unit_result) {
     const auto trial = units[k].at("trial").get<std::size_t>();
-    const nlohmann::json& tasks = outcome.result.at("tasks");
+    const nlohmann::json& tasks = unit_result.at("tasks");
     for (std::size_t f = 0; f < functions.size(); ++f) {
       SensitivityCell& cell = result.cells.at(first_cell[k] + f);
       cell.epochs.at(trial) = tasks.at(f).at("epochs").get<std::uint64_t>();
       cell.reached.at(trial) = tasks.at(f).at("reached").get<bool>();
     }
-    if (progress) progress("sensitivity: " + std::to_string(++ended) + "/" + std::to_string(units.size()) + " trials");
+  };
+  // The units finished before come from the resume; the others run, and the state lists every finished one.
+  nlohmann::json state = {{"units", nlohmann::json::array()}};
+  std::vector<nlohmann::json> to_run;
+  std::vector<std::size_t> index;  // per unit to run, its place in units
+  for (std::size_t k = 0; k < units.size(); ++k) {
+    const bool done = !spec.resume.empty() && spec.resume[k].has_value();
+    if (done) record(k, *spec.resume[k]);
+    state["units"].push_back(done ? *spec.resume[k] : nlohmann::json());
+    if (done) continue;
+    to_run.push_back(units[k]);
+    index.push_back(k);
+  }
+  std::string failure;
+  std::size_t ended = 0;
+  ThreadUnitExecutor threads(run_sensitivity_unit, spec.threads);
+  (executor ? *executor : threads).run(to_run, [&](std::size_t u, UnitOutcome& outcome) {
+    const std::size_t k = index[u];
+    if (!outcome.error.empty() && failure.empty())
+      failure =
+          "sensitivity unit " + std::to_string(k + 1) + " (seed " + units[k].at("seed").dump() + "): " + outcome.error;
+    if (!outcome.error.empty() || outcome.interrupted) return;
+    record(k, outcome.result);
+    if (callbacks.checkpoint) {
+      state["units"][k] = outcome.result;
+      callbacks.checkpoint(state);
+    }
+    if (callbacks.progress)
+      callbacks.progress("sensitivity: " + std::to_string(++ended) + "/" + std::to_string(to_run.size()) + " trials");
   });
   if (stop_requested()) throw Interrupted("stopped on request");
   if (!failure.empty()) throw EvaluationError(0, failure);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,12 +26,17 @@ struct SensitivitySpec {
   std::uint64_t first_seed = 1;
   std::uint64_t max_epochs = 300;  ///< the table's epoch limit per function (a miss counts with it)
   int threads = 2;                 ///< units (a configuration's trial) in parallel; same bits for any count
+  /// A resume: per unit (unit_count(), in the order the table runs them), its result from a checkpoint, or nullopt
+  /// to run it (read_sensitivity_checkpoint()); empty: start afresh.
+  std::vector<std::optional<nlohmann::json>> resume;
 
   /// The readings and functions as run (the defaults filled in).
   std::vector<std::string> reading_names() const;
   std::vector<std::string> function_names() const;
   /// The optimisers of the rows: rbm-es with each variance, then cma-es with its defaults: {name, parameters}.
   std::vector<std::pair<std::string, nlohmann::json>> optimizers() const;
+  /// The units of the table: one per row (reading, then optimiser) and trial.
+  std::size_t unit_count() const;
   /// The experiment one row runs under one reading.
   FittingExperiment cell_experiment(const std::string& reading, const std::string& optimizer,
                                     const nlohmann::json& parameters) const;
@@ -55,7 +61,7 @@ struct SensitivityCell {
 
 /// The table's results.
 struct SensitivityResult {
-  SensitivitySpec spec;
+  SensitivitySpec spec;                ///< as run (without resume)
   std::vector<SensitivityCell> cells;  ///< reading, then optimiser (optimizers()' order), then function
   double seconds = 0;
 
@@ -63,12 +69,23 @@ struct SensitivityResult {
   nlohmann::json to_json() const;
 };
 
-/// Throws ConfigError naming the field (bad counts, reading, function, variance, or the experiment's settings).
+/// What sensitivity_study() tells as it goes; each may be empty, and is called by one thread at a time.
+struct SensitivityCallbacks {
+  std::function<void(const std::string&)> progress;  ///< "k/n" lines as units end
+  /// After each unit ends, the whole state ({"units": [result or null, ...]}) for read_sensitivity_checkpoint().
+  std::function<void(const nlohmann::json& state)> checkpoint;
+};
+
+/// Throws ConfigError naming the field (bad counts, reading, function, variance, resume's size, or the
+/// experiment's settings).
 void check_sensitivity_spec(const SensitivitySpec& spec);
-/// Runs every cell's trials (check_sensitivity_spec() first) on spec.threads threads, or on executor when given:
-/// the same bits for any thread count. progress (may be empty) gets "k/n" lines as units end.
-SensitivityResult sensitivity_study(const SensitivitySpec& spec,
-                                    const std::function<void(const std::string&)>& progress = {},
+/// Reads a state that SensitivityCallbacks::checkpoint wrote, for SensitivitySpec::resume. Throws StateError or a
+/// JSON error when it does not fit spec.
+std::vector<std::optional<nlohmann::json>> read_sensitivity_checkpoint(const SensitivitySpec& spec,
+                                                                       const nlohmann::json& state);
+/// Runs every cell's trials not in spec.resume (check_sensitivity_spec() first) on spec.threads threads, or on
+/// executor when given: the same bits for any thread count, and for a resume as for an uninterrupted run.
+SensitivityResult sensitivity_study(const SensitivitySpec& spec, const SensitivityCallbacks& callbacks = {},
                                     UnitExecutor* executor = nullptr);
 /// One unit ({"kind": "fit-sensitivity-trial", "experiment", "seed"}): the scratch trial's per-function epochs
 /// and reached flags, what run_study_unit runs.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <compctl/core/checkpoint.hpp>
 #include <compctl/core/statistics.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -237,11 +238,24 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   // A checkpoint folder is never started over.
   const Outcome again = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
+  const nlohmann::json sensitivity_before = stripped(out / "sensitivity.json");
+  // The sensitivity table's units (12 rows x 3 trials) are in the checkpoint; 30 of them forgotten, as if
+  // interrupted.
+  nlohmann::json checkpoint = read_json(ck / "checkpoint.json");
+  nlohmann::json& units = checkpoint.at("state").at("sensitivity").at("units");
+  ASSERT_EQ(units.size(), 36u);
+  for (const auto& unit : units) EXPECT_FALSE(unit.is_null());
+  for (std::size_t k = 6; k < units.size(); ++k) units[k] = nullptr;
+  std::ofstream(ck / "checkpoint.json", std::ios::binary) << compctl::Checkpoint::seal(checkpoint);
   // Seed 8's results gone: the resume runs it again, reads seed 7 back, and ends with the same numbers.
   fs::remove(out / "snake" / "seed-8" / "snake.json");
-  const Outcome resumed = compctl("paper --quiet --resume " + ck.string(), kNoGnuplot);
+  const Outcome resumed = compctl("paper --resume " + ck.string(), kNoGnuplot);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("sensitivity table, 6 of 36 trials done before"), std::string::npos) << resumed.output;
   EXPECT_EQ(stripped(out / "paper.json"), before);
+  EXPECT_EQ(stripped(out / "sensitivity.json"), sensitivity_before);
+  for (const auto& unit : read_json(ck / "checkpoint.json").at("state").at("sensitivity").at("units"))
+    EXPECT_FALSE(unit.is_null());
   EXPECT_TRUE(fs::is_regular_file(out / "snake" / "seed-8" / "snake.json"));
   // A resume with a setting that decides the results changed is refused.
   const Outcome changed = compctl("paper --quiet --resume " + ck.string() + " --episodes 10");

@@ -1,8 +1,10 @@
 // sensitivity_study() as a library call (bench/studies/sensitivity.hpp): the table at a tiny size (2 trials per
-// cell, at most 40 epochs per function), its structure, its seeds and its thread-count independence.
+// cell, at most 40 epochs per function), its structure, its seeds, its thread-count independence and its resume.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <compctl/core/error.hpp>
+#include <compctl/core/units.hpp>
 #include <compctl/studies/sensitivity.hpp>
 #include <compctl/studies/units.hpp>
 #include <compctl/tasks/fitting_reading.hpp>
@@ -100,6 +102,58 @@ TEST_F(Sensitivity, SameResultsOnTwoThreadsAndAsUnits) {
     EXPECT_EQ(tasks[f].at("epochs").get<std::uint64_t>(), c.epochs[1]);  // seed 4 is trial 2
     EXPECT_EQ(tasks[f].at("reached").get<bool>(), c.reached[1]);
   }
+}
+
+// Threads that count the units they are given.
+class CountingExecutor final : public UnitExecutor {
+ public:
+  void run(const std::vector<nlohmann::json>& units, const UnitDone& done) override {
+    ran += units.size();
+    threads_.run(units, done);
+  }
+  nlohmann::json describe() const override { return threads_.describe(); }
+  std::size_t ran = 0;
+
+ private:
+  ThreadUnitExecutor threads_{run_study_unit, 2};
+};
+
+TEST(SensitivityResume, TakesTheFinishedUnitsAndGivesTheSameTable) {
+  SensitivitySpec spec = tiny_spec(2);
+  spec.readings = {"coarse", "strict"};
+  spec.functions = {"T1", "T4"};
+  ASSERT_EQ(spec.unit_count(), 16u);  // 2 readings x 4 optimisers x 2 trials
+  std::vector<nlohmann::json> states;
+  SensitivityCallbacks callbacks;
+  callbacks.checkpoint = [&](const nlohmann::json& state) { states.push_back(state); };
+  CountingExecutor all;
+  const SensitivityResult whole = sensitivity_study(spec, callbacks, &all);
+  EXPECT_EQ(all.ran, 16u);
+  ASSERT_EQ(states.size(), 16u);  // one state per unit, the last one with every unit
+  const nlohmann::json complete = states.back();
+  for (const auto& unit : complete.at("units")) EXPECT_FALSE(unit.is_null());
+
+  // A state with 5 units finished: the resume runs the 11 others and ends with the same table and state.
+  const nlohmann::json partial = states.at(4);
+  spec.resume = read_sensitivity_checkpoint(spec, partial);
+  EXPECT_EQ(std::count_if(spec.resume.begin(), spec.resume.end(), [](const auto& u) { return u.has_value(); }), 5);
+  states.clear();
+  CountingExecutor rest;
+  const SensitivityResult resumed = sensitivity_study(spec, callbacks, &rest);
+  EXPECT_EQ(rest.ran, 11u);
+  EXPECT_EQ(resumed.to_json(), whole.to_json());
+  ASSERT_EQ(states.size(), 11u);
+  EXPECT_EQ(states.back(), complete);
+
+  // Everything done before: nothing runs.
+  spec.resume = read_sensitivity_checkpoint(spec, states.back());
+  CountingExecutor none;
+  EXPECT_EQ(sensitivity_study(spec, {}, &none).to_json(), whole.to_json());
+  EXPECT_EQ(none.ran, 0u);
+
+  // A state of another table is refused.
+  spec.trials = 3;
+  EXPECT_THROW(read_sensitivity_checkpoint(spec, partial), StateError);
 }
 
 TEST(SensitivitySpecCheck, NamesTheBadSetting) {
