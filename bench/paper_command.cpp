@@ -38,12 +38,13 @@ PaperSpec paper_spec(const Settings& settings) {
     throw ConfigError(settings.source("full"), settings.values().at("full").dump(), "must be true or false");
   spec.full = settings.has("full") && settings.values().at("full").get<bool>();
   const std::int64_t trials = settings.has("trials") ? settings.integer("trials", 1, 1, 100000) : 0;
-  const auto size = [&](const char* key, std::int64_t full_size, std::int64_t reduced_size) {
-    return settings.integer(key, trials > 0 ? trials : (spec.full ? full_size : reduced_size), 1, 100000);
+  const auto size = [&](const char* key, std::int64_t full_size, std::int64_t reduced_size, bool by_trials = true) {
+    return settings.integer(key, by_trials && trials > 0 ? trials : (spec.full ? full_size : reduced_size), 1, 100000);
   };
   spec.fit_trials = size("fit_trials", kPaperFitTrials, kReducedFitTrials);
   spec.snake_seeds = size("snake_trials", kFullSnakeSeeds, kReducedSnakeSeeds);
-  spec.sensitivity_trials = spec.full ? kFullSensitivityTrials : kReducedSensitivityTrials;
+  // Not set by --trials: the table runs 12 configurations per trial, and its size is its own choice.
+  spec.sensitivity_trials = size("sensitivity_trials", kFullSensitivityTrials, kReducedSensitivityTrials, false);
   spec.first_seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX / 2));
   spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   spec.out = settings.text("out", "results/paper");
@@ -120,9 +121,12 @@ void add_paper_command(CLI::App& app) {
         "openmp (the default) or mpi (under mpiexec): the fit trials (and those beside), the sensitivity table's "
         "trials and the snake seeds spread over the ranks, each a unit one rank runs whole");
   f.add(*command, "trials", FlagType::integer,
-        "fit trials per scenario and snake seeds, both (overridden by the two below)");
+        "fit trials per scenario and snake seeds, both (overridden by the two below; not the sensitivity table's)");
   f.add(*command, "fit-trials", FlagType::integer, "fit trials per scenario");
   f.add(*command, "snake-trials", FlagType::integer, "snake training runs (seeds)");
+  f.add(*command, "sensitivity-trials", FlagType::integer,
+        "trials per cell of the sensitivity table (default " + std::to_string(kReducedSensitivityTrials) + ", --full " +
+            std::to_string(kFullSensitivityTrials) + ")");
   f.add(*command, "max-epochs", FlagType::integer, "fit: epoch limit per task");
   f.add(*command, "episodes", FlagType::integer, "snake: episodes per style");
   f.add(*command, "optimizer", FlagType::text, "optimiser of both experiments (default rbm-es, the paper's)");

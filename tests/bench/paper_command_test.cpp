@@ -229,7 +229,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   const fs::path ck = fresh_dir("ck"), out = fresh_dir("ck_out");
   const std::string tiny =
       "paper --fit-trials 1 --max-epochs 30 --snake-trials 2 --episodes 9 --optimizer cma-es "
-      "--snake '{\"episode\": {\"control_steps\": 10}}' --seed 7 --quiet";
+      "--snake '{\"episode\": {\"control_steps\": 10}}' --seed 7 --sensitivity-trials 2 --quiet";
   const Outcome first = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string(), kNoGnuplot);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_TRUE(fs::is_regular_file(ck / "checkpoint.json"));
@@ -239,11 +239,12 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   const Outcome again = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
   const nlohmann::json sensitivity_before = stripped(out / "sensitivity.json");
-  // The sensitivity table's units (12 rows x 3 trials) are in the checkpoint; 30 of them forgotten, as if
+  EXPECT_EQ(read_json(out / "sensitivity.json").at("settings").at("trials"), 2);
+  // The sensitivity table's units (12 rows x 2 trials) are in the checkpoint; 18 of them forgotten, as if
   // interrupted.
   nlohmann::json checkpoint = read_json(ck / "checkpoint.json");
   nlohmann::json& units = checkpoint.at("state").at("sensitivity").at("units");
-  ASSERT_EQ(units.size(), 36u);
+  ASSERT_EQ(units.size(), 24u);
   for (const auto& unit : units) EXPECT_FALSE(unit.is_null());
   for (std::size_t k = 6; k < units.size(); ++k) units[k] = nullptr;
   std::ofstream(ck / "checkpoint.json", std::ios::binary) << compctl::Checkpoint::seal(checkpoint);
@@ -251,7 +252,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   fs::remove(out / "snake" / "seed-8" / "snake.json");
   const Outcome resumed = compctl("paper --resume " + ck.string(), kNoGnuplot);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_NE(resumed.output.find("sensitivity table, 6 of 36 trials done before"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("sensitivity table, 6 of 24 trials done before"), std::string::npos) << resumed.output;
   EXPECT_EQ(stripped(out / "paper.json"), before);
   EXPECT_EQ(stripped(out / "sensitivity.json"), sensitivity_before);
   for (const auto& unit : read_json(ck / "checkpoint.json").at("state").at("sensitivity").at("units"))
@@ -261,6 +262,9 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   const Outcome changed = compctl("paper --quiet --resume " + ck.string() + " --episodes 10");
   EXPECT_EQ(changed.exit_code, 2) << changed.output;
   EXPECT_NE(changed.output.find("--episodes"), std::string::npos) << changed.output;
+  const Outcome more = compctl("paper --quiet --resume " + ck.string() + " --sensitivity-trials 3");
+  EXPECT_EQ(more.exit_code, 2) << more.output;
+  EXPECT_NE(more.output.find("--sensitivity-trials"), std::string::npos) << more.output;
   fs::remove_all(ck);
   fs::remove_all(out);
 }
