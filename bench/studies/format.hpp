@@ -10,7 +10,8 @@ std::string short_number(double x);
 std::string data_number(double x);
 /// x with `decimals` decimals ("%.*f"); "-" for NaN.
 std::string fixed_number(double x, int decimals);
-/// Epochs and rewards in reports: whole numbers from 100 up, three significant digits below; "-" for NaN.
+/// Epochs, rewards and their ratios in reports: whole numbers from 100 up, three significant digits below (0.0031,
+/// never 0.00); "-" for NaN.
 std::string report_number(double x);
 
 }  // namespace compctl

@@ -313,7 +313,7 @@ void experiment1_table(Report& r, const nlohmann::json& fit) {
     if (scratch && pretrained) {
       const double a = number_of(scratch->at("epochs").at("median"), "median");
       const double b = number_of(pretrained->at("epochs").at("median"), "median");
-      ratio = fixed_number(a / b, 2);
+      ratio = report_number(a / b);
     }
     r.md << "| " << name << " | " << cell(scratch) << " | " << reached(scratch) << " | " << cell(pretrained) << " | "
          << reached(pretrained) << " | " << ratio << " |\n";
@@ -540,7 +540,7 @@ struct EpochsComparison {
   std::string reached;  // "3/5 vs 5/5"
   std::string p;        // "= 0.012"
   std::string n;        // "5 + 5"
-  std::string ratio;    // "3.10 [1.20, 9.00]"
+  std::string ratio;    // "3.1 [1.2, 9]", "0.0031 [0.00105, 0.05]"
   bool none_reached = false;
   bool significant = false;
   bool b_faster = false;  // b ranks earlier than a (U of a above its mean under the null)
@@ -567,8 +567,7 @@ EpochsComparison compare_epochs(const nlohmann::json& a, const nlohmann::json& b
               std::to_string(reached[1]) + "/" + std::to_string(epochs[1].size());
   c.p = p_text(test.p_value);
   c.n = std::to_string(epochs[0].size()) + " + " + std::to_string(epochs[1].size());
-  c.ratio =
-      fixed_number(ratio.estimate, 2) + " [" + fixed_number(ratio.lower, 2) + ", " + fixed_number(ratio.upper, 2) + "]";
+  c.ratio = report_number(ratio.estimate) + " [" + report_number(ratio.lower) + ", " + report_number(ratio.upper) + "]";
   c.none_reached = reached[0] + reached[1] == 0;
   c.significant = test.p_value < 0.05;
   c.b_faster = test.statistic > static_cast<double>(epochs[0].size() * epochs[1].size()) / 2.0;

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <compctl/core/error.hpp>
 #include <compctl/core/units.hpp>
+#include <compctl/studies/output.hpp>
 #include <compctl/studies/paper.hpp>
+#include <compctl/studies/paper_report.hpp>
 #include <compctl/studies/units.hpp>
 #include <compctl/tasks/fitting_reading.hpp>
 #include <filesystem>
@@ -208,6 +210,27 @@ TEST_F(PaperStudy, WritesEveryFileAndTheReportsSections) {
         " s with its runs beside and the sensitivity table's ", "`sensitivity.json` (the sensitivity table)"})
     EXPECT_NE(report.str().find(section), std::string::npos) << section;
   fs::remove_all(dir);
+}
+
+// A ratio of median epochs far below 1 keeps its significant digits ("0.0015", never "0.00").
+TEST_F(PaperStudy, ReportGivesSmallRatiosInSignificantDigits) {
+  nlohmann::json paper = result_->to_json(build_info(), "compctl paper --tiny");
+  for (auto& row : paper.at("fit").at("table")) {
+    if (row.at("function") != "T1") continue;
+    const bool scratch = row.at("scenario") == "scratch";
+    const double epochs = scratch ? 3 : 2000;
+    row["epochs"] = {{"median", epochs}, {"q1", epochs}, {"q3", epochs}};
+    row["epochs_all"] = {epochs};
+    row["reached_all"] = {scratch};
+    row["reached"] = scratch ? 1 : 0;
+  }
+  const std::string report = paper_report_markdown(paper, fs::temp_directory_path().string());
+  const std::size_t row = report.find("| strict | T1 | 1/1 vs 0/1 |");
+  ASSERT_NE(row, std::string::npos) << report;
+  const std::string line = report.substr(row, report.find('\n', row) - row);
+  EXPECT_NE(line.find("| 0.0015 [0.0015, 0.0015] |"), std::string::npos) << line;
+  EXPECT_EQ(report.find("0.00 ["), std::string::npos);
+  EXPECT_EQ(report.find("| 0.00 |"), std::string::npos);
 }
 
 TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
