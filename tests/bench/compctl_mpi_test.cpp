@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cli_test_support.hpp"
@@ -440,6 +441,52 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
       << resumed.output;
   EXPECT_EQ(compare_results(out), compare_results(serial));
   EXPECT_EQ(read_text(out / "basis" / "seed-3.json"), read_text(serial / "basis" / "seed-3.json"));
+  fs::remove_all(serial);
+  fs::remove_all(out);
+  fs::remove_all(ck);
+}
+
+// The finished trials in a fit checkpoint and their tasks, or {0, 0} while there is none (or it is being written).
+std::pair<std::size_t, std::size_t> finished_fit_trials(const fs::path& checkpoint) {
+  const nlohmann::json j = nlohmann::json::parse(read_text(checkpoint / "checkpoint.json"), nullptr, false);
+  std::size_t trials = 0, tasks = 0;
+  if (j.is_discarded() || !j.contains("state")) return {0, 0};
+  for (const auto& [scenario, states] : j["state"]["scenarios"].items())
+    for (const auto& s : states)
+      if (s.is_object() && s["finished"] == true) {
+        ++trials;
+        tasks += s["done"]["tasks"].size();
+      }
+  return {trials, tasks};
+}
+
+// fit's trials are units; rank 0 killed by SIGKILL (the case: the launcher then ends the job) once one is
+// checkpointed, the study resumes on 2 ranks, runs only the unfinished trials and writes the serial run's files.
+TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
+  const fs::path serial = fresh_dir("kfit_serial"), out = fresh_dir("kfit_mpi"), ck = fresh_dir("kfit_ck");
+  const std::string arguments = "fit --trials 2 --max-epochs 40 --optimizer cma-es --quiet --out ";
+  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + serial.string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
+  const auto start = Clock::now();
+  while (finished_fit_trials(ck).first < 1 && std::chrono::duration<double>(Clock::now() - start).count() < 120.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(finished_fit_trials(ck).first, 1u) << job.output_so_far();
+  const pid_t rank0 = serving_rank(0, ck, 10.0);
+  ASSERT_GT(rank0, 0) << job.output_so_far();
+  ::kill(rank0, SIGKILL);
+  const Outcome killed = job.finish(60.0);
+  ASSERT_TRUE(killed.finished) << killed.output;
+  EXPECT_NE(killed.exit_code, 0) << killed.output;
+  const auto [trials, tasks] = finished_fit_trials(ck);
+  ASSERT_LT(trials, 4u) << "fit ended before rank 0 was killed";
+
+  const Outcome resumed = run(compctl_under_mpi(2, "fit --resume " + ck.string() + " --evaluator mpi --quiet"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed with " + std::to_string(tasks) + " finished tasks"), std::string::npos)
+      << resumed.output;
+  expect_same_result_files(serial, out, 4);
   fs::remove_all(serial);
   fs::remove_all(out);
   fs::remove_all(ck);
