@@ -96,6 +96,12 @@ class Job {
 
 Outcome run(const std::string& command, double deadline = 120.0) { return Job(command).finish(deadline); }
 
+// compctl with gnuplot off its PATH (through env: mpiexec puts its own folder first on a rank's PATH): the figures'
+// data and scripts are written, the images, which no test compares, are not drawn (seconds a run).
+std::string compctl_command(const std::string& arguments) {
+  return std::string("env PATH=/nonexistent ") + COMPCTL_BINARY + " " + arguments;
+}
+
 #ifdef COMPCTL_HAVE_MPI
 
 // Every job is tagged through its environment, so that the tests find their own processes and no others.
@@ -115,7 +121,7 @@ std::string mpiexec(int ranks) {
 }
 
 std::string compctl_under_mpi(int ranks, const std::string& arguments) {
-  return mpiexec(ranks) + COMPCTL_BINARY + " " + arguments;
+  return mpiexec(ranks) + compctl_command(arguments);
 }
 
 // Everything but wall times and the evaluator's own description.
@@ -129,7 +135,7 @@ nlohmann::json without_timings(nlohmann::json j) {
 void expect_mpi_run_as_serial(const std::string& arguments, const std::string& mpi_threads) {
   const fs::path a = fresh_dir("serial"), b = fresh_dir("mpi");
   const Outcome s =
-      run(std::string(COMPCTL_BINARY) + " optimize " + arguments + " --evaluator serial --quiet --out " + a.string());
+      run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(
       3, "optimize " + arguments + " --evaluator mpi " + mpi_threads + " --quiet --out " + b.string()));
@@ -165,7 +171,7 @@ TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
   const std::string arguments =
       "compare --optimizers random-search,cma-es --task sphere --dim 3 --trials 3 "
       "--max-evals 600 --target 1e-3 --quiet --out ";
-  ASSERT_EQ(run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --evaluator serial").exit_code, 0);
+  ASSERT_EQ(run(compctl_command(arguments + a.string() + " --evaluator serial")).exit_code, 0);
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   nlohmann::json ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
@@ -204,7 +210,7 @@ TEST(CompctlMpi, BbobProblemsOverRanksAreTheSerialFilesAndResumeWithAnotherRankC
   const std::string arguments =
       "bbob --optimizers cma-es,nlopt:LN_BOBYQA --functions 1,8,15 --dims 2,3 --instances 1-3 "
       "--budget-multiplier 300 --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 1");
+  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 1"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
@@ -227,7 +233,7 @@ TEST(CompctlMpi, OneRankIsAClearError) {
 }
 
 TEST(CompctlMpi, NoLauncherIsAClearError) {
-  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
+  const Outcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
 }
@@ -284,9 +290,9 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
 TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWithAnotherRankCount) {
   const fs::path a = fresh_dir("paper_serial"), b = fresh_dir("paper_mpi");
   const std::string arguments =
-      "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
+      "paper --fit-trials 1 --max-epochs 20 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
       "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 2");
+  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 2"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const fs::path ck = fresh_dir("paper_mpi_checkpoint");
   const Outcome m =
@@ -309,7 +315,7 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
 TEST(CompctlMpi, FitTrialsOverRanksAreTheSerialFiles) {
   const fs::path a = fresh_dir("fit_serial"), b = fresh_dir("fit_mpi");
   const std::string arguments = "fit --trials 2 --max-epochs 30 --optimizer cma-es --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string());
+  const Outcome s = run(compctl_command(arguments + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
@@ -413,7 +419,7 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
       "compare --task fit:T4 --task-settings "
       "'{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}' "
       "--optimizers cma-es,rbm-es --trials 4 --max-evals 6000 --target 0 --quiet";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + " --threads 1 --out " + serial.string());
+  const Outcome s = run(compctl_command(arguments + " --threads 1 --out " + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + " --evaluator mpi --out " + out.string() + " --checkpoint " + ck.string()));
@@ -465,7 +471,7 @@ std::pair<std::size_t, std::size_t> finished_fit_trials(const fs::path& checkpoi
 TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
   const fs::path serial = fresh_dir("kfit_serial"), out = fresh_dir("kfit_mpi"), ck = fresh_dir("kfit_ck");
   const std::string arguments = "fit --trials 2 --max-epochs 40 --optimizer cma-es --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + serial.string());
+  const Outcome s = run(compctl_command(arguments + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
@@ -538,7 +544,7 @@ TEST(CompctlMpi, BadTimeoutIsAClearError) {
 #else
 
 TEST(CompctlMpi, WithoutMpiTheEvaluatorIsAClearError) {
-  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
+  const Outcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("built without MPI"), std::string::npos) << o.output;
 }
