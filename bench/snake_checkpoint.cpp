@@ -13,8 +13,8 @@ void reject_checkpoint_flags_for_play(const CheckpointFlags& flags) {
 }
 
 CheckpointSession snake_checkpoint_session(const CheckpointFlags& flags, const Settings& given) {
-  // Episodes give the same bits on any thread count; the folders and the page do not touch the results.
-  return CheckpointSession(flags, "snake", given, {"out", "threads", "html"});
+  // Episodes give the same bits on any evaluator and thread count; the folders and the page do not touch the results.
+  return CheckpointSession(flags, "snake", given, {"out", "threads", "evaluator", "html"});
 }
 
 nlohmann::json snake_checkpoint_identity(const SnakeExperiment& experiment, std::uint64_t seed) {

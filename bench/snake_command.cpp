@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "flags.hpp"
 #include "interruptible.hpp"
+#include "problem.hpp"
 #include "progress.hpp"
 #include "snake_checkpoint.hpp"
 #include "snake_play.hpp"
@@ -42,6 +43,8 @@ void train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet)
   SnakeStudySpec spec = study_spec(settings);
   const SnakeCheckpointing checkpointing(session, plan_snake_study(spec), spec.seed);
   spec.resume = checkpointing.resumed();
+  // One training (each style starts from the rows before it): with mpi, each generation's episodes go to the ranks.
+  const std::unique_ptr<Evaluator> evaluator = resolve_evaluator(settings);
   check_page_folder(settings);
   begin_results(spec.out, "snake");
 
@@ -50,7 +53,7 @@ void train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet)
     SnakeStudyCallbacks callbacks = checkpointing.callbacks();
     callbacks.progress = [&](const std::string& text) { progress.update(text); };
     callbacks.line = [&](const std::string& text) { progress.line(text); };
-    const SnakeStudyResult result = snake_study(spec, callbacks);
+    const SnakeStudyResult result = snake_study(spec, callbacks, evaluator.get());
     write_snake_files(spec.out, result);
     write_snake_page_if_asked(settings, result);
     end_results(spec.out, "snake", "complete");
@@ -84,7 +87,10 @@ void add_snake_command(CLI::App& app) {
   f.add(*command, "optimizer", FlagType::text, "optimiser for every style (default rbm-es)");
   f.add(*command, "optimizer-params", FlagType::json, "the optimiser's parameters as a JSON object");
   f.add(*command, "episodes", FlagType::integer, "episodes (evaluations) per style (default 600, the paper's)");
-  f.add(*command, "threads", FlagType::integer, "episodes of a generation run on this many threads (default 2)");
+  f.add(*command, "threads", FlagType::integer,
+        "episodes of a generation run on this many threads (default 2; with mpi: per worker rank, default 1)");
+  f.add(*command, "evaluator", FlagType::text,
+        "openmp (the default), serial or mpi (under mpiexec: each generation's episodes on ranks 1..K-1)");
   f.add(*command, "seed", FlagType::integer, "training seed (default 1); style j uses task_seed(seed, j)");
   f.add(*command, "styles", FlagType::text, "styles in training order (default straight,left,right)");
   f.add(*command, "reward-mode", FlagType::text,

@@ -26,7 +26,8 @@ void register_task(TaskInfo info);
 std::vector<TaskInfo> registered_tasks();
 /// Throws ConfigError ("task" = name) for an unknown name.
 std::unique_ptr<Task> make_task(const std::string& name, const nlohmann::json& settings);
-/// make_task(description["name"], description): the inverse of Task::describe().
+/// make_task(description["name"], description): the inverse of Task::describe(); also an "incremental:*" row
+/// training over the snake objective (IncrementalTask).
 std::unique_ptr<Task> task_from_description(const nlohmann::json& description);
 
 }  // namespace compctl

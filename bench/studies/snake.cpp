@@ -338,11 +338,12 @@ SnakeExperiment plan_snake_study(const SnakeStudySpec& spec) {
   return SnakeExperiment::from_json(experiment);
 }
 
-SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks) {
+SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks, Evaluator* given) {
   SnakeStudyResult result;
   result.experiment = plan_snake_study(spec);
   const SnakeExperiment& experiment = result.experiment;
-  OpenMpEvaluator evaluator(spec.threads);
+  std::optional<OpenMpEvaluator> own;
+  Evaluator& evaluator = given ? *given : own.emplace(spec.threads);
   const SnakeLocomotion objective(experiment.locomotion);
   const std::uint64_t budget = experiment.learner.max_evaluations;
   SnakeTrainingOptions options;

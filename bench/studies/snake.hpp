@@ -2,6 +2,7 @@
 /// The snake study (the paper's experiment 2): locomotion styles trained in sequence, and replays of a saved
 /// controller (one style, a schedule, a goal); `compctl snake` is flags -> spec -> snake_study() or play_snake() ->
 /// files.
+#include <compctl/core/evaluator.hpp>
 #include <compctl/studies/snake_html.hpp>
 #include <compctl/tasks/experiments/snake_experiment.hpp>
 #include <compctl/tasks/experiments/snake_schedule.hpp>
@@ -68,8 +69,10 @@ struct SnakeStudyResult {
 
 /// Resolves and checks spec (bad style, reward mode, threads, settings: ConfigError) without running.
 SnakeExperiment plan_snake_study(const SnakeStudySpec& spec);
-/// Trains the styles in order: the same bits for the same spec, whatever the thread count or resume point.
-SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks = {});
+/// Trains the styles in order, each generation's episodes on evaluator (null: OpenMpEvaluator(spec.threads)): the
+/// same bits for the same spec, whatever the evaluator, thread or rank count, or resume point.
+SnakeStudyResult snake_study(const SnakeStudySpec& spec, const SnakeStudyCallbacks& callbacks = {},
+                             Evaluator* evaluator = nullptr);
 /// spec as a unit of work ("kind": "snake-seed", without names and replays) that a rank trains whole.
 nlohmann::json snake_seed_unit(const SnakeStudySpec& spec);
 /// Trains a snake-seed unit: {"state": its final SnakeTrainingState, "seconds": its training's}.

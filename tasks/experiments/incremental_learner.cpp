@@ -183,7 +183,8 @@ nlohmann::json IncrementalTask::describe() const {
           {"objective", objective_->describe()},
           {"prototype", {{"kind", prototype_->kind()}, {"settings", prototype_->settings()}}},
           {"tau", double_to_json(frozen_->tau())},
-          {"learner", settings_.to_json()}};
+          {"learner", settings_.to_json()},
+          {"frozen", frozen_->to_json()}};
 }
 
 CompositionalController IncrementalTask::decode(const Genotype& x) const {

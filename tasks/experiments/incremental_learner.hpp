@@ -73,8 +73,8 @@ class IncrementalTask final : public Task {
   double evaluate(const Genotype& x, const EvalContext& context) const override;
   ThreadSafety thread_safety() const override { return objective_->thread_safety(); }
   std::unique_ptr<Task> clone() const override;
-  /// {"name", "task", "row", "objective", "prototype", "learner"}: for results; not rebuildable by the task
-  /// registry (the frozen controller is not in it).
+  /// {"name", "task", "row", "objective", "prototype", "tau", "learner", "frozen"}; task_from_description() rebuilds
+  /// it for the snake objective (MPI workers do).
   nlohmann::json describe() const override;
 
   /// The controller genotype x stands for: the frozen rows plus row k (named after the task).

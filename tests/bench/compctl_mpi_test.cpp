@@ -233,9 +233,13 @@ TEST(CompctlMpi, OneRankIsAClearError) {
 }
 
 TEST(CompctlMpi, NoLauncherIsAClearError) {
-  const Outcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
-  EXPECT_EQ(o.exit_code, 2) << o.output;
-  EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
+  for (const char* command : {"optimize --evaluator mpi --max-evals 10 --quiet", "snake --evaluator mpi --quiet"}) {
+    const fs::path out = fresh_dir("no_launcher");
+    const Outcome o = run(compctl_command(std::string(command) + " --out " + out.string()));
+    EXPECT_EQ(o.exit_code, 2) << command << o.output;
+    EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
+    EXPECT_FALSE(fs::exists(out)) << command;  // refused before any work or output
+  }
 }
 
 TEST(CompctlMpi, IdleRanksAreNoted) {
@@ -244,10 +248,9 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
   EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
 }
 
-// Every result file of two paper or fit runs (b's folder named as a's), byte for byte apart from wall times and the
-// command line: JSON without "seconds", "command_line" and "checkpoint", report.md without its Command, Wall time and
-// checkpoint lines; the
-// figures' data and scripts, not the images.
+// Every result file of two paper, fit or snake runs (b's folder named as a's), byte for byte apart from wall times,
+// the command line and the evaluator: JSON without "seconds", "command_line", "checkpoint" and "evaluator",
+// report.md without its Command, Wall time and checkpoint lines; the figures' data and scripts, not the images.
 void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least) {
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
@@ -267,6 +270,7 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
             v->erase("seconds");
             v->erase("command_line");
             v->erase("checkpoint");
+            v->erase("evaluator");
           }
           if (v->is_structured())
             for (auto& child : *v) todo.push_back(&child);
@@ -308,6 +312,24 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
   EXPECT_NE(r.output.find("snake seed 4 done (1/3)"), std::string::npos) << r.output;
   expect_same_result_files(a, b, 25);
   fs::remove_all(ck);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+// snake is one training (each style starts from the rows before it): each generation's episodes go to the ranks.
+TEST(CompctlMpi, SnakeEpisodesOverRanksAreTheSerialFiles) {
+  const fs::path a = fresh_dir("snake_serial"), b = fresh_dir("snake_mpi");
+  const std::string arguments =
+      "snake --episodes 30 --optimizer cma-es --snake '{\"episode\": {\"control_steps\": 20}}' --quiet --out ";
+  const Outcome s = run(compctl_command(arguments + a.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
+  expect_same_result_files(a, b, 4);
+  EXPECT_EQ(read_json(a / "snake.json")["settings"]["evaluator"]["name"], "openmp");
+  EXPECT_EQ(read_json(b / "snake.json")["settings"]["evaluator"]["name"], "mpi");
+  EXPECT_EQ(read_json(b / "snake.json")["styles"].size(), 3u);
   fs::remove_all(a);
   fs::remove_all(b);
 }

@@ -10,9 +10,12 @@
 #include <compctl/tasks/experiments/snake_controller_file.hpp>
 #include <compctl/tasks/experiments/snake_experiment.hpp>
 #include <compctl/tasks/experiments/snake_training.hpp>
+#include <compctl/tasks/registry.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
 #include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace compctl {
@@ -96,6 +99,26 @@ TEST(SnakeLocomotion, LearnerFastPathMatchesTheDecodedControllerBitForBit) {
     const Genotype x = random_genes(seed, 19);
     EXPECT_EQ(task.evaluate(x, EvalContext{}), task.evaluate_by_decoding(x));
   }
+}
+
+// What `compctl snake --evaluator mpi` relies on: a worker rank rebuilds a row's training from its description, frozen
+// rows included, and evaluates with the same bits; another objective is refused by name.
+TEST(SnakeLocomotion, IncrementalTaskIsRebuiltFromItsDescriptionBitForBit) {
+  const SnakeLocomotionSettings s = short_settings(20);
+  const SnakeLocomotion objective(s);
+  CompositionalController frozen(4.0);
+  frozen.add_task(table_with(s, random_genes(11)), Eigen::VectorXd::Constant(1, 0.0), "straight");
+  frozen.add_task(table_with(s, random_genes(12)), random_genes(13, 2), "left");
+  const IncrementalTask task(frozen, objective, 2, s.prototype(), SnakeExperiment::default_learner());
+  const std::unique_ptr<Task> again = task_from_description(task.describe());
+  EXPECT_EQ(again->describe(), task.describe());
+  for (std::uint64_t seed : {21u, 22u}) {
+    const Genotype x = random_genes(seed, 19);
+    EXPECT_EQ(again->evaluate(x, EvalContext{}), task.evaluate(x, EvalContext{}));
+  }
+  nlohmann::json other = task.describe();
+  other["objective"]["name"] = "function-fitting";
+  EXPECT_EQ(field_of([&] { task_from_description(other); }), "task");
 }
 
 TEST(SnakeLocomotion, AllGatingWeightOnOneSubControllerGivesExactlyItsEpisode) {
