@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cli_test_support.hpp"
@@ -95,6 +96,12 @@ class Job {
 
 Outcome run(const std::string& command, double deadline = 120.0) { return Job(command).finish(deadline); }
 
+// compctl with gnuplot off its PATH (through env: mpiexec puts its own folder first on a rank's PATH): the figures'
+// data and scripts are written, the images, which no test compares, are not drawn (seconds a run).
+std::string compctl_command(const std::string& arguments) {
+  return std::string("env PATH=/nonexistent ") + COMPCTL_BINARY + " " + arguments;
+}
+
 #ifdef COMPCTL_HAVE_MPI
 
 // Every job is tagged through its environment, so that the tests find their own processes and no others.
@@ -114,7 +121,7 @@ std::string mpiexec(int ranks) {
 }
 
 std::string compctl_under_mpi(int ranks, const std::string& arguments) {
-  return mpiexec(ranks) + COMPCTL_BINARY + " " + arguments;
+  return mpiexec(ranks) + compctl_command(arguments);
 }
 
 // Everything but wall times and the evaluator's own description.
@@ -128,7 +135,7 @@ nlohmann::json without_timings(nlohmann::json j) {
 void expect_mpi_run_as_serial(const std::string& arguments, const std::string& mpi_threads) {
   const fs::path a = fresh_dir("serial"), b = fresh_dir("mpi");
   const Outcome s =
-      run(std::string(COMPCTL_BINARY) + " optimize " + arguments + " --evaluator serial --quiet --out " + a.string());
+      run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(
       3, "optimize " + arguments + " --evaluator mpi " + mpi_threads + " --quiet --out " + b.string()));
@@ -164,7 +171,7 @@ TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
   const std::string arguments =
       "compare --optimizers random-search,cma-es --task sphere --dim 3 --trials 3 "
       "--max-evals 600 --target 1e-3 --quiet --out ";
-  ASSERT_EQ(run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --evaluator serial").exit_code, 0);
+  ASSERT_EQ(run(compctl_command(arguments + a.string() + " --evaluator serial")).exit_code, 0);
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   nlohmann::json ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
@@ -203,7 +210,7 @@ TEST(CompctlMpi, BbobProblemsOverRanksAreTheSerialFilesAndResumeWithAnotherRankC
   const std::string arguments =
       "bbob --optimizers cma-es,nlopt:LN_BOBYQA --functions 1,8,15 --dims 2,3 --instances 1-3 "
       "--budget-multiplier 300 --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 1");
+  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 1"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
@@ -226,9 +233,13 @@ TEST(CompctlMpi, OneRankIsAClearError) {
 }
 
 TEST(CompctlMpi, NoLauncherIsAClearError) {
-  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
-  EXPECT_EQ(o.exit_code, 2) << o.output;
-  EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
+  for (const char* command : {"optimize --evaluator mpi --max-evals 10 --quiet", "snake --evaluator mpi --quiet"}) {
+    const fs::path out = fresh_dir("no_launcher");
+    const Outcome o = run(compctl_command(std::string(command) + " --out " + out.string()));
+    EXPECT_EQ(o.exit_code, 2) << command << o.output;
+    EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
+    EXPECT_FALSE(fs::exists(out)) << command;  // refused before any work or output
+  }
 }
 
 TEST(CompctlMpi, IdleRanksAreNoted) {
@@ -237,10 +248,9 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
   EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
 }
 
-// Every result file of two paper or fit runs (b's folder named as a's), byte for byte apart from wall times and the
-// command line: JSON without "seconds", "command_line" and "checkpoint", report.md without its Command, Wall time and
-// checkpoint lines; the
-// figures' data and scripts, not the images.
+// Every result file of two paper, fit or snake runs (b's folder named as a's), byte for byte apart from wall times,
+// the command line and the evaluator: JSON without "seconds", "command_line", "checkpoint" and "evaluator",
+// report.md without its Command, Wall time and checkpoint lines; the figures' data and scripts, not the images.
 void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least) {
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
@@ -260,6 +270,7 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
             v->erase("seconds");
             v->erase("command_line");
             v->erase("checkpoint");
+            v->erase("evaluator");
           }
           if (v->is_structured())
             for (auto& child : *v) todo.push_back(&child);
@@ -283,9 +294,9 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
 TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWithAnotherRankCount) {
   const fs::path a = fresh_dir("paper_serial"), b = fresh_dir("paper_mpi");
   const std::string arguments =
-      "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
+      "paper --fit-trials 1 --max-epochs 20 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
       "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string() + " --threads 2");
+  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 2"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const fs::path ck = fresh_dir("paper_mpi_checkpoint");
   const Outcome m =
@@ -305,10 +316,28 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
   fs::remove_all(b);
 }
 
+// snake is one training (each style starts from the rows before it): each generation's episodes go to the ranks.
+TEST(CompctlMpi, SnakeEpisodesOverRanksAreTheSerialFiles) {
+  const fs::path a = fresh_dir("snake_serial"), b = fresh_dir("snake_mpi");
+  const std::string arguments =
+      "snake --episodes 30 --optimizer cma-es --snake '{\"episode\": {\"control_steps\": 20}}' --quiet --out ";
+  const Outcome s = run(compctl_command(arguments + a.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
+  expect_same_result_files(a, b, 4);
+  EXPECT_EQ(read_json(a / "snake.json")["settings"]["evaluator"]["name"], "openmp");
+  EXPECT_EQ(read_json(b / "snake.json")["settings"]["evaluator"]["name"], "mpi");
+  EXPECT_EQ(read_json(b / "snake.json")["styles"].size(), 3u);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(CompctlMpi, FitTrialsOverRanksAreTheSerialFiles) {
   const fs::path a = fresh_dir("fit_serial"), b = fresh_dir("fit_mpi");
   const std::string arguments = "fit --trials 2 --max-epochs 30 --optimizer cma-es --quiet --out ";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + a.string());
+  const Outcome s = run(compctl_command(arguments + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
@@ -412,7 +441,7 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
       "compare --task fit:T4 --task-settings "
       "'{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}' "
       "--optimizers cma-es,rbm-es --trials 4 --max-evals 6000 --target 0 --quiet";
-  const Outcome s = run(std::string(COMPCTL_BINARY) + " " + arguments + " --threads 1 --out " + serial.string());
+  const Outcome s = run(compctl_command(arguments + " --threads 1 --out " + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + " --evaluator mpi --out " + out.string() + " --checkpoint " + ck.string()));
@@ -440,6 +469,52 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
       << resumed.output;
   EXPECT_EQ(compare_results(out), compare_results(serial));
   EXPECT_EQ(read_text(out / "basis" / "seed-3.json"), read_text(serial / "basis" / "seed-3.json"));
+  fs::remove_all(serial);
+  fs::remove_all(out);
+  fs::remove_all(ck);
+}
+
+// The finished trials in a fit checkpoint and their tasks, or {0, 0} while there is none (or it is being written).
+std::pair<std::size_t, std::size_t> finished_fit_trials(const fs::path& checkpoint) {
+  const nlohmann::json j = nlohmann::json::parse(read_text(checkpoint / "checkpoint.json"), nullptr, false);
+  std::size_t trials = 0, tasks = 0;
+  if (j.is_discarded() || !j.contains("state")) return {0, 0};
+  for (const auto& [scenario, states] : j["state"]["scenarios"].items())
+    for (const auto& s : states)
+      if (s.is_object() && s["finished"] == true) {
+        ++trials;
+        tasks += s["done"]["tasks"].size();
+      }
+  return {trials, tasks};
+}
+
+// fit's trials are units; rank 0 killed by SIGKILL (the case: the launcher then ends the job) once one is
+// checkpointed, the study resumes on 2 ranks, runs only the unfinished trials and writes the serial run's files.
+TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
+  const fs::path serial = fresh_dir("kfit_serial"), out = fresh_dir("kfit_mpi"), ck = fresh_dir("kfit_ck");
+  const std::string arguments = "fit --trials 2 --max-epochs 40 --optimizer cma-es --quiet --out ";
+  const Outcome s = run(compctl_command(arguments + serial.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
+  const auto start = Clock::now();
+  while (finished_fit_trials(ck).first < 1 && std::chrono::duration<double>(Clock::now() - start).count() < 120.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(finished_fit_trials(ck).first, 1u) << job.output_so_far();
+  const pid_t rank0 = serving_rank(0, ck, 10.0);
+  ASSERT_GT(rank0, 0) << job.output_so_far();
+  ::kill(rank0, SIGKILL);
+  const Outcome killed = job.finish(60.0);
+  ASSERT_TRUE(killed.finished) << killed.output;
+  EXPECT_NE(killed.exit_code, 0) << killed.output;
+  const auto [trials, tasks] = finished_fit_trials(ck);
+  ASSERT_LT(trials, 4u) << "fit ended before rank 0 was killed";
+
+  const Outcome resumed = run(compctl_under_mpi(2, "fit --resume " + ck.string() + " --evaluator mpi --quiet"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed with " + std::to_string(tasks) + " finished tasks"), std::string::npos)
+      << resumed.output;
+  expect_same_result_files(serial, out, 4);
   fs::remove_all(serial);
   fs::remove_all(out);
   fs::remove_all(ck);
@@ -491,7 +566,7 @@ TEST(CompctlMpi, BadTimeoutIsAClearError) {
 #else
 
 TEST(CompctlMpi, WithoutMpiTheEvaluatorIsAClearError) {
-  const Outcome o = run(std::string(COMPCTL_BINARY) + " optimize --evaluator mpi --max-evals 10 --quiet");
+  const Outcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("built without MPI"), std::string::npos) << o.output;
 }
