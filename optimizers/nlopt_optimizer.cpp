@@ -56,8 +56,8 @@ constexpr std::uint64_t kNloptSeedPurpose = 0x6e6c6f7074ULL;  // "nlopt"
 constexpr double kNloptFitnessLimit = 1e150;
 
 // Whether this library build runs the algorithm: one that is not compiled in (GN_AGS in Debian's C library)
-// returns NLOPT_INVALID_ARGS before its first evaluation. Probed on NloptRun's own thread, so the caller's
-// NLopt random state is not touched.
+// returns NLOPT_INVALID_ARGS before its first evaluation. The probe runs with NloptRun's own copy of NLopt's
+// thread-locals, so the caller's NLopt random state is not touched.
 bool built_in(const char* algorithm) {
   NloptRunSettings s;
   s.algorithm = algorithm;

@@ -1,6 +1,6 @@
 #pragma once
 /// NloptOptimizer: NLopt's derivative-free algorithms ("nlopt:LN_BOBYQA", ...) as ask/tell optimisers, one
-/// candidate per ask(). Design (threads, bounds, fitness clamping, state replay): docs/nlopt.md.
+/// candidate per ask(). Design (hand-over, bounds, fitness clamping, state replay): docs/nlopt.md.
 #include <compctl/core/optimizer.hpp>
 #include <compctl/core/state_log.hpp>
 #include <cstdint>
@@ -42,7 +42,7 @@ class NloptOptimizer final : public Optimizer, public StateLog {
   /// ConfigError for an unknown algorithm, bad parameters, or a problem NLopt refuses (e.g. GN_AGS beyond
   /// its dimension limit), naming the setting.
   NloptOptimizer(std::string algorithm, SearchSpace space, NloptParameters parameters, std::uint64_t seed);
-  /// Stops NLopt's worker thread (it never hangs, whether NLopt waits for a fitness or has finished).
+  /// Ends NLopt's run (it never hangs, whether NLopt waits for a fitness or has finished).
   ~NloptOptimizer() override;
 
   std::string name() const override { return "nlopt:" + algorithm_; }

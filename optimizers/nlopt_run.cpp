@@ -1,9 +1,13 @@
 #include "nlopt_run.hpp"
 
+#include <dlfcn.h>
+#include <link.h>
 #include <nlopt.h>
 
+#include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
+#include <cstring>
 #include <stdexcept>
 
 namespace compctl {
@@ -40,10 +44,114 @@ void set_stopping(nlopt_opt opt, const NloptRunSettings& s) {
   check(nlopt_set_ftol_abs(opt, s.ftol_abs), opt, s.algorithm, "ftol_abs", std::to_string(s.ftol_abs));
 }
 
+// NLopt keeps its random generator in thread-local variables (mt19937ar.c: THREADLOCAL; in Debian's build
+// the library's PT_TLS segment, 2548 bytes). A run's NLopt code runs on whichever thread resumes it, so each
+// run keeps its own copy of that block and puts it in the thread's for every stretch it runs: runs are then
+// independent of each other and of the thread, as if each had a thread of its own. NLopt reads those
+// variables only in its random-number functions, which never call the objective, so no address of them is
+// held across a switch.
+struct NloptThreadLocals {
+  const unsigned char* image = nullptr;  // the initialisation image: what a new thread starts with
+  std::size_t image_bytes = 0;
+  std::size_t bytes = 0;  // the whole block (the rest starts as zeros)
+  std::size_t module = 0;  // dl_iterate_phdr's dlpi_tls_modid
+};
+
+// Which module holds NLopt's code, and whether it has thread-locals of its own. Found once.
+const NloptThreadLocals& nlopt_thread_locals() {
+  static const NloptThreadLocals found = [] {
+    struct Search {
+      std::uintptr_t nlopt_code;
+      std::uintptr_t own_code;
+      NloptThreadLocals result;
+      bool with_own_code = false;
+    } search{reinterpret_cast<std::uintptr_t>(&nlopt_srand), reinterpret_cast<std::uintptr_t>(&nlopt_thread_locals), {}};
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void* data) {
+          auto& s = *static_cast<Search*>(data);
+          const auto contains = [info](std::uintptr_t a) {
+            for (ElfW(Half) i = 0; i < info->dlpi_phnum; ++i) {
+              const ElfW(Phdr)& p = info->dlpi_phdr[i];
+              if (p.p_type == PT_LOAD && a >= info->dlpi_addr + p.p_vaddr && a < info->dlpi_addr + p.p_vaddr + p.p_memsz)
+                return true;
+            }
+            return false;
+          };
+          if (!contains(s.nlopt_code)) return 0;
+          s.with_own_code = contains(s.own_code);
+          for (ElfW(Half) i = 0; i < info->dlpi_phnum; ++i) {
+            const ElfW(Phdr)& p = info->dlpi_phdr[i];
+            if (p.p_type != PT_TLS) continue;
+            s.result.image = reinterpret_cast<const unsigned char*>(info->dlpi_addr + p.p_vaddr);
+            s.result.image_bytes = p.p_filesz;
+            s.result.bytes = p.p_memsz;
+            s.result.module = info->dlpi_tls_modid;
+          }
+          return 1;
+        },
+        &search);
+    // NLopt linked into our own module would share its thread-local block with ours; without thread-locals
+    // its random state would be one for the whole process. Either way runs could not keep theirs apart.
+    if (search.with_own_code || search.result.bytes == 0)
+      throw std::runtime_error(
+          "compctl needs NLopt as a shared library with thread-local random state (as Debian's libnlopt0); " +
+          std::string(search.with_own_code ? "its code is in compctl's own module (a static libnlopt?)" : "it has no thread-locals"));
+    return search.result;
+  }();
+  return found;
+}
+
+// This thread's instance of NLopt's thread-local block. A library loaded by dlopen() (the Python module's
+// case) gets it on a thread's first use: nlopt_srand() makes that use, and the block is then reset to the
+// initialisation image, as the thread had never used it.
+unsigned char* nlopt_thread_block() {
+  thread_local unsigned char* block = nullptr;
+  if (block != nullptr) return block;
+  const NloptThreadLocals& layout = nlopt_thread_locals();
+  const auto find = [&layout] {
+    std::pair<std::size_t, void*> wanted{layout.module, nullptr};
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void* data) {
+          auto& w = *static_cast<std::pair<std::size_t, void*>*>(data);
+          if (info->dlpi_tls_modid != w.first) return 0;
+          w.second = info->dlpi_tls_data;
+          return 1;
+        },
+        &wanted);
+    return static_cast<unsigned char*>(wanted.second);
+  };
+  block = find();
+  if (block == nullptr) {
+    nlopt_srand(0);
+    block = find();
+    if (block == nullptr) throw std::runtime_error("NLopt's thread-local block was not found after its first use");
+    std::memcpy(block, layout.image, layout.image_bytes);
+    std::memset(block + layout.image_bytes, 0, layout.bytes - layout.image_bytes);
+  }
+  return block;
+}
+
+// For the lifetime of one of these, the thread's NLopt thread-locals are the run's: copied in on entry and
+// back out on exit. The thread's own are not kept (a swap would, at 2.6 times the cost of these two copies,
+// measured): NLopt called directly on a thread that also runs these starts from what the last run left.
+class RunThreadLocals {
+ public:
+  explicit RunThreadLocals(std::vector<unsigned char>& run) : run_(run), block_(nlopt_thread_block()) {
+    std::memcpy(block_, run_.data(), run_.size());
+  }
+  ~RunThreadLocals() { std::memcpy(run_.data(), block_, run_.size()); }
+  RunThreadLocals(const RunThreadLocals&) = delete;
+  RunThreadLocals& operator=(const RunThreadLocals&) = delete;
+
+ private:
+  std::vector<unsigned char>& run_;
+  unsigned char* block_;
+};
+
 }  // namespace
 
 NloptRun::NloptRun(const NloptRunSettings& s)
-    : opt_(nullptr, [](nlopt_opt_s* opt) { nlopt_destroy(opt); }), seed_(s.seed) {
+    : opt_(nullptr, [](nlopt_opt_s* opt) { nlopt_destroy(opt); }), seed_(s.seed), fiber_([this] { work(); }) {
   const auto n = static_cast<unsigned>(s.start.size());
   if (s.lower.size() != s.start.size() || s.upper.size() != s.start.size() || s.initial_step.size() != s.start.size())
     throw std::invalid_argument("NloptRun: bounds, start and initial_step must have the same dimension");
@@ -67,51 +175,48 @@ NloptRun::NloptRun(const NloptRunSettings& s)
   }
   check(nlopt_set_min_objective(opt, &NloptRun::objective, this), opt, s.algorithm, "objective", "");
   x_.assign(s.start.data(), s.start.data() + s.start.size());
-
-  worker_ = std::thread([this] { work(); });
-  try {
-    await();
-  } catch (...) {
-    shut_down();
-    throw;
-  }
+  const NloptThreadLocals& locals = nlopt_thread_locals();
+  thread_locals_.assign(locals.bytes, 0);
+  std::copy_n(locals.image, locals.image_bytes, thread_locals_.begin());
+  step();  // throws only once the run has finished: nothing is left suspended
 }
 
-NloptRun::~NloptRun() { shut_down(); }
+// Ends a suspended run: with abandon_ set, the callback returns without suspending, so one stretch runs
+// nlopt_optimize() to its end.
+NloptRun::~NloptRun() {
+  abandon_ = true;
+  while (fiber_.started() && !fiber_.finished()) {
+    const RunThreadLocals run_locals(thread_locals_);
+    fiber_.resume();  // work() lets nothing out
+  }
+}
 
 double NloptRun::objective(unsigned n, const double* x, double* /*gradient*/, void* self) noexcept {
   return static_cast<NloptRun*>(self)->on_point(n, x);
 }
 
-// Runs on the worker, inside nlopt_optimize(). Nothing may propagate out of here into NLopt's C frames:
-// a failure is stored, NLopt is told to stop, and the caller's thread rethrows it.
+// Runs on the fiber, inside nlopt_optimize(). Nothing may propagate out of here into NLopt's C frames:
+// a failure is stored, NLopt is told to stop, and the caller's side rethrows it.
 double NloptRun::on_point(unsigned n, const double* x) noexcept {
   ++callbacks_;
-  if (worker_error_) return give_up();
+  if (error_ || abandon_) return give_up();
   try {
-    std::unique_lock lock(mutex_);
-    if (!abandon_) {
-      request_ = Eigen::Map<const Eigen::VectorXd>(x, static_cast<Eigen::Index>(n));
-      phase_ = Phase::asking;
-      changed_.notify_all();
-      changed_.wait(lock, [this] { return phase_ == Phase::answered || abandon_; });
-    }
-    if (abandon_) return give_up();
-    phase_ = Phase::running;
-    last_reply_ = reply_;
-    return reply_;
+    point_ = Eigen::Map<const Eigen::VectorXd>(x, static_cast<Eigen::Index>(n));
   } catch (...) {
-    worker_error_ = std::current_exception();
+    error_ = std::current_exception();
     return give_up();
   }
+  fiber_.suspend();  // the caller reads point_, then sets reply_ (answer) or abandon_ (destructor)
+  if (abandon_) return give_up();
+  last_reply_ = reply_;
+  return reply_;
 }
 
-// Ends the run from the worker's own thread (force_stop is a plain int that NLopt reads between
-// evaluations, so it is set here rather than from the destructor's thread). Two NLopt 2.7.1 defects shape
-// this: GN_ORIG_DIRECT(_L) reads uninitialised memory and may crash when stopped during its very first
-// evaluation, so the stop waits for the second one; and LN_NEWUOA_BOUND loops forever inside NLopt (no
-// more callbacks) when the stopping evaluation returns HUGE_VAL, so the value returned is one NLopt has
-// seen already (0 before any).
+// Ends the run from inside NLopt (force_stop is a plain int that NLopt reads between evaluations). Two NLopt
+// 2.7.1 defects shape this: GN_ORIG_DIRECT(_L) reads uninitialised memory and may crash when stopped during
+// its very first evaluation, so the stop waits for the second one; and LN_NEWUOA_BOUND loops forever inside
+// NLopt (no more callbacks) when the stopping evaluation returns HUGE_VAL, so the value returned is one NLopt
+// has seen already (0 before any).
 double NloptRun::give_up() noexcept {
   if (callbacks_ > 1) nlopt_force_stop(opt_.get());
   return last_reply_;
@@ -119,61 +224,35 @@ double NloptRun::give_up() noexcept {
 
 void NloptRun::work() noexcept {
   nlopt_result r = NLOPT_FAILURE;
-  std::string message;
   try {
-    // NLopt's Mersenne twister is thread-local (THREADLOCAL in mt19937ar.c): seeding here, on the thread
-    // that runs the algorithm, makes the run reproducible and independent of every other thread.
+    // In this run's own copy of NLopt's thread-locals (step()): the run is reproducible and independent of
+    // every other run and thread.
     nlopt_srand(static_cast<unsigned long>(seed_));
     double minf = HUGE_VAL;
     r = nlopt_optimize(opt_.get(), x_.data(), &minf);
     const char* text = nlopt_get_errmsg(opt_.get());
-    if (text != nullptr) message = text;
+    if (text != nullptr) message_ = text;
   } catch (...) {
-    if (!worker_error_) worker_error_ = std::current_exception();
+    if (!error_) error_ = std::current_exception();
   }
-  std::lock_guard lock(mutex_);
-  shared_result_ = r;
-  shared_message_ = std::move(message);
-  shared_error_ = worker_error_;
-  phase_ = Phase::finished;
-  changed_.notify_all();
+  result_ = r;
 }
 
-void NloptRun::await() {
-  std::unique_lock lock(mutex_);
-  changed_.wait(lock, [this] { return phase_ == Phase::asking || phase_ == Phase::finished; });
-  if (phase_ == Phase::asking) {
-    point_ = request_;
-    return;
+// One stretch of nlopt_optimize() on the fiber, until it asks for a point or returns.
+void NloptRun::step() {
+  {
+    const RunThreadLocals run_locals(thread_locals_);
+    fiber_.resume();  // work() lets nothing out
   }
-  result_ = shared_result_;
-  message_ = shared_message_;
-  const std::exception_ptr error = shared_error_;
-  lock.unlock();
-  worker_.join();
+  if (!fiber_.finished()) return;
   finished_ = true;
-  if (error) std::rethrow_exception(error);
+  if (error_) std::rethrow_exception(error_);
 }
 
 void NloptRun::answer(double fitness) {
   if (finished_) throw std::logic_error("NloptRun::answer() after nlopt_optimize() returned");
-  {
-    std::lock_guard lock(mutex_);
-    reply_ = fitness;
-    phase_ = Phase::answered;
-  }
-  changed_.notify_all();
-  await();
-}
-
-void NloptRun::shut_down() noexcept {
-  if (!worker_.joinable()) return;
-  {
-    std::lock_guard lock(mutex_);
-    abandon_ = true;
-  }
-  changed_.notify_all();
-  worker_.join();
+  reply_ = fitness;
+  step();
 }
 
 std::string NloptRun::result_name() const {

@@ -1,15 +1,14 @@
 #pragma once
-/// NloptRun: one nlopt_optimize() call on a worker thread, turned into a sequence of points ("here is the point I
-/// want next" / "here is its value"), one in flight at a time. Why and how: docs/nlopt.md.
+/// NloptRun: one nlopt_optimize() call on a stack of its own (a Fiber), turned into a sequence of points ("here is
+/// the point I want next" / "here is its value"), one in flight at a time. Why and how: docs/nlopt.md.
 #include <compctl/core/genotype.hpp>
-#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "fiber.hpp"
 
 struct nlopt_opt_s;  // NLopt's opaque object; nlopt.h stays out of our headers (NLopt links PRIVATE)
 
@@ -29,29 +28,30 @@ struct NloptRunSettings {
   double ftol_abs = 0.0;
   int maxeval = 0;          ///< 0: no limit of NLopt's own
   unsigned population = 0;  ///< 0: NLopt's default
-  std::uint64_t seed = 0;   ///< given to nlopt_srand() on the worker thread
+  std::uint64_t seed = 0;   ///< given to nlopt_srand() as the run starts
 };
 
+/// Not thread-safe, but not tied to a thread either: any thread may call it, one at a time (NLopt's
+/// thread-local state travels with the run).
 class NloptRun {
  public:
-  /// Starts nlopt_optimize() on a worker thread and waits until it asks for its first point or returns.
-  /// Throws ConfigError when NLopt rejects a setting (unknown algorithm, bad step), std::system_error when
-  /// the thread cannot start; rethrows what the worker caught.
+  /// Starts nlopt_optimize() and runs it until it asks for its first point or returns. Throws ConfigError
+  /// when NLopt rejects a setting (unknown algorithm, bad step), std::system_error when the stack cannot be
+  /// mapped; rethrows what the run caught.
   explicit NloptRun(const NloptRunSettings& settings);
-  /// Ends the run if it is still going: the blocked callback wakes, calls nlopt_force_stop() on the worker
-  /// thread and returns at once, as does every later callback, until nlopt_optimize() returns; then joins.
-  /// Waits for nothing but NLopt's own bookkeeping between two callbacks.
+  /// Ends the run if it is still going: the suspended callback returns at once after nlopt_force_stop(), as
+  /// does every later one, until nlopt_optimize() returns; then the stack is freed. Waits for nothing but
+  /// NLopt's own bookkeeping between two callbacks.
   ~NloptRun();
   NloptRun(const NloptRun&) = delete;
   NloptRun& operator=(const NloptRun&) = delete;
 
-  /// True once nlopt_optimize() has returned (the worker is joined by then).
+  /// True once nlopt_optimize() has returned.
   bool finished() const { return finished_; }
   /// The point NLopt waits to have evaluated; meaningful while !finished().
   const Genotype& point() const { return point_; }
-  /// Gives NLopt the fitness of point() and waits until it asks for the next point or returns. Throws
-  /// std::logic_error after the run finished; rethrows an exception the worker caught (the run is then
-  /// finished).
+  /// Gives NLopt the fitness of point() and runs it until it asks for the next point or returns. Throws
+  /// std::logic_error after the run finished; rethrows an exception the run caught (it is then finished).
   void answer(double fitness);
 
   /// NLopt's result code (an nlopt_result), once finished().
@@ -62,44 +62,27 @@ class NloptRun {
   const std::string& message() const { return message_; }
 
  private:
-  enum class Phase { running, asking, answered, finished };
-
   static double objective(unsigned n, const double* x, double* gradient, void* self) noexcept;
   double on_point(unsigned n, const double* x) noexcept;
   double give_up() noexcept;
   void work() noexcept;
-  void await();
-  void shut_down() noexcept;
+  void step();
 
-  // The nlopt_opt is touched by this thread before the worker starts and after it is joined, and by the
-  // worker in between; never by both at once.
+  // Only one side runs at a time (the fiber or its caller), so nothing here needs a lock.
   std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt_s*)> opt_;
   std::uint64_t seed_;
-  std::vector<double> x_;  // nlopt_optimize's x, the worker's
-
-  // Shared between the two threads, guarded by mutex_.
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  Phase phase_ = Phase::running;
-  bool abandon_ = false;
-  Genotype request_;
-  double reply_ = 0.0;
-  int shared_result_ = 0;
-  std::string shared_message_;
-  std::exception_ptr shared_error_;
-
-  // The worker's alone.
-  std::exception_ptr worker_error_;
+  std::vector<double> x_;                    // nlopt_optimize's x
+  std::vector<unsigned char> thread_locals_;  // this run's copy of NLopt's thread-local block (docs/nlopt.md)
+  Genotype point_;                           // set by the callback
+  double reply_ = 0.0;                       // set by answer()
+  bool abandon_ = false;                     // set by the destructor
   std::uint64_t callbacks_ = 0;
   double last_reply_ = 0.0;
-
-  // The caller's alone, copied from the shared state by await().
   bool finished_ = false;
-  Genotype point_;
   int result_ = 0;
   std::string message_;
-
-  std::thread worker_;  // last: started once everything above exists
+  std::exception_ptr error_;  // caught inside the run, rethrown by the caller's side
+  Fiber fiber_;               // last: runs work(), which uses everything above
 };
 
 }  // namespace compctl

@@ -10,7 +10,7 @@
 #include <compctl/optimizers/nlopt_optimizer.hpp>
 #include <compctl/optimizers/registry.hpp>
 #include <compctl/tasks/test_functions.hpp>
-#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -28,12 +28,15 @@ std::vector<std::string> registered_nlopt_names() {
   return names;
 }
 
-// Threads of this process: a worker left behind by a destroyed optimiser would show up here.
-std::size_t thread_count() {
+// Memory mappings of this process: a run's stack (and its guard page) left behind by a destroyed optimiser
+// would add at least one each. glibc's malloc maps and unmaps a few regions of its own, hence the slack.
+std::size_t memory_mappings() {
+  std::ifstream maps("/proc/self/maps");
   std::size_t n = 0;
-  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) ++n;
+  for (std::string line; std::getline(maps, line);) ++n;
   return n;
 }
+constexpr std::size_t kMappingSlack = 16;
 
 RunResult run_evaluations(Optimizer& optimizer, const Task& task, std::uint64_t evaluations,
                           Evaluator* evaluator = nullptr, std::optional<double> target = std::nullopt) {
@@ -171,7 +174,7 @@ class ThrowingTask final : public Task {
 };
 
 TEST(NloptOptimizer, ThrowingTaskGivesEvaluationErrorAndTheOptimiserIsDestroyedCleanly) {
-  const std::size_t threads_before = thread_count();
+  const std::size_t mappings_before = memory_mappings();
   for (const char* algorithm : {"LN_BOBYQA", "GN_CRS2_LM", "GN_MLSL_LDS", "GN_ORIG_DIRECT"}) {
     const ThrowingTask task(7);
     {
@@ -184,7 +187,7 @@ TEST(NloptOptimizer, ThrowingTaskGivesEvaluationErrorAndTheOptimiserIsDestroyedC
       }
       EXPECT_EQ(optimizer->evaluations(), 6u) << algorithm;
     }  // destroyed while NLopt waits inside its callback for the 7th fitness
-    EXPECT_EQ(thread_count(), threads_before) << algorithm << ": a worker thread outlived its optimiser";
+    EXPECT_LT(memory_mappings(), mappings_before + kMappingSlack) << algorithm << ": a stack outlived its optimiser";
   }
 }
 
@@ -353,8 +356,8 @@ TEST(NloptOptimizer, StopsWithCodedReasons) {
   }
 }
 
-TEST(NloptOptimizer, DestructionMidRunNeverHangsNorLeaksThreads) {
-  const std::size_t threads_before = thread_count();
+TEST(NloptOptimizer, DestructionMidRunNeverHangsNorLeaksStacks) {
+  const std::size_t mappings_before = memory_mappings();
   const std::vector<std::string> names = registered_nlopt_names();
   const SearchSpace space = SearchSpace::unbounded(4, -3, 3);
   for (int i = 0; i < 300; ++i) {
@@ -366,7 +369,7 @@ TEST(NloptOptimizer, DestructionMidRunNeverHangsNorLeaksThreads) {
     }
     if (i % 3 == 0) optimizer->ask();  // destroyed with a point asked but not told
   }
-  EXPECT_EQ(thread_count(), threads_before);
+  EXPECT_LT(memory_mappings(), mappings_before + kMappingSlack);
 }
 
 // Runs 300 evaluations straight, and as 120 + save + load into a fresh optimiser (another seed, to show the
@@ -515,7 +518,7 @@ TEST(NloptOptimizer, SameSeedSameRunWithSerialAndOpenMpEvaluators) {
   }
 }
 
-// NLopt's random state is thread-local and every optimiser seeds its own worker thread, so runs on several
+// NLopt's random state is thread-local and every run keeps and seeds its own copy of it, so runs on several
 // threads at once give what each gives alone (this also catches any other hidden global state in NLopt).
 TEST(NloptOptimizer, OptimisersOnSeveralThreadsAtOnceDoNotInterfere) {
   const TestFunction task = function(TestFunctionKind::rastrigin, 3);
@@ -534,6 +537,39 @@ TEST(NloptOptimizer, OptimisersOnSeveralThreadsAtOnceDoNotInterfere) {
       });
     for (auto& t : threads) t.join();
     for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(together[i] == alone[i]) << name << " seed " << i;
+  }
+}
+
+// Every NLopt run keeps its own copy of NLopt's thread-local random state, whichever thread steps it: two runs
+// stepped in turn on one thread, and moved to a new thread every 40 evaluations, ask for the points each asks
+// for alone (the algorithms that draw random numbers; with one shared state the turns would change them).
+TEST(NloptOptimizer, RunsSteppedInTurnAndMovedBetweenThreadsAskWhatEachAsksAlone) {
+  const TestFunction task = function(TestFunctionKind::rastrigin, 3);
+  const auto step = [&task](Optimizer& optimizer, std::vector<Genotype>& asked) {
+    if (optimizer.stop_reason() != StopReason::none) return;
+    const Population c = optimizer.ask();
+    asked.push_back(c[0]);
+    optimizer.tell(c, {task.evaluate(c[0], {})});
+  };
+  for (const char* algorithm : {"GN_CRS2_LM", "GN_ISRES", "GN_ESCH", "GN_MLSL_LDS", "GN_DIRECT_L_RAND", "LN_PRAXIS"}) {
+    std::vector<std::vector<Genotype>> alone(2), in_turn(2);
+    for (std::uint64_t seed = 0; seed < 2; ++seed) {
+      auto optimizer = make(algorithm, task.search_space(), seed);
+      for (int k = 0; k < 160; ++k) step(*optimizer, alone[seed]);
+    }
+    auto a = make(algorithm, task.search_space(), 0);
+    auto b = make(algorithm, task.search_space(), 1);
+    for (int part = 0; part < 4; ++part) {
+      std::thread([&] {
+        for (int k = 0; k < 40; ++k) {
+          step(*a, in_turn[0]);
+          step(*b, in_turn[1]);
+        }
+      }).join();
+    }
+    EXPECT_TRUE(in_turn[0] == alone[0]) << algorithm << " seed 0";
+    EXPECT_TRUE(in_turn[1] == alone[1]) << algorithm << " seed 1";
+    EXPECT_TRUE(alone[0] != alone[1]) << algorithm << ": the seed made no difference";
   }
 }
 
