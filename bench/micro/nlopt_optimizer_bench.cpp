@@ -1,6 +1,6 @@
 // The price of turning NLopt's callback into ask/tell: the same algorithm, seed and cheap objective (sphere,
 // 10-D), once through nlopt_optimize() directly and once through NloptOptimizer, whose every evaluation is a
-// hand-over between two threads. Compare the evals/s counters of a pair from one run.
+// switch into NLopt's fiber and back (docs/nlopt.md). Compare the evals/s counters of a pair from one run.
 #include <benchmark/benchmark.h>
 #include <nlopt.h>
 
