@@ -53,7 +53,7 @@ void set_stopping(nlopt_opt opt, const NloptRunSettings& s) {
 struct NloptThreadLocals {
   const unsigned char* image = nullptr;  // the initialisation image: what a new thread starts with
   std::size_t image_bytes = 0;
-  std::size_t bytes = 0;  // the whole block (the rest starts as zeros)
+  std::size_t bytes = 0;   // the whole block (the rest starts as zeros)
   std::size_t module = 0;  // dl_iterate_phdr's dlpi_tls_modid
 };
 
@@ -65,14 +65,16 @@ const NloptThreadLocals& nlopt_thread_locals() {
       std::uintptr_t own_code;
       NloptThreadLocals result;
       bool with_own_code = false;
-    } search{reinterpret_cast<std::uintptr_t>(&nlopt_srand), reinterpret_cast<std::uintptr_t>(&nlopt_thread_locals), {}};
+    } search{
+        reinterpret_cast<std::uintptr_t>(&nlopt_srand), reinterpret_cast<std::uintptr_t>(&nlopt_thread_locals), {}};
     dl_iterate_phdr(
         [](dl_phdr_info* info, std::size_t, void* data) {
           auto& s = *static_cast<Search*>(data);
           const auto contains = [info](std::uintptr_t a) {
             for (ElfW(Half) i = 0; i < info->dlpi_phnum; ++i) {
               const ElfW(Phdr)& p = info->dlpi_phdr[i];
-              if (p.p_type == PT_LOAD && a >= info->dlpi_addr + p.p_vaddr && a < info->dlpi_addr + p.p_vaddr + p.p_memsz)
+              if (p.p_type == PT_LOAD && a >= info->dlpi_addr + p.p_vaddr &&
+                  a < info->dlpi_addr + p.p_vaddr + p.p_memsz)
                 return true;
             }
             return false;
@@ -95,7 +97,8 @@ const NloptThreadLocals& nlopt_thread_locals() {
     if (search.with_own_code || search.result.bytes == 0)
       throw std::runtime_error(
           "compctl needs NLopt as a shared library with thread-local random state (as Debian's libnlopt0); " +
-          std::string(search.with_own_code ? "its code is in compctl's own module (a static libnlopt?)" : "it has no thread-locals"));
+          std::string(search.with_own_code ? "its code is in compctl's own module (a static libnlopt?)"
+                                           : "it has no thread-locals"));
     return search.result;
   }();
   return found;
@@ -132,8 +135,9 @@ unsigned char* nlopt_thread_block() {
 }
 
 // For the lifetime of one of these, the thread's NLopt thread-locals are the run's: copied in on entry and
-// back out on exit. The thread's own are not kept (a swap would, at 2.6 times the cost of these two copies,
-// measured): NLopt called directly on a thread that also runs these starts from what the last run left.
+// back out on exit. The thread's own are not kept: NLopt called directly on a thread that also steps runs
+// starts from what the last run left. Swapping instead would keep them, but cost the adapter a third more
+// (bench_nlopt_optimizer, LN_SBPLX: 10.1 ms of CPU per 20000 evaluations against 7.5 ms).
 class RunThreadLocals {
  public:
   explicit RunThreadLocals(std::vector<unsigned char>& run) : run_(run), block_(nlopt_thread_block()) {

@@ -71,11 +71,11 @@ class NloptRun {
   // Only one side runs at a time (the fiber or its caller), so nothing here needs a lock.
   std::unique_ptr<nlopt_opt_s, void (*)(nlopt_opt_s*)> opt_;
   std::uint64_t seed_;
-  std::vector<double> x_;                    // nlopt_optimize's x
+  std::vector<double> x_;                     // nlopt_optimize's x
   std::vector<unsigned char> thread_locals_;  // this run's copy of NLopt's thread-local block (docs/nlopt.md)
-  Genotype point_;                           // set by the callback
-  double reply_ = 0.0;                       // set by answer()
-  bool abandon_ = false;                     // set by the destructor
+  Genotype point_;                            // set by the callback
+  double reply_ = 0.0;                        // set by answer()
+  bool abandon_ = false;                      // set by the destructor
   std::uint64_t callbacks_ = 0;
   double last_reply_ = 0.0;
   bool finished_ = false;
