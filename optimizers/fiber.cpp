@@ -46,7 +46,7 @@ constexpr std::size_t kStackBytes = 256 * 1024;
 
 // The switches are sigsetjmp(buf, 0) / siglongjmp, which save and restore registers only: swapcontext() also
 // saves and sets the signal mask, a system call each way (measured here: 15.5 us per round trip, against
-// 0.2 us). The ucontext functions are used once per fiber, to start the body on its stack.
+// 0.2 us). The ucontext functions are used once per fiber, to enter the body on its stack.
 struct Fiber::State {
   std::function<void()> body;
   void* mapping = nullptr;  // guard page + stack
@@ -70,9 +70,10 @@ namespace {
 // TSan mixes the two call stacks. Before leaving a stack: fake_stack (ASan's stack-use-after-return frames
 // of the side that leaves, kept until it is resumed; nullptr when it leaves for good), the stack entered and
 // TSan's fiber of that side. After arriving: the fake stack saved when this side left, and where ASan puts
-// the stack just left.
-inline void start_switch([[maybe_unused]] void** fake_stack, [[maybe_unused]] const void* bottom,
-                         [[maybe_unused]] std::size_t bytes, [[maybe_unused]] void* tsan_to) {
+// the stack just left. Always inlined: TSan counts function entries and exits, and an exit after the switch
+// would be counted on the other side.
+[[gnu::always_inline]] inline void start_switch([[maybe_unused]] void** fake_stack, [[maybe_unused]] const void* bottom,
+                                                [[maybe_unused]] std::size_t bytes, [[maybe_unused]] void* tsan_to) {
 #ifdef COMPCTL_FIBER_ASAN
   __sanitizer_start_switch_fiber(fake_stack, bottom, bytes);
 #endif
@@ -81,8 +82,9 @@ inline void start_switch([[maybe_unused]] void** fake_stack, [[maybe_unused]] co
 #endif
 }
 
-inline void finish_switch([[maybe_unused]] void* fake_stack, [[maybe_unused]] const void** from_bottom,
-                          [[maybe_unused]] std::size_t* from_bytes) {
+[[gnu::always_inline]] inline void finish_switch([[maybe_unused]] void* fake_stack,
+                                                 [[maybe_unused]] const void** from_bottom,
+                                                 [[maybe_unused]] std::size_t* from_bytes) {
 #ifdef COMPCTL_FIBER_ASAN
   __sanitizer_finish_switch_fiber(fake_stack, from_bottom, from_bytes);
 #endif
@@ -103,18 +105,6 @@ thread_local Fiber::State* starting = nullptr;
   s.finished = true;
   start_switch(nullptr, s.caller_stack, s.caller_stack_bytes, s.tsan_caller);
   siglongjmp(s.caller, 1);
-}
-
-[[noreturn]] void start(Fiber::State& s) {
-  ucontext_t here, body;
-  if (getcontext(&body) != 0) std::abort();
-  body.uc_stack.ss_sp = s.stack;
-  body.uc_stack.ss_size = kStackBytes;
-  body.uc_link = nullptr;
-  makecontext(&body, &trampoline, 0);
-  starting = &s;
-  swapcontext(&here, &body);
-  std::abort();  // the fiber leaves by siglongjmp to s.caller, never back to here
 }
 
 }  // namespace
@@ -150,9 +140,20 @@ Fiber::~Fiber() {
   munmap(s.mapping, s.mapping_bytes);
 }
 
+// The first resume() enters the body with setcontext(), from this frame: the fiber always comes back by
+// siglongjmp() to s.caller, here, so no frame of ours is left behind on the caller's stack (ASan would keep its
+// redzones poisoned).
 void Fiber::resume() {
   State& s = *state_;
   if (s.finished) throw std::logic_error("Fiber::resume() after the body returned");
+  ucontext_t entry;
+  if (!s.started) {
+    if (getcontext(&entry) != 0) std::abort();
+    entry.uc_stack.ss_sp = s.stack;
+    entry.uc_stack.ss_size = kStackBytes;
+    entry.uc_link = nullptr;
+    makecontext(&entry, &trampoline, 0);
+  }
   void* fake_stack = nullptr;
 #ifdef COMPCTL_FIBER_TSAN
   s.tsan_caller = __tsan_get_current_fiber();
@@ -161,7 +162,9 @@ void Fiber::resume() {
     start_switch(&fake_stack, s.stack, kStackBytes, s.tsan_fiber);
     if (!s.started) {
       s.started = true;
-      start(s);
+      starting = &s;
+      setcontext(&entry);
+      std::abort();  // setcontext() returns only on failure
     }
     siglongjmp(s.fiber, 1);
   }
