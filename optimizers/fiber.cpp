@@ -40,8 +40,8 @@
 
 namespace compctl {
 
-/// 256 KiB of stack under a PROT_NONE guard page (an overflow faults instead of corrupting memory): the most
-/// any run of the NLopt tests used was 4.4 KiB (647 runs, every algorithm, Release); only touched pages are committed.
+/// 256 KiB of stack under a PROT_NONE guard page (an overflow faults instead of corrupting memory): the most any
+/// run of the NLopt tests used was 4.4 KiB, 6.4 KiB under ASan (every algorithm); only touched pages are committed.
 constexpr std::size_t kStackBytes = 256 * 1024;
 
 // The switches are sigsetjmp(buf, 0) / siglongjmp, which save and restore registers only: swapcontext() also
