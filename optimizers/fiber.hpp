@@ -21,13 +21,15 @@ class Fiber {
   /// Runs the body until it calls suspend() or returns. An exception the body lets out is caught on the
   /// fiber's stack and rethrown here (the body has then returned). Throws std::logic_error once finished().
   void resume();
-  /// Only from inside the body: back to the caller of resume(), until the next resume().
+  /// Only from inside the body: back to the caller of resume(), until the next resume(), which may come from
+  /// another thread (so the body must not keep the address of a thread_local across this call).
   void suspend();
   /// True once the body has returned.
   bool finished() const;
   /// True once resume() has been called.
   bool started() const;
 
+  /// The stack, the two jump buffers and the sanitizers' bookkeeping (fiber.cpp).
   struct State;
 
  private:
