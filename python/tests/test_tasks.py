@@ -73,9 +73,11 @@ def test_a_vectorised_task_returning_the_wrong_size_raises_value_error():
 
 
 def slow_task_and_batch():
-    # About 0.1 ms per candidate: long enough to time, short enough for a loaded machine.
-    task = compctl.Task("rosenbrock", dimension=20000)
-    return task, np.random.default_rng(3).uniform(-2, 2, size=(200, 20000))
+    # bbob's Katsuura function (f23) in 40-D: about 20 us of work per candidate on 320 bytes of data, so the batch
+    # is nearly all evaluation (the GIL released), not the copy of X into the candidates (the GIL held). Rosenbrock
+    # in 20000-D, used before, spent most of its batch in that copy and failed on a machine with fast arithmetic.
+    task = compctl.Task("bbob:f23", dimension=40)
+    return task, np.random.default_rng(3).uniform(-4, 4, size=(4000, 40))
 
 
 def test_a_cpp_batch_releases_the_gil():
