@@ -255,8 +255,9 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   EXPECT_NE(resumed.output.find("sensitivity table, 6 of 24 trials done before"), std::string::npos) << resumed.output;
   EXPECT_EQ(stripped(out / "paper.json"), before);
   EXPECT_EQ(stripped(out / "sensitivity.json"), sensitivity_before);
-  for (const auto& unit : read_json(ck / "checkpoint.json").at("state").at("sensitivity").at("units"))
-    EXPECT_FALSE(unit.is_null());
+  // Named, not a temporary: a range-for over a member of a temporary reads freed memory (ASan found it).
+  const nlohmann::json resumed_checkpoint = read_json(ck / "checkpoint.json");
+  for (const auto& unit : resumed_checkpoint.at("state").at("sensitivity").at("units")) EXPECT_FALSE(unit.is_null());
   EXPECT_TRUE(fs::is_regular_file(out / "snake" / "seed-8" / "snake.json"));
   // A resume with a setting that decides the results changed is refused.
   const Outcome changed = compctl("paper --quiet --resume " + ck.string() + " --episodes 10");

@@ -101,10 +101,12 @@ TEST(Evaluator, NoRegionForOneCandidate) {
 // with a margin of 2, timed as the evaluator times (clock to clock): 70-80 ns a candidate under
 // ThreadSanitizer, where a batch of 64 was at the threshold and once got a region.
 TEST(Evaluator, NoRegionForCheapWork) {
-#if defined(__SANITIZE_THREAD__) || (defined(__has_feature) && __has_feature(thread_sanitizer))
-  // The choice is made from measured times, and ThreadSanitizer's are 5-15 times slower and noisy: in CI's
-  // ten repeats a descheduled batch once measured above the floor and rightly opened a region.
-  GTEST_SKIP() << "a measured choice; ThreadSanitizer's timings are not the machine's";
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__) || \
+    (defined(__has_feature) && (__has_feature(thread_sanitizer) || __has_feature(address_sanitizer)))
+  // The choice is made from measured times, and the sanitizers' are slower and noisy: in CI's ten TSan repeats a
+  // descheduled batch once measured above the floor and rightly opened a region, and so did one ASan run beside
+  // the paper tests. The Release suite checks it.
+  GTEST_SKIP() << "a measured choice; a sanitizer's timings are not the machine's";
 #endif
   CheapTask task;
   const Population pop = make_population(16);
