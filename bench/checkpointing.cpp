@@ -73,7 +73,7 @@ void CheckpointSession::begin(const nlohmann::json& identity) {
     return;
   }
   const std::optional<JsonDifference> d = first_difference(checkpoint_->identity(), identity);
-  if (d && !changed_.empty()) {
+  if (d && !d->missing_a && !changed_.empty()) {  // a checkpoint of an older compctl: check_identity() says so
     // Name the setting the user gave, which is what made the resolved settings differ.
     const std::string& key = changed_.front();
     const nlohmann::json& saved = checkpoint_->settings();

@@ -25,7 +25,10 @@ PaperCheckpointing::PaperCheckpointing(CheckpointSession& session, const PaperSp
                  {"first_seed", spec.first_seed}});
   if (session.resuming())
     session.checkpoint().restore([&](const nlohmann::json& state) {
-      for (const auto& s : state.at("snake_done")) snake_done_.insert(s.get<std::uint64_t>());
+      for (const auto& s : state.at("snake_done")) snake_done_[kSnakeFolder].insert(s.get<std::uint64_t>());
+      // Absent from a checkpoint written before random search's seeds were checkpointed: none done.
+      for (const auto& s : state.value("snake_random_search_done", nlohmann::json::array()))
+        snake_done_[kSnakeRandomSearchFolder].insert(s.get<std::uint64_t>());
       sensitivity_ = state.value("sensitivity", nlohmann::json());
     });
   else
@@ -36,36 +39,43 @@ PaperCallbacks PaperCheckpointing::callbacks(Progress& progress) {
   PaperCallbacks c;
   c.progress = [&progress](const std::string& text) { progress.update(text); };
   c.line = [&progress](const std::string& text) { progress.line(text); };
-  c.before_fit = [this](FitSpec& fit, FitCallbacks& hooks) { before_fit(fit, hooks); };
-  c.after_fit = [this](const FitResult&) { part_.reset(); };
+  c.before_fit = [this, &progress](const std::string& folder, FitSpec& fit, FitCallbacks& hooks) {
+    before_fit(folder, fit, hooks, progress);
+  };
+  c.after_fit = [this](const std::string&, const FitResult&) { part_.reset(); };
   c.before_sensitivity = [this, &progress](SensitivitySpec& table, SensitivityCallbacks& hooks) {
     before_sensitivity(table, hooks, progress);
   };
-  c.before_snake = [this, &progress](SnakeStudySpec& snake, SnakeStudyCallbacks& hooks) {
-    return before_snake(snake, hooks, progress);
+  c.before_snake = [this, &progress](const std::string& folder, SnakeStudySpec& snake, SnakeStudyCallbacks& hooks) {
+    return before_snake(folder, snake, hooks, progress);
   };
-  c.after_snake = [this](const SnakeStudyResult& result) { after_snake(result); };
-  c.kept_snake = [this, &progress](const SnakeStudySpec& snake) {
-    std::optional<nlohmann::json> kept = kept_run(snake);
-    if (kept)
-      progress.line("paper: snake seed " + std::to_string(snake.seed) + " done before, read from " + snake.out +
-                    "/snake.json");
-    return kept;
+  c.after_snake = [this](const std::string& folder, const SnakeStudyResult& result) { after_snake(folder, result); };
+  c.kept_snake = [this, &progress](const std::string& folder, const SnakeStudySpec& snake) {
+    return kept_run(folder, snake, progress);
   };
   return c;
 }
 
-void PaperCheckpointing::before_fit(FitSpec& fit, FitCallbacks& hooks) {
+// A run of experiment 1 (the main one in DIR/fit, each beside it in DIR/<its folder>) resumes its trials from its
+// own checkpoint; the finished ones are taken, not run again.
+void PaperCheckpointing::before_fit(const std::string& folder, FitSpec& fit, FitCallbacks& hooks, Progress& progress) {
   const nlohmann::json settings = {{"fitting", fit.experiment.to_json()},
                                    {"trials", fit.trials},
                                    {"seed", fit.first_seed},
                                    {"threads", fit.threads},
-                                   {"out", (fs::path(spec_.out) / "fit").string()}};
-  if (!open_part("fit", "fit", session_.active() ? session_.checkpoint().every() : 0, settings, {"out", "threads"}))
+                                   {"out", (fs::path(spec_.out) / folder).string()}};
+  if (!open_part(folder, "fit", session_.active() ? session_.checkpoint().every() : 0, settings, {"out", "threads"}))
     return;
   part_->begin(fit.identity());
   if (part_->resuming())
     part_->checkpoint().restore([&](const nlohmann::json& state) { fit.resume = read_fit_checkpoint(fit, state); });
+  std::size_t finished = 0;
+  for (const auto& [scenario, states] : fit.resume)
+    for (const auto& state : states) finished += state && state->finished ? 1 : 0;
+  if (finished > 0)
+    progress.line("paper: " + folder + ", " + std::to_string(finished) + " of " +
+                  std::to_string(fit.scenarios.size() * static_cast<std::size_t>(fit.trials)) +
+                  " trials done before, read from " + part_->describe());
   fit.save_every = part_->checkpoint().every();
   hooks.checkpoint = [part = part_.get()](const std::string& state) { part->write_text(state); };
 }
@@ -87,21 +97,24 @@ void PaperCheckpointing::before_sensitivity(SensitivitySpec& table, SensitivityC
   };
 }
 
-void PaperCheckpointing::write_state() { session_.write({{"snake_done", snake_done_}, {"sensitivity", sensitivity_}}); }
+void PaperCheckpointing::write_state() {
+  session_.write({{"snake_done", snake_done_[kSnakeFolder]},
+                  {"snake_random_search_done", snake_done_[kSnakeRandomSearchFolder]},
+                  {"sensitivity", sensitivity_}});
+}
 
-std::optional<nlohmann::json> PaperCheckpointing::before_snake(SnakeStudySpec& snake, SnakeStudyCallbacks& hooks,
-                                                               Progress& progress) {
-  std::optional<nlohmann::json> kept = kept_run(snake);
-  if (kept) {
-    progress.line("paper: snake seed " + std::to_string(snake.seed) + " done before, read from " + snake.out +
-                  "/snake.json");
-    return kept;
-  }
-  const std::string name = "snake-seed-" + std::to_string(snake.seed);
+std::optional<nlohmann::json> PaperCheckpointing::before_snake(const std::string& folder, SnakeStudySpec& snake,
+                                                               SnakeStudyCallbacks& hooks, Progress& progress) {
+  std::optional<nlohmann::json> kept = kept_run(folder, snake, progress);
+  if (kept) return kept;
+  // The training under way, in the checkpoint folder as compctl snake would keep it (compctl snake's settings: the
+  // optimiser of random search's seeds is in its experiment).
+  const std::string name = folder + "-seed-" + std::to_string(snake.seed);
+  const SnakeExperiment experiment = plan_snake_study(snake);
   const nlohmann::json settings = {
-      {"snake", snake.experiment}, {"seed", snake.seed}, {"threads", snake.threads}, {"out", snake.out}};
+      {"snake", experiment.to_json()}, {"seed", snake.seed}, {"threads", snake.threads}, {"out", snake.out}};
   if (open_part(name, "snake", kSnakeCheckpointEvery, settings, {"out", "threads", "html"})) {
-    snake_.emplace(*part_, spec_.snake, snake.seed);
+    snake_.emplace(*part_, experiment, snake.seed);
     snake.resume = snake_->resumed();
     const SnakeStudyCallbacks saving = snake_->callbacks();
     hooks.save_every = saving.save_every;
@@ -110,13 +123,13 @@ std::optional<nlohmann::json> PaperCheckpointing::before_snake(SnakeStudySpec& s
   return kept;
 }
 
-void PaperCheckpointing::after_snake(const SnakeStudyResult& result) {
+void PaperCheckpointing::after_snake(const std::string& folder, const SnakeStudyResult& result) {
   if (!session_.active()) return;
   prepare_output_folder(result.out);
   write_snake_files(result.out, result);  // now, so that a resume after an interruption reads it back
   snake_.reset();
   part_.reset();
-  snake_done_.insert(result.seed);
+  snake_done_[folder].insert(result.seed);
   write_state();
 }
 
@@ -138,12 +151,19 @@ bool PaperCheckpointing::open_part(const std::string& name, const std::string& c
   return true;
 }
 
-// The snake.json of a seed recorded as done, when it is still there and this run's.
-std::optional<nlohmann::json> PaperCheckpointing::kept_run(const SnakeStudySpec& snake) const {
-  if (!snake_done_.count(snake.seed)) return std::nullopt;
+// The snake.json of a seed recorded as done, when it is still there and this run's (its experiment as resolved:
+// random search's names its optimiser); said on a line.
+std::optional<nlohmann::json> PaperCheckpointing::kept_run(const std::string& folder, const SnakeStudySpec& snake,
+                                                           Progress& progress) const {
+  const auto done = snake_done_.find(folder);
+  if (done == snake_done_.end() || !done->second.count(snake.seed)) return std::nullopt;
+  const std::string file = (fs::path(snake.out) / "snake.json").string();
   try {
-    nlohmann::json saved = read_json_file((fs::path(snake.out) / "snake.json").string());
-    if (saved.at("settings").at("seed") == snake.seed && saved.at("experiment") == spec_.snake.to_json()) return saved;
+    nlohmann::json saved = read_json_file(file);
+    if (saved.at("settings").at("seed") == snake.seed && saved.at("experiment") == plan_snake_study(snake).to_json()) {
+      progress.line("paper: " + folder + " seed " + std::to_string(snake.seed) + " done before, read from " + file);
+      return saved;
+    }
   } catch (const std::exception&) {
   }
   return std::nullopt;

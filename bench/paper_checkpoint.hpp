@@ -1,9 +1,11 @@
 #pragma once
-/// compctl paper's checkpoints: the paper's checkpoint records the snake seeds done ("snake_done") and the
-/// sensitivity table's finished units ("sensitivity"); experiment 1 keeps its checkpoint in DIR/fit and snake seed N
-/// in DIR/snake-seed-N, as compctl fit and snake would.
+/// compctl paper's checkpoints: the paper's checkpoint records the snake seeds done ("snake_done"; random search's
+/// beside them: "snake_random_search_done") and the sensitivity table's finished units ("sensitivity"); each run of
+/// experiment 1 keeps its checkpoint in DIR/<its folder> (fit, fit-strict, fit-random-search) and snake seed N in
+/// DIR/snake-seed-N (random search's: DIR/snake-random-search-seed-N), as compctl fit and snake would.
 #include <compctl/studies/paper.hpp>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -27,19 +29,21 @@ class PaperCheckpointing {
   PaperCallbacks callbacks(Progress& progress);
 
  private:
-  void before_fit(FitSpec& fit, FitCallbacks& hooks);
+  void before_fit(const std::string& folder, FitSpec& fit, FitCallbacks& hooks, Progress& progress);
   void before_sensitivity(SensitivitySpec& table, SensitivityCallbacks& hooks, Progress& progress);
   void write_state();
-  std::optional<nlohmann::json> before_snake(SnakeStudySpec& snake, SnakeStudyCallbacks& hooks, Progress& progress);
-  void after_snake(const SnakeStudyResult& result);
+  std::optional<nlohmann::json> before_snake(const std::string& folder, SnakeStudySpec& snake,
+                                             SnakeStudyCallbacks& hooks, Progress& progress);
+  void after_snake(const std::string& folder, const SnakeStudyResult& result);
   std::string part_dir(const std::string& name) const;
   bool open_part(const std::string& name, const std::string& command, std::uint64_t every,
                  const nlohmann::json& settings, std::set<std::string> free);
-  std::optional<nlohmann::json> kept_run(const SnakeStudySpec& snake) const;
+  std::optional<nlohmann::json> kept_run(const std::string& folder, const SnakeStudySpec& snake,
+                                         Progress& progress) const;
 
   CheckpointSession& session_;
   const PaperSpec& spec_;
-  std::set<std::uint64_t> snake_done_;
+  std::map<std::string, std::set<std::uint64_t>> snake_done_;  // by folder (kSnakeFolder, kSnakeRandomSearchFolder)
   nlohmann::json sensitivity_;  // the table's state (SensitivityCallbacks::checkpoint); null before its first unit
   std::unique_ptr<CheckpointSession> part_;  // the checkpoint of the part under way
   std::optional<SnakeCheckpointing> snake_;

@@ -90,9 +90,9 @@ void first_difference_at(const nlohmann::json& a, const nlohmann::json& b, const
       const std::string key = take_a ? ia.key() : ib.key();
       const std::string sub = path.empty() ? key : path + "." + key;
       if (take_a) {
-        out = JsonDifference{sub, *ia, nullptr};
+        out = JsonDifference{sub, *ia, nullptr, false, true};
       } else if (take_b) {
-        out = JsonDifference{sub, nullptr, *ib};
+        out = JsonDifference{sub, nullptr, *ib, true, false};
       } else {
         first_difference_at(*ia, *ib, sub, out);
         ++ia;
@@ -107,7 +107,7 @@ void first_difference_at(const nlohmann::json& a, const nlohmann::json& b, const
       first_difference_at(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
     if (!out)
       out = JsonDifference{path + "[" + std::to_string(n) + "]", n < a.size() ? a[n] : nlohmann::json(),
-                           n < b.size() ? b[n] : nlohmann::json()};
+                           n < b.size() ? b[n] : nlohmann::json(), n >= a.size(), n >= b.size()};
     return;
   }
   out = JsonDifference{path, a, b};
@@ -204,6 +204,14 @@ void Checkpoint::set_every(std::uint64_t every) {
 void Checkpoint::check_identity(const nlohmann::json& identity) const {
   const std::optional<JsonDifference> d = first_difference(identity_, identity);
   if (!d) return;
+  // A setting this version records and the checkpoint does not: no value of it would give the checkpoint's results.
+  if (d->missing_a)
+    throw ConfigError("checkpoint", quoted(file()),
+                      "was written by an older compctl, which did not record the setting '" + d->path +
+                          "' (this version's is " + d->b.dump() +
+                          "); this compctl cannot resume it: start again with --checkpoint in another folder (or "
+                          "remove " +
+                          dir_ + "), or resume it with the compctl that wrote it");
   throw ConfigError(d->path.empty() ? "settings" : d->path, d->b.dump(),
                     "differs from the setting the checkpoint " + file() + " was made with (" + d->a.dump() +
                         "): resume with the same settings, or start again in another folder");

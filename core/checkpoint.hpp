@@ -57,7 +57,8 @@ class Checkpoint {
   bool due(std::uint64_t count) const { return count > 0 && count % every_ == 0; }
 
   /// Throws ConfigError ("checkpoint") naming the first setting (dotted path) where identity differs from the
-  /// checkpoint's, with both values.
+  /// checkpoint's, with both values; when the checkpoint lacks a setting that identity records, ConfigError naming
+  /// the file and the setting: written by an older compctl, it cannot be resumed.
   void check_identity(const nlohmann::json& identity) const;
 
   /// Calls read(state()); a StateError or JSON error it throws (missing field, wrong type, a state an
@@ -95,6 +96,8 @@ struct JsonDifference {
   std::string path;
   nlohmann::json a;
   nlohmann::json b;
+  bool missing_a = false;  ///< a has no member (or element) there
+  bool missing_b = false;  ///< b has no member (or element) there
 };
 
 /// The first place where a and b differ (object members in sorted key order, then array elements in order),

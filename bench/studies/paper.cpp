@@ -47,44 +47,42 @@ std::string seed_range(std::uint64_t first, std::int64_t count) {
   return std::to_string(first) + " .. " + std::to_string(first + static_cast<std::uint64_t>(count) - 1);
 }
 
-std::string seed_folder(std::uint64_t seed) { return "snake/seed-" + std::to_string(seed); }
+std::string seed_folder(const std::string& folder, std::uint64_t seed) {
+  return folder + "/seed-" + std::to_string(seed);
+}
 
 void tell(const std::function<void(const std::string&)>& callback, const std::string& text) {
   if (callback) callback(text);
 }
 
-// Experiment 2: one training per seed, or the snake.json kept from before an interruption.
-std::vector<PaperSnakeRun> run_snake_seeds(const PaperSpec& spec, const PaperCallbacks& callbacks) {
+// Experiment 2 (folder kSnakeFolder) or random search's (kSnakeRandomSearchFolder): one training per seed, or the
+// snake.json kept from before an interruption.
+std::vector<PaperSnakeRun> run_snake_seeds(const PaperSpec& spec, const std::string& folder,
+                                           const PaperCallbacks& callbacks) {
+  const bool main = folder == kSnakeFolder;
   std::vector<PaperSnakeRun> runs;
   for (std::int64_t i = 0; i < spec.snake_seeds; ++i) {
     PaperSnakeRun run;
     run.seed = spec.first_seed + static_cast<std::uint64_t>(i);
-    SnakeStudySpec snake = spec.snake_spec(run.seed);
+    SnakeStudySpec snake = main ? spec.snake_spec(run.seed) : spec.snake_random_search_spec(run.seed);
     SnakeStudyCallbacks hooks;
     std::optional<nlohmann::json> kept;
-    if (callbacks.before_snake) kept = callbacks.before_snake(snake, hooks);
+    if (callbacks.before_snake) kept = callbacks.before_snake(folder, snake, hooks);
     if (kept) {
       run.json = std::move(*kept);
     } else {
-      tell(callbacks.line, "paper: experiment 2 (snake), seed " + std::to_string(run.seed) + " (" +
-                               std::to_string(i + 1) + "/" + std::to_string(spec.snake_seeds) + ")");
+      tell(callbacks.line, std::string("paper: experiment 2 ") + (main ? "(snake)" : "with random search") + ", seed " +
+                               std::to_string(run.seed) + " (" + std::to_string(i + 1) + "/" +
+                               std::to_string(spec.snake_seeds) + ")");
       hooks.progress = callbacks.progress;
       hooks.line = callbacks.line;
       run.result = snake_study(snake, hooks);
       run.json = run.result->to_json();
-      if (callbacks.after_snake) callbacks.after_snake(*run.result);
+      if (callbacks.after_snake) callbacks.after_snake(folder, *run.result);
     }
     runs.push_back(std::move(run));
   }
   return runs;
-}
-
-SnakeStudySpec random_search_spec(const PaperSpec& spec, std::uint64_t seed) {
-  SnakeStudySpec snake = spec.snake_spec(seed);
-  snake.optimizer = "random-search";
-  snake.optimizer_parameters = nlohmann::json::object();
-  snake.out = (fs::path(spec.out) / ("snake-random-search/seed-" + std::to_string(seed))).string();
-  return snake;
 }
 
 // Experiment 2 (and random search's, when asked) with one unit per seed, in result.snake and result.snake_random in
@@ -94,14 +92,17 @@ void run_snake_units(const PaperSpec& spec, bool random_search, const PaperCallb
   std::vector<SnakeStudySpec> specs;
   for (std::int64_t i = 0; i < spec.snake_seeds; ++i) specs.push_back(spec.snake_spec(spec.first_seed + i));
   if (random_search)
-    for (std::int64_t i = 0; i < spec.snake_seeds; ++i) specs.push_back(random_search_spec(spec, spec.first_seed + i));
+    for (std::int64_t i = 0; i < spec.snake_seeds; ++i)
+      specs.push_back(spec.snake_random_search_spec(spec.first_seed + i));
+  const auto folder_of = [&](std::size_t k) {
+    return std::string(k < static_cast<std::size_t>(spec.snake_seeds) ? kSnakeFolder : kSnakeRandomSearchFolder);
+  };
   std::vector<std::optional<PaperSnakeRun>> runs(specs.size());
   std::vector<nlohmann::json> list;
   std::vector<std::size_t> index;  // per unit, its place in specs
   for (std::size_t k = 0; k < specs.size(); ++k) {
-    const bool main = k < static_cast<std::size_t>(spec.snake_seeds);
     std::optional<nlohmann::json> kept;
-    if (main && callbacks.kept_snake) kept = callbacks.kept_snake(specs[k]);
+    if (callbacks.kept_snake) kept = callbacks.kept_snake(folder_of(k), specs[k]);
     if (kept) {
       runs[k] = PaperSnakeRun{specs[k].seed, std::nullopt, std::move(*kept)};
     } else {
@@ -121,7 +122,7 @@ void run_snake_units(const PaperSpec& spec, bool random_search, const PaperCallb
     run.seed = specs[k].seed;
     run.result = snake_study_from_unit(specs[k], outcome.result);
     run.json = run.result->to_json();
-    if (k < static_cast<std::size_t>(spec.snake_seeds) && callbacks.after_snake) callbacks.after_snake(*run.result);
+    if (callbacks.after_snake) callbacks.after_snake(folder_of(k), *run.result);
     runs[k] = std::move(run);
     tell(callbacks.line, "paper: experiment 2, " + name + " done (" + std::to_string(++ended) + "/" +
                              std::to_string(list.size()) + ")");
@@ -178,7 +179,15 @@ SnakeStudySpec PaperSpec::snake_spec(std::uint64_t seed) const {
   s.experiment = snake.to_json();
   s.seed = seed;
   s.threads = threads;
-  s.out = (fs::path(out) / seed_folder(seed)).string();
+  s.out = (fs::path(out) / seed_folder(kSnakeFolder, seed)).string();
+  return s;
+}
+
+SnakeStudySpec PaperSpec::snake_random_search_spec(std::uint64_t seed) const {
+  SnakeStudySpec s = snake_spec(seed);
+  s.optimizer = "random-search";
+  s.optimizer_parameters = nlohmann::json::object();
+  s.out = (fs::path(out) / seed_folder(kSnakeRandomSearchFolder, seed)).string();
   return s;
 }
 
@@ -206,16 +215,20 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks, 
   result.spec.names = nullptr;  // may refer to the caller's settings, which the result can outlive
   const auto start = std::chrono::steady_clock::now();
   tell(callbacks.line, "paper: experiment 1 (fit), " + std::to_string(spec.fit_trials) + " trials per scenario");
-  FitSpec fit = spec.fit_spec();
-  FitCallbacks fit_callbacks{callbacks.progress, callbacks.line, nullptr};
-  if (callbacks.before_fit) callbacks.before_fit(fit, fit_callbacks);
-  result.fit = fit_study(fit, fit_callbacks, units);
-  if (callbacks.after_fit) callbacks.after_fit(result.fit);
+  // A run of experiment 1 with the checkpoint's hooks: the main one, then each beside it.
+  const auto run_fit = [&](const std::string& folder, FitSpec fit) {
+    FitCallbacks fit_callbacks{callbacks.progress, callbacks.line, nullptr};
+    if (callbacks.before_fit) callbacks.before_fit(folder, fit, fit_callbacks);
+    FitResult done = fit_study(fit, fit_callbacks, units);
+    if (callbacks.after_fit) callbacks.after_fit(folder, done);
+    return done;
+  };
+  result.fit = run_fit("fit", spec.fit_spec());
   for (auto& [label, beside_spec] : spec.fit_beside_specs()) {
     tell(callbacks.line, "paper: experiment 1 again, " + label);
     const auto beside_start = std::chrono::steady_clock::now();
-    PaperFitBeside beside{label, "fit-" + label,
-                          fit_study(beside_spec, {callbacks.progress, callbacks.line, nullptr}, units)};
+    PaperFitBeside beside{label, "fit-" + label, {}};
+    beside.result = run_fit(beside.folder, beside_spec);
     beside.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - beside_start).count();
     result.fit_beside.push_back(std::move(beside));
   }
@@ -227,20 +240,8 @@ PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks, 
   const auto fit_end = std::chrono::steady_clock::now();
   const bool random_search = spec.snake.learner.optimizer != "random-search";
   if (units) run_snake_units(spec, random_search, callbacks, *units, result);
-  if (!units) result.snake = run_snake_seeds(spec, callbacks);
-  if (!units && random_search)
-    for (std::int64_t i = 0; i < spec.snake_seeds; ++i) {
-      PaperSnakeRun run;
-      run.seed = spec.first_seed + static_cast<std::uint64_t>(i);
-      tell(callbacks.line, "paper: experiment 2 with random search, seed " + std::to_string(run.seed));
-      SnakeStudySpec snake = random_search_spec(spec, run.seed);
-      SnakeStudyCallbacks hooks;
-      hooks.progress = callbacks.progress;
-      hooks.line = callbacks.line;
-      run.result = snake_study(snake, hooks);
-      run.json = run.result->to_json();
-      result.snake_random.push_back(std::move(run));
-    }
+  if (!units) result.snake = run_snake_seeds(spec, kSnakeFolder, callbacks);
+  if (!units && random_search) result.snake_random = run_snake_seeds(spec, kSnakeRandomSearchFolder, callbacks);
   const auto end = std::chrono::steady_clock::now();
   result.fit_seconds = std::chrono::duration<double>(fit_end - start).count();
   result.snake_seconds = std::chrono::duration<double>(end - fit_end).count();
@@ -314,7 +315,7 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
   nlohmann::json runs, folders = nlohmann::json::array();
   for (const auto& r : snake) {
     runs.push_back(r.json);
-    folders.push_back(seed_folder(r.seed));
+    folders.push_back(seed_folder(kSnakeFolder, r.seed));
   }
   const nlohmann::json fit_json = fit.to_json();
   nlohmann::json beside = nlohmann::json::array(), beside_seconds = nlohmann::json::object();
@@ -355,8 +356,15 @@ nlohmann::json PaperResult::to_json(const nlohmann::json& build, const std::stri
                             {"total", fit_seconds + snake_seconds}}}};
   if (!snake_random.empty()) {
     std::vector<nlohmann::json> random_runs;
-    for (const auto& r : snake_random) random_runs.push_back(r.json);
-    paper["snake_random_search"] = {{"folder", "snake-random-search"}, {"summary", snake_seeds_summary(random_runs)}};
+    nlohmann::json random_folders = nlohmann::json::array();
+    for (const auto& r : snake_random) {
+      random_runs.push_back(r.json);
+      random_folders.push_back(seed_folder(kSnakeRandomSearchFolder, r.seed));
+    }
+    paper["snake_random_search"] = {{"folder", kSnakeRandomSearchFolder},
+                                    {"experiment", snake_random.front().json.at("experiment")},
+                                    {"summary", snake_seeds_summary(random_runs)},
+                                    {"runs", random_folders}};
   }
   if (!build.is_null()) paper["build"] = build;
   if (!command_line.empty()) paper["command_line"] = command_line;
@@ -367,19 +375,26 @@ void write_paper_files(const std::string& dir, const PaperResult& result, const 
   prepare_output_folder(dir);
   write_fit_files((fs::path(dir) / "fit").string(), result.fit);
   for (const auto& b : result.fit_beside) write_fit_files((fs::path(dir) / b.folder).string(), b.result);
-  std::vector<nlohmann::json> runs;
-  for (const auto& r : result.snake) {
-    const std::string seed_dir = (fs::path(dir) / seed_folder(r.seed)).string();
-    if (r.result) prepare_output_folder(seed_dir);
-    if (r.result) write_snake_files(seed_dir, *r.result);
-    runs.push_back(r.json);
-  }
-  const std::string snake_dir = (fs::path(dir) / "snake").string();
-  prepare_output_folder(snake_dir);
   const nlohmann::json paper = result.to_json(build_info(), command_line);
-  write_output(snake_dir, "summary.json", paper.at("snake").at("summary").dump(1) + "\n");
-  write_output(snake_dir, "summary.csv", snake_seeds_csv(runs));
-  write_snake_rewards_figure(snake_dir, paper.at("snake").at("summary"));
+  // Each seed trained here (a seed kept from before an interruption has its files already), and the summary.
+  const auto write_snake_seeds = [&](const std::string& folder, const std::vector<PaperSnakeRun>& seeds,
+                                     const nlohmann::json& summary) {
+    std::vector<nlohmann::json> runs;
+    for (const auto& r : seeds) {
+      const std::string seed_dir = (fs::path(dir) / seed_folder(folder, r.seed)).string();
+      if (r.result) prepare_output_folder(seed_dir);
+      if (r.result) write_snake_files(seed_dir, *r.result);
+      runs.push_back(r.json);
+    }
+    const std::string snake_dir = (fs::path(dir) / folder).string();
+    prepare_output_folder(snake_dir);
+    write_output(snake_dir, "summary.json", summary.dump(1) + "\n");
+    write_output(snake_dir, "summary.csv", snake_seeds_csv(runs));
+    write_snake_rewards_figure(snake_dir, summary);
+  };
+  write_snake_seeds(kSnakeFolder, result.snake, paper.at("snake").at("summary"));
+  if (!result.snake_random.empty())
+    write_snake_seeds(kSnakeRandomSearchFolder, result.snake_random, paper.at("snake_random_search").at("summary"));
   write_output(dir, "paper.json", paper.dump(1) + "\n");
   nlohmann::json sensitivity = paper.at("sensitivity");
   sensitivity["settings"]["threads"] = result.sensitivity.spec.threads;

@@ -31,6 +31,10 @@ inline constexpr std::uint64_t kStrictBesideEpochs = 1000;
 inline constexpr std::int64_t kReducedSensitivityTrials = 3;
 inline constexpr std::int64_t kFullSensitivityTrials = 10;
 inline constexpr std::uint64_t kSensitivityEpochs = 500;
+/// The folders of experiment 2 under the results folder (and the names of its runs in PaperCallbacks): the paper's
+/// optimiser's seeds, and random search's beside them.
+inline constexpr char kSnakeFolder[] = "snake";
+inline constexpr char kSnakeRandomSearchFolder[] = "snake-random-search";
 
 /// What a paper run asks for.
 struct PaperSpec {
@@ -54,6 +58,8 @@ struct PaperSpec {
   /// The runs of experiment 1 beside the main one: label and spec (PaperFitBeside).
   std::vector<std::pair<std::string, FitSpec>> fit_beside_specs() const;
   SnakeStudySpec snake_spec(std::uint64_t seed) const;
+  /// Experiment 2 of seed with random search instead (the same episodes; out: kSnakeRandomSearchFolder/seed-N).
+  SnakeStudySpec snake_random_search_spec(std::uint64_t seed) const;
   /// The sensitivity table: experiment 1's settings, the paper's seeds, sensitivity_trials and _epochs.
   SensitivitySpec sensitivity_spec() const;
 };
@@ -67,22 +73,25 @@ struct PaperFitBeside {
   double seconds = 0;
 };
 
-/// What paper_study() tells as it goes, and the hooks of a checkpoint; every member may be empty.
+/// What paper_study() tells as it goes, and the hooks of a checkpoint; every member may be empty. The fit hooks are
+/// called for each run of experiment 1, named by its folder ("fit", then each PaperFitBeside::folder); the snake
+/// hooks for each seed of experiment 2, named by its folder (kSnakeFolder, then kSnakeRandomSearchFolder).
 struct PaperCallbacks {
   std::function<void(const std::string&)> progress;  ///< a status line that the next one replaces
   std::function<void(const std::string&)> line;      ///< a line to keep
-  /// Before experiment 1: may set spec.resume and spec.save_every, and callbacks.checkpoint.
-  std::function<void(FitSpec&, FitCallbacks&)> before_fit;
-  std::function<void(const FitResult&)> after_fit;
+  /// Before a run of experiment 1: may set spec.resume and spec.save_every, and callbacks.checkpoint.
+  std::function<void(const std::string& folder, FitSpec&, FitCallbacks&)> before_fit;
+  std::function<void(const std::string& folder, const FitResult&)> after_fit;
   /// Before the sensitivity table: may set spec.resume and callbacks.checkpoint.
   std::function<void(SensitivitySpec&, SensitivityCallbacks&)> before_sensitivity;
   /// Before a seed's training: the snake.json of this seed kept from before an interruption, taken instead of
   /// training (nullopt: train); may set spec.resume and the save hooks of callbacks.
-  std::function<std::optional<nlohmann::json>(SnakeStudySpec&, SnakeStudyCallbacks&)> before_snake;
-  std::function<void(const SnakeStudyResult&)> after_snake;
+  std::function<std::optional<nlohmann::json>(const std::string& folder, SnakeStudySpec&, SnakeStudyCallbacks&)>
+      before_snake;
+  std::function<void(const std::string& folder, const SnakeStudyResult&)> after_snake;
   /// With units, instead of before_snake: the snake.json of this seed kept from before an interruption (nullopt:
   /// train).
-  std::function<std::optional<nlohmann::json>(const SnakeStudySpec&)> kept_snake;
+  std::function<std::optional<nlohmann::json>(const std::string& folder, const SnakeStudySpec&)> kept_snake;
 };
 
 /// One snake seed: its training (nullopt when taken from PaperCallbacks::before_snake) and its snake.json.
@@ -121,7 +130,8 @@ void check_paper_spec(const PaperSpec& spec);
 /// seed (and random search's) is a unit a rank runs whole; callbacks.before_snake is then not called (no seed is
 /// checkpointed part-way, kept_snake instead); the same bits for any number of ranks.
 PaperResult paper_study(const PaperSpec& spec, const PaperCallbacks& callbacks = {}, UnitExecutor* units = nullptr);
-/// Creates dir and writes dir/fit/, dir/snake/seed-N/ (the runs trained here), dir/snake/summary.*, paper.json (with
+/// Creates dir and writes dir/fit/ (and a folder per run beside it), dir/snake/seed-N/ and
+/// dir/snake-random-search/seed-N/ (the runs trained here), their summary.* and rewards figure, paper.json (with
 /// "build"), sensitivity.json and report.md.
 void write_paper_files(const std::string& dir, const PaperResult& result, const std::string& command_line = "");
 

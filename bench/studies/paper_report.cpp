@@ -253,8 +253,9 @@ void how_it_was_made(Report& r, const nlohmann::json& paper) {
        << ", experiment 2 " << fixed_number(number_of(seconds.at("snake"), "snake"), 1) << " s) on "
        << settings.at("threads") << " threads\n"
        << "- Files: `paper.json` (everything below, as numbers), `fit/` (fit.json, fit.csv, summary.txt, figures), "
-          "`snake/summary.json`, `snake/summary.csv`, `snake/seed-N/` (snake.json, controller.json, figures), "
-          "`sensitivity.json` (the sensitivity table)\n\n";
+          "and as `fit/` each run beside it (`fit-strict/`, `fit-random-search/`), `snake/summary.json`, "
+          "`snake/summary.csv`, `snake/seed-N/` (snake.json, controller.json, figures), and as `snake/` random "
+          "search's (`snake-random-search/`), `sensitivity.json` (the sensitivity table)\n\n";
 }
 
 void settings_and_seeds(Report& r, const nlohmann::json& paper) {
@@ -658,6 +659,8 @@ std::vector<std::string> random_search_table(Report& r, const nlohmann::json& pa
     lines.push_back(function + " " + scenario + ": " + verdict + " (p " + c.p + ")");
   }
   r.md << "\n";
+  r.figure(random->at("folder").get<std::string>() + "/fig5_epochs.png",
+           "Fig. 5 with random search: epochs to the threshold, scratch vs pretrained");
   return lines;
 }
 
@@ -708,6 +711,14 @@ std::string snake_random_search(Report& r, const nlohmann::json& paper) {
          << " | " << a.size() << " + " << b.size() << " | " << verdict << " |\n";
   }
   r.md << "\n";
+  const nlohmann::json& folders = paper.at("snake_random_search").value("runs", nlohmann::json::array());
+  const std::string folder = paper.at("snake_random_search").at("folder").get<std::string>();
+  r.figure(folder + "/rewards.png", "random search: reward of each style, one point per seed");
+  if (!folders.empty())
+    r.figure(folders[0].get<std::string>() + "/fig8_trajectories.png",
+             "Fig. 8 with random search: head trajectories of the three styles, first seed");
+  r.md << "Per seed: `" << folder << "/summary.csv`, and each seed's files and figures in `" << folder
+       << "/seed-N/`.\n\n";
   return optimizer + " learns beyond random search for " + join(better, "none") +
          "; random search does as well or better (the task is easy at this budget) for " + join(easy, "none") +
          "; higher median but not significant for " + join(undecided, "none");

@@ -304,12 +304,14 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
   expect_same_result_files(a, b, 25);
-  // Resume on 2 ranks after losing seed 4's files: seed 3 and the fit trials are taken, seed 4 trains again.
+  // Resume on 2 ranks after losing seed 4's files: seed 3, the fit trials and random search's seeds are taken, seed 4
+  // trains again (the only unit).
   fs::remove_all(b / "snake" / "seed-4");
   const Outcome r = run(compctl_under_mpi(2, "paper --resume " + ck.string() + " --evaluator mpi"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("snake seed 3 done before"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("snake seed 4 done (1/3)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("snake seed 4 done (1/1)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("snake-random-search seed 4 done before"), std::string::npos) << r.output;
   expect_same_result_files(a, b, 25);
   fs::remove_all(ck);
   fs::remove_all(a);

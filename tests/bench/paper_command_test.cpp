@@ -10,10 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_test_support.hpp"
 
@@ -101,6 +103,34 @@ TEST_F(PaperCommand, WritesOneFolderWithBothExperiments) {
   EXPECT_EQ(snake["settings"]["seed"], 4);
   EXPECT_EQ(snake["experiment"]["learner"]["max_evaluations"], 18);
   EXPECT_EQ(snake["experiment"]["learner"]["optimizer"], "cma-es");
+}
+
+// Every folder paper.json names is written: the runs of experiment 1 beside the main one, and random search's
+// snake seeds with their summary, as the paper's optimiser's.
+TEST_F(PaperCommand, EveryFolderPaperJsonNamesExists) {
+  const nlohmann::json paper = read_json(*a_ / "paper.json");
+  std::vector<std::string> folders = {paper["fit"]["folder"], paper["snake"]["folder"]};
+  for (const auto& b : paper["fit_beside"]) folders.push_back(b["folder"]);
+  ASSERT_TRUE(paper.contains("snake_random_search"));
+  const nlohmann::json& random = paper["snake_random_search"];
+  folders.push_back(random["folder"]);
+  for (const auto* runs : {&paper["snake"]["runs"], &random["runs"]})
+    for (const auto& f : *runs) folders.push_back(f);
+  EXPECT_EQ(folders.size(), 2u + 2u + 1u + 2u + 2u) << "fit, snake, fit-strict, fit-random-search, 2 + 2 seeds";
+  for (const auto& folder : folders) EXPECT_TRUE(fs::is_directory(*a_ / folder)) << folder;
+  EXPECT_EQ(random["folder"], "snake-random-search");
+  EXPECT_EQ(random["runs"], nlohmann::json({"snake-random-search/seed-3", "snake-random-search/seed-4"}));
+  // The same files as the paper's optimiser's seeds, and the summary the report's table is computed from.
+  EXPECT_EQ(read_json(*a_ / "snake-random-search/summary.json"), random["summary"]);
+  for (const char* file : {"snake-random-search/summary.csv", "snake-random-search/seed-3/controller.json",
+                           "snake-random-search/seed-4/summary.txt"})
+    EXPECT_TRUE(fs::is_regular_file(*a_ / file)) << file;
+  const nlohmann::json seed4 = read_json(*a_ / "snake-random-search/seed-4/snake.json");
+  EXPECT_EQ(seed4["settings"]["seed"], 4);
+  EXPECT_EQ(seed4["experiment"]["learner"]["optimizer"], "random-search");
+  EXPECT_EQ(seed4["experiment"]["learner"]["max_evaluations"], 18);
+  for (const char* folder : {"fit-strict", "fit-random-search"})
+    EXPECT_TRUE(fs::is_regular_file(*a_ / folder / "fit.json")) << folder;
 }
 
 TEST_F(PaperCommand, ReportNamesEverySettingAndTheSeed) {
@@ -194,8 +224,9 @@ TEST_F(PaperCommand, PaperJsonHoldsTheNumbersOfBothExperiments) {
 }
 
 TEST_F(PaperCommand, SameSeedGivesTheSameResults) {
-  for (const char* file : {"paper.json", "fit/fit.json", "snake/summary.json", "snake/seed-3/snake.json",
-                           "snake/seed-4/snake.json", "snake/seed-4/controller.json"})
+  for (const char* file :
+       {"paper.json", "fit/fit.json", "snake/summary.json", "snake/seed-3/snake.json", "snake/seed-4/snake.json",
+        "snake/seed-4/controller.json", "snake-random-search/summary.json", "snake-random-search/seed-4/snake.json"})
     EXPECT_EQ(stripped(*a_ / file), stripped(*b_ / file)) << file;
   EXPECT_EQ(read_text(*a_ / "fit/fit.csv"), read_text(*b_ / "fit/fit.csv"));
   EXPECT_EQ(read_text(*a_ / "snake/summary.csv"), read_text(*b_ / "snake/summary.csv"));
@@ -225,6 +256,26 @@ TEST(PaperCommandInput, BadValueExits2NamingItAndLeavesTheFolderAlone) {
   fs::remove_all(dir);
 }
 
+// The files of a paper run that a resume must give again, apart from timings and folders.
+const std::vector<std::string> kResultJson = {"paper.json",
+                                              "sensitivity.json",
+                                              "fit/fit.json",
+                                              "fit-strict/fit.json",
+                                              "fit-random-search/fit.json",
+                                              "snake/summary.json",
+                                              "snake/seed-7/snake.json",
+                                              "snake/seed-8/snake.json",
+                                              "snake-random-search/summary.json",
+                                              "snake-random-search/seed-7/snake.json",
+                                              "snake-random-search/seed-8/snake.json",
+                                              "snake-random-search/seed-8/controller.json"};
+const std::vector<std::string> kResultText = {"fit/fit.csv",
+                                              "fit-strict/fit.csv",
+                                              "fit-random-search/fit.csv",
+                                              "snake/summary.csv",
+                                              "snake-random-search/summary.csv",
+                                              "snake-random-search/seed-7/summary.txt"};
+
 TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed) {
   const fs::path ck = fresh_dir("ck"), out = fresh_dir("ck_out");
   const std::string tiny =
@@ -234,7 +285,15 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_TRUE(fs::is_regular_file(ck / "checkpoint.json"));
   EXPECT_TRUE(fs::is_regular_file(ck / "fit" / "checkpoint.json"));
+  // Each run beside the main one has its checkpoint, as the main one.
+  EXPECT_TRUE(fs::is_regular_file(ck / "fit-strict" / "checkpoint.json"));
+  EXPECT_TRUE(fs::is_regular_file(ck / "fit-random-search" / "checkpoint.json"));
+  EXPECT_TRUE(fs::is_regular_file(ck / "snake-random-search-seed-8" / "checkpoint.json"));
   const nlohmann::json before = stripped(out / "paper.json");
+  std::map<std::string, nlohmann::json> json_before;
+  std::map<std::string, std::string> text_before;
+  for (const auto& file : kResultJson) json_before[file] = stripped(out / file);
+  for (const auto& file : kResultText) text_before[file] = read_text(out / file);
   // A checkpoint folder is never started over.
   const Outcome again = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
@@ -248,13 +307,31 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   for (const auto& unit : units) EXPECT_FALSE(unit.is_null());
   for (std::size_t k = 6; k < units.size(); ++k) units[k] = nullptr;
   std::ofstream(ck / "checkpoint.json", std::ios::binary) << compctl::Checkpoint::seal(checkpoint);
-  // Seed 8's results gone: the resume runs it again, reads seed 7 back, and ends with the same numbers.
+  // Seed 8's results gone: the resume runs it again, reads seed 7 back, and ends with the same numbers. Beside the
+  // main runs: the strict run of experiment 1 finished before the interruption and is read back; random search's
+  // was interrupted before it began (no checkpoint) and runs again; of random search's snake seeds, 7 lost its
+  // results and runs again, 8 is read back.
   fs::remove(out / "snake" / "seed-8" / "snake.json");
+  fs::remove_all(ck / "fit-random-search");
+  fs::remove(out / "snake-random-search" / "seed-7" / "snake.json");
   const Outcome resumed = compctl("paper --resume " + ck.string(), kNoGnuplot);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("sensitivity table, 6 of 24 trials done before"), std::string::npos) << resumed.output;
+  const auto said = [&](const std::string& text) { return resumed.output.find(text) != std::string::npos; };
+  EXPECT_TRUE(said("paper: fit, 2 of 2 trials done before, read from " + (ck / "fit/checkpoint.json").string()))
+      << resumed.output;
+  EXPECT_TRUE(said("paper: fit-strict, 2 of 2 trials done before")) << resumed.output;
+  EXPECT_FALSE(said("paper: fit-random-search, ")) << "its checkpoint was removed: " << resumed.output;
+  EXPECT_TRUE(said("paper: snake seed 7 done before")) << resumed.output;
+  EXPECT_TRUE(said("paper: experiment 2 (snake), seed 8 (2/2)")) << resumed.output;
+  EXPECT_FALSE(said("paper: experiment 2 (snake), seed 7")) << resumed.output;
+  EXPECT_TRUE(said("paper: snake-random-search seed 8 done before")) << resumed.output;
+  EXPECT_TRUE(said("paper: experiment 2 with random search, seed 7 (1/2)")) << resumed.output;
+  EXPECT_FALSE(said("paper: experiment 2 with random search, seed 8")) << resumed.output;
   EXPECT_EQ(stripped(out / "paper.json"), before);
   EXPECT_EQ(stripped(out / "sensitivity.json"), sensitivity_before);
+  for (const auto& file : kResultJson) EXPECT_EQ(stripped(out / file), json_before[file]) << file;
+  for (const auto& file : kResultText) EXPECT_EQ(read_text(out / file), text_before[file]) << file;
   // Named, not a temporary: a range-for over a member of a temporary reads freed memory (ASan found it).
   const nlohmann::json resumed_checkpoint = read_json(ck / "checkpoint.json");
   for (const auto& unit : resumed_checkpoint.at("state").at("sensitivity").at("units")) EXPECT_FALSE(unit.is_null());
@@ -266,6 +343,17 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   const Outcome more = compctl("paper --quiet --resume " + ck.string() + " --sensitivity-trials 3");
   EXPECT_EQ(more.exit_code, 2) << more.output;
   EXPECT_NE(more.output.find("--sensitivity-trials"), std::string::npos) << more.output;
+  // A checkpoint of an older compctl, made before the sensitivity table: refused before any work, naming the file,
+  // the setting it lacks, and what to do.
+  nlohmann::json old = read_json(ck / "checkpoint.json");
+  for (const char* key : {"sensitivity_epochs", "sensitivity_trials"}) old.at("identity").erase(key);
+  old.at("state").erase("sensitivity");
+  std::ofstream(ck / "checkpoint.json", std::ios::binary) << compctl::Checkpoint::seal(old);
+  const Outcome older = compctl("paper --resume " + ck.string());
+  EXPECT_EQ(older.exit_code, 2) << older.output;
+  for (const std::string& expected : {(ck / "checkpoint.json").string(), std::string("older compctl"),
+                                      std::string("'sensitivity_epochs'"), std::string("another folder")})
+    EXPECT_NE(older.output.find(expected), std::string::npos) << expected << ": " << older.output;
   fs::remove_all(ck);
   fs::remove_all(out);
 }

@@ -51,19 +51,47 @@ class PaperStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     lines_ = new std::vector<std::string>;
+    hooks_ = new std::vector<std::string>;
     PaperCallbacks callbacks;
     callbacks.line = [](const std::string& text) { lines_->push_back(text); };
+    // The checkpoint's hooks, as called: "before_fit fit", "after_snake snake-random-search 5", ...
+    callbacks.before_fit = [](const std::string& folder, FitSpec&, FitCallbacks&) {
+      hooks_->push_back("before_fit " + folder);
+    };
+    callbacks.after_fit = [](const std::string& folder, const FitResult&) { hooks_->push_back("after_fit " + folder); };
+    callbacks.before_snake = [](const std::string& folder, SnakeStudySpec& s, SnakeStudyCallbacks&) {
+      hooks_->push_back("before_snake " + folder + " " + std::to_string(s.seed));
+      return std::optional<nlohmann::json>();
+    };
+    callbacks.after_snake = [](const std::string& folder, const SnakeStudyResult& r) {
+      hooks_->push_back("after_snake " + folder + " " + std::to_string(r.seed));
+    };
     result_ = new PaperResult(paper_study(tiny_spec(1), callbacks));
   }
   static void TearDownTestSuite() {
     delete result_;
     delete lines_;
+    delete hooks_;
   }
   static PaperResult* result_;
   static std::vector<std::string>* lines_;
+  static std::vector<std::string>* hooks_;
 };
 PaperResult* PaperStudy::result_ = nullptr;
 std::vector<std::string>* PaperStudy::lines_ = nullptr;
+std::vector<std::string>* PaperStudy::hooks_ = nullptr;
+
+// Every run beside the main ones goes through the checkpoint's hooks as they do, named by its folder, so that a
+// resume takes it from the checkpoint instead of running it again.
+TEST_F(PaperStudy, CallsTheCheckpointHooksForTheRunsBesideToo) {
+  EXPECT_EQ(*hooks_,
+            (std::vector<std::string>{"before_fit fit", "after_fit fit", "before_fit fit-random-search",
+                                      "after_fit fit-random-search", "before_snake snake 4", "after_snake snake 4",
+                                      "before_snake snake 5", "after_snake snake 5",
+                                      "before_snake snake-random-search 4", "after_snake snake-random-search 4",
+                                      "before_snake snake-random-search 5", "after_snake snake-random-search 5"}));
+  EXPECT_EQ(result_->snake_random[0].result->out, (fs::path("snake-random-search") / "seed-4").string());
+}
 
 TEST_F(PaperStudy, SameBitsForOneAndTwoThreads) {
   const PaperResult two = paper_study(tiny_spec(2));
@@ -87,13 +115,15 @@ nlohmann::json without_seconds(nlohmann::json j) {
 
 TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
   ThreadUnitExecutor units(run_study_unit, 2);
-  std::vector<std::uint64_t> asked, trained;
+  std::vector<std::string> asked, trained;  // "folder seed"
   PaperCallbacks callbacks;
-  callbacks.kept_snake = [&](const SnakeStudySpec& s) {
-    asked.push_back(s.seed);
+  callbacks.kept_snake = [&](const std::string& folder, const SnakeStudySpec& s) {
+    asked.push_back(folder + " " + std::to_string(s.seed));
     return std::optional<nlohmann::json>();
   };
-  callbacks.after_snake = [&](const SnakeStudyResult& r) { trained.push_back(r.seed); };
+  callbacks.after_snake = [&](const std::string& folder, const SnakeStudyResult& r) {
+    trained.push_back(folder + " " + std::to_string(r.seed));
+  };
   const PaperResult as_units = paper_study(tiny_spec(1), callbacks, &units);
   EXPECT_EQ(results_of(as_units), results_of(*result_));
   ASSERT_EQ(as_units.snake.size(), 2u);
@@ -105,18 +135,23 @@ TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
     EXPECT_EQ(as_units.snake[i].result->controller_json(), result_->snake[i].result->controller_json());
     EXPECT_GT(as_units.snake[i].result->seconds, 0.0);  // the training's, where it ran
   }
-  EXPECT_EQ(asked, (std::vector<std::uint64_t>{4, 5}));
+  const std::vector<std::string> every = {"snake 4", "snake 5", "snake-random-search 4", "snake-random-search 5"};
+  EXPECT_EQ(asked, every);
   std::sort(trained.begin(), trained.end());
-  EXPECT_EQ(trained, (std::vector<std::uint64_t>{4, 5}));  // random search's seeds are not the paper's checkpoint
+  EXPECT_EQ(trained, every);
 
-  // A seed kept from before an interruption is taken, not trained again.
+  // A seed kept from before an interruption is taken, not trained again: the paper's optimiser's and random search's.
   trained.clear();
-  callbacks.kept_snake = [&](const SnakeStudySpec& s) {
-    return s.seed == 5 ? std::optional<nlohmann::json>(result_->snake[1].json) : std::nullopt;
+  callbacks.kept_snake = [&](const std::string& folder, const SnakeStudySpec& s) {
+    if (s.seed != 5) return std::optional<nlohmann::json>();
+    return std::optional<nlohmann::json>(folder == kSnakeFolder ? result_->snake[1].json
+                                                                : result_->snake_random[1].json);
   };
   const PaperResult resumed = paper_study(tiny_spec(2), callbacks, &units);
-  EXPECT_EQ(trained, (std::vector<std::uint64_t>{4}));
+  std::sort(trained.begin(), trained.end());
+  EXPECT_EQ(trained, (std::vector<std::string>{"snake 4", "snake-random-search 4"}));
   EXPECT_FALSE(resumed.snake[1].result.has_value());
+  EXPECT_FALSE(resumed.snake_random[1].result.has_value());
   EXPECT_EQ(results_of(resumed), results_of(*result_));
 }
 
@@ -240,7 +275,7 @@ TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
   bool worked = false;
   PaperCallbacks callbacks;
   callbacks.line = [&](const std::string&) { worked = true; };
-  callbacks.before_fit = [&](FitSpec&, FitCallbacks&) { worked = true; };
+  callbacks.before_fit = [&](const std::string&, FitSpec&, FitCallbacks&) { worked = true; };
   try {
     paper_study(spec, callbacks);
     ADD_FAILURE() << "no error";

@@ -208,6 +208,25 @@ TEST(Checkpoint, MismatchedIdentityNamesTheFirstDifferingSetting) {
   fs::remove_all(dir);
 }
 
+// A setting the checkpoint does not record at all: it comes from an older compctl, and the message says so, with
+// the file and the setting, rather than "differs from null".
+TEST(Checkpoint, SettingMissingFromTheCheckpointSaysItIsFromAnOlderCompctl) {
+  const fs::path dir = fresh_dir("older");
+  write_once(dir, "optimize", {{"generation", 1}});
+  const Checkpoint r = Checkpoint::open(dir.string(), "optimize");
+  nlohmann::json newer = kIdentity;
+  newer["new_setting"] = 7;
+  const std::string message = error_of([&] { r.check_identity(newer); });
+  for (const std::string& expected : {(dir / "checkpoint.json").string(), std::string("older compctl"),
+                                      std::string("'new_setting'"), std::string("another folder")})
+    EXPECT_NE(message.find(expected), std::string::npos) << expected << ": " << message;
+  // A setting the checkpoint has and this version does not is a plain difference.
+  nlohmann::json fewer = kIdentity;
+  fewer.erase("task");
+  EXPECT_EQ(error_of([&] { r.check_identity(fewer); }).find("older compctl"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Checkpoint, RestoreTurnsMalformedStateIntoAConfigErrorNamingTheFile) {
   const fs::path dir = fresh_dir("restore");
   write_once(dir, "optimize", {{"generation", "one"}});
@@ -253,12 +272,21 @@ TEST(FirstDifference, WalksObjectsInKeyOrderAndArraysInIndexOrder) {
   ASSERT_TRUE(d);
   EXPECT_EQ(d->path, "a");
   EXPECT_TRUE(d->b.is_null());
+  EXPECT_TRUE(d->missing_b);
+  EXPECT_FALSE(d->missing_a);
   b = a;
   b["b"]["c"].push_back(4);
   d = first_difference(a, b);
   ASSERT_TRUE(d);
   EXPECT_EQ(d->path, "b.c[3]");
   EXPECT_EQ(d->b, 4);
+  EXPECT_TRUE(d->missing_a);
+  EXPECT_FALSE(d->missing_b);
+  b = a;
+  b["b"]["c"] = nullptr;
+  d = first_difference(a, b);
+  ASSERT_TRUE(d);
+  EXPECT_FALSE(d->missing_a || d->missing_b) << "null is a value";
 }
 
 // The run loop's state callback sees the record a resume needs: stopping there and going on from it gives the
