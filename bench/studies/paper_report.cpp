@@ -732,12 +732,17 @@ void pretraining_verdict(Report& r, const nlohmann::json& paper) {
       r.md << "- Pre-training (" << reading << "): not compared (this run lacks one of the two scenarios).\n";
       continue;
     }
-    std::size_t holds = 0;
-    for (const auto& t : tests) holds += t.verdict == "holds" ? 1 : 0;
+    std::size_t holds = 0, undecided = 0;
+    for (const auto& t : tests) {
+      holds += t.verdict == "holds" ? 1 : 0;
+      undecided += t.verdict == "cannot be decided at this n" ? 1 : 0;
+    }
+    // None holding is "does not hold" only when a target's own verdict says so; all undecided is said as such.
     r.md << "- Pre-training speeds up every target (the paper), reading " << reading << ": "
-         << (holds == tests.size() ? "**holds**"
-             : holds == 0          ? "**not shown**"
-                                   : "**partly**")
+         << (holds == tests.size()       ? "**holds**"
+             : undecided == tests.size() ? "**cannot be decided at this n**"
+             : holds == 0                ? "**does not hold**"
+                                         : "**partly**")
          << ". ";
     for (std::size_t i = 0; i < tests.size(); ++i) {
       const PretrainingTest& t = tests[i];

@@ -13,6 +13,7 @@
 #include <compctl/tasks/fitting_reading.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -266,6 +267,33 @@ TEST_F(PaperStudy, ReportGivesSmallRatiosInSignificantDigits) {
   EXPECT_NE(line.find("| 0.0015 [0.0015, 0.0015] |"), std::string::npos) << line;
   EXPECT_EQ(report.find("0.00 ["), std::string::npos);
   EXPECT_EQ(report.find("| 0.00 |"), std::string::npos);
+}
+
+// The per-reading verdict on "pre-training speeds up every target" from its targets' verdicts: every target
+// undecided is "cannot be decided at this n", none reached in either scenario "does not hold", all faster "holds".
+TEST_F(PaperStudy, ReportsTheClaimPerReadingFromItsTargetsVerdicts) {
+  const auto verdict_with = [&](const std::function<void(nlohmann::json & row, bool scratch)>& set) {
+    nlohmann::json paper = result_->to_json(build_info(), "compctl paper --tiny");
+    for (auto& row : paper.at("fit").at("table"))
+      if (row.at("function").get<std::string>().front() == 'T') set(row, row.at("scenario") == "scratch");
+    const std::string report = paper_report_markdown(paper, fs::temp_directory_path().string());
+    // "- Pre-training speeds up every target (the paper), reading strict: **VERDICT**. ..." -> VERDICT
+    const std::string head = "reading strict: **";
+    const std::size_t at = report.find(head);
+    if (at == std::string::npos) return report;
+    const std::size_t from = at + head.size();
+    return report.substr(from, report.find("**", from) - from);
+  };
+  const auto trials = [](nlohmann::json& row, const std::vector<double>& epochs, bool reached) {
+    row["epochs_all"] = epochs;
+    row["reached_all"] = std::vector<bool>(epochs.size(), reached);
+  };
+  EXPECT_EQ(verdict_with([&](nlohmann::json& row, bool) { trials(row, {5}, true); }), "cannot be decided at this n");
+  EXPECT_EQ(verdict_with([&](nlohmann::json& row, bool) { trials(row, {200}, false); }), "does not hold");
+  EXPECT_EQ(verdict_with([&](nlohmann::json& row, bool scratch) {
+              trials(row, scratch ? std::vector<double>(8, 150) : std::vector<double>(8, 3), true);
+            }),
+            "holds");
 }
 
 TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
