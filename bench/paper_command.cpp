@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "commands.hpp"
 #include "flags.hpp"
@@ -88,10 +89,15 @@ struct PaperCommand {
       for (const auto& run : result.snake)
         if (run.result)
           std::printf("snake seed %llu:\n%s", static_cast<unsigned long long>(run.seed), run.result->table().c_str());
+      std::string folders = "fit/";
+      for (const auto& beside : result.fit_beside) folders += ", " + beside.folder + "/";
+      folders += std::string(", ") + kSnakeFolder + "/";
+      if (!result.snake_random.empty()) folders += std::string(", ") + kSnakeRandomSearchFolder + "/";
       std::printf(
           "paper: %.1f s in all (experiment 1 %.1f s, experiment 2 %.1f s)\nwritten %s/report.md, paper.json, "
-          "fit/ and snake/\n",
-          result.fit_seconds + result.snake_seconds, result.fit_seconds, result.snake_seconds, spec.out.c_str());
+          "sensitivity.json, %s\n",
+          result.fit_seconds + result.snake_seconds, result.fit_seconds, result.snake_seconds, spec.out.c_str(),
+          folders.c_str());
       if (session.active()) std::printf("checkpoint %s\n", session.describe().c_str());
     });
   }
