@@ -8,7 +8,11 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <limits>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -128,36 +132,75 @@ inline float exp_approx(float x) {
 // a holds pre-activations; replaced in place by h ~ Bernoulli(sigmoid(a)), tested as u * (1 + exp(-a)) < 1
 // (no division). exp runs in single precision, chunk by chunk: a relative error of 2e-7 on a probability is
 // invisible to sampling. Clamping is harmless: exp(-a) = e^88 gives h = 0 but for u < 6e-39 (u = 0: once
-// in 2^32), e^-87 gives h = 1.
-void bernoulli_from_preactivation(Eigen::MatrixXd& a, Rng& rng) {
-  constexpr Eigen::Index kChunk = 256;
-  double* p = a.data();
-  const Eigen::Index n = a.size();
-  std::array<std::uint64_t, kChunk / 2> words;
-  alignas(64) float e[kChunk];
-  for (Eigen::Index start = 0; start < n; start += kChunk) {
-    const Eigen::Index m = std::min(kChunk, n - start);
-    double* out = p + start;
-    // Clamped in a scalar loop of its own (its branches are predictable: pre-activations rarely leave the
-    // range); inside exp_approx a clamp would stop its loop vectorising.
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const double x = -out[k];
-      e[k] = static_cast<float>(x < -87.0 ? -87.0 : (x > 88.0 ? 88.0 : x));
+// in 2^32), e^-87 gives h = 1. Element k of a chunk takes the high half of word k / 2 when k is even, the
+// low half when odd.
+inline double bernoulli_draw(double a, std::uint64_t word, bool high) {
+  const double x = -a;
+  const float e = exp_approx(static_cast<float>(x < -87.0 ? -87.0 : (x > 88.0 ? 88.0 : x)));
+  const double u = static_cast<double>(high ? word >> 32 : word & 0xFFFFFFFFULL) * k2m32;
+  return indicator(u * (1.0 + static_cast<double>(e)) < 1.0);
+}
+
+#if defined(__SSE2__)
+// exp_approx on four floats: the same operations in the same order, so the same bits.
+inline __m128 exp_approx4(__m128 x) {
+  const __m128 shift = _mm_set1_ps(12582912.0f);
+  const __m128 t = _mm_add_ps(_mm_mul_ps(x, _mm_set1_ps(1.44269504088896341f)), shift);
+  const __m128 k = _mm_sub_ps(t, shift);
+  const __m128 r =
+      _mm_sub_ps(_mm_sub_ps(x, _mm_mul_ps(k, _mm_set1_ps(0.693359375f))), _mm_mul_ps(k, _mm_set1_ps(-2.12194440e-4f)));
+  __m128 p = _mm_set1_ps(1.9875691500e-4f);
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.3981999507e-3f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(8.3334519073e-3f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(4.1665795894e-2f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.6666665459e-1f));
+  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(5.0000001201e-1f));
+  p = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p, _mm_mul_ps(r, r)), r), _mm_set1_ps(1.0f));
+  const __m128i bits = _mm_slli_epi32(
+      _mm_add_epi32(_mm_sub_epi32(_mm_castps_si128(t), _mm_castps_si128(shift)), _mm_set1_epi32(127)), 23);
+  return _mm_mul_ps(p, _mm_castsi128_ps(bits));
+}
+
+// -a clamped into [-87, 88] for two doubles: max(-87, x) and min(88, x) return x when it is NaN, as the
+// scalar conditionals do.
+inline __m128d negated_clamped2(const double* a) {
+  const __m128d x = _mm_xor_pd(_mm_loadu_pd(a), _mm_set1_pd(-0.0));
+  return _mm_min_pd(_mm_set1_pd(88.0), _mm_max_pd(_mm_set1_pd(-87.0), x));
+}
+
+// Two 32-bit values held in 64-bit lanes, as doubles times 2^-32 (exact: 2^52 + x is a double for x < 2^52).
+inline __m128d u32_times_2m32(__m128i halves) {
+  const __m128d d = _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(halves, _mm_set1_epi64x(0x4330000000000000LL))),
+                               _mm_set1_pd(0x1.0p52));
+  return _mm_mul_pd(d, _mm_set1_pd(k2m32));
+}
+#endif
+
+void bernoulli_from_preactivation(double* a, std::size_t n, Rng& rng) {
+  constexpr std::size_t kChunk = 256;
+  alignas(16) std::array<std::uint64_t, kChunk / 2> words;
+  for (std::size_t start = 0; start < n; start += kChunk) {
+    const std::size_t m = std::min(kChunk, n - start);
+    double* out = a + start;
+    rng.fill(words.data(), (m + 1) / 2);
+    std::size_t k = 0;
+#if defined(__SSE2__)
+    // Four draws at a time (two words), every operation that of bernoulli_draw: the same bits, about a third
+    // of the instructions.
+    const __m128d one = _mm_set1_pd(1.0);
+    for (; k + 4 <= m; k += 4) {
+      const __m128 e = exp_approx4(
+          _mm_movelh_ps(_mm_cvtpd_ps(negated_clamped2(out + k)), _mm_cvtpd_ps(negated_clamped2(out + k + 2))));
+      const __m128d q01 = _mm_add_pd(one, _mm_cvtps_pd(e)), q23 = _mm_add_pd(one, _mm_cvtps_pd(_mm_movehl_ps(e, e)));
+      const __m128i w = _mm_load_si128(reinterpret_cast<const __m128i*>(words.data() + k / 2));
+      const __m128i high = _mm_srli_epi64(w, 32), low = _mm_and_si128(w, _mm_set1_epi64x(0xFFFFFFFFLL));
+      const __m128d u01 = u32_times_2m32(_mm_unpacklo_epi64(high, low));
+      const __m128d u23 = u32_times_2m32(_mm_unpackhi_epi64(high, low));
+      _mm_storeu_pd(out + k, _mm_and_pd(_mm_cmplt_pd(_mm_mul_pd(u01, q01), one), one));
+      _mm_storeu_pd(out + k + 2, _mm_and_pd(_mm_cmplt_pd(_mm_mul_pd(u23, q23), one), one));
     }
-    for (Eigen::Index k = 0; k < m; ++k) e[k] = exp_approx(e[k]);
-    rng.fill(words.data(), static_cast<std::size_t>((m + 1) / 2));
-    Eigen::Index k = 0;
-    for (; k + 1 < m; k += 2) {
-      const std::uint64_t word = words[static_cast<std::size_t>(k / 2)];
-      const double u0 = static_cast<double>(word >> 32) * k2m32;
-      const double u1 = static_cast<double>(word & 0xFFFFFFFFULL) * k2m32;
-      out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
-      out[k + 1] = indicator(u1 * (1.0 + static_cast<double>(e[k + 1])) < 1.0);
-    }
-    if (k < m) {
-      const double u0 = static_cast<double>(words[static_cast<std::size_t>(k / 2)] >> 32) * k2m32;
-      out[k] = indicator(u0 * (1.0 + static_cast<double>(e[k])) < 1.0);
-    }
+#endif
+    for (; k < m; ++k) out[k] = bernoulli_draw(out[k], words[k / 2], k % 2 == 0);
   }
 }
 
@@ -179,6 +222,134 @@ void bernoulli_from_probabilities(const Eigen::MatrixXd& prob, Rng& rng, Eigen::
   }
 }
 
+// ---- the float RBM's samplers: SSE2 throughout, four lanes of 32 bits ----
+//
+// Uniforms are 23-bit (u = (x + 0.5) 2^-23, exact in float, never 0 or 1). Each kernel works on whole
+// vectors; a tail is computed in a padded buffer by the same kernel, so every element has the one formula.
+
+#if defined(__SSE2__)
+// Four uniforms in (0, 1) from the top 23 bits of four 32-bit lanes.
+inline __m128 open_uniform4(__m128i lanes) {
+  return _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_srli_epi32(lanes, 9)), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-23f));
+}
+
+// Natural log of four positive normal floats: Cephes' logf (relative error about 1e-7), as in sse_mathfun.
+inline __m128 log4(__m128 x) {
+  const __m128i bits = _mm_castps_si128(x);
+  __m128 e = _mm_add_ps(_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127))), _mm_set1_ps(1.0f));
+  // The mantissa in [0.5, 1), then moved to [sqrt(1/2) - 1, sqrt(2) - 1) with e adjusted.
+  x = _mm_or_ps(_mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x007FFFFF))), _mm_set1_ps(0.5f));
+  const __m128 small = _mm_cmplt_ps(x, _mm_set1_ps(0.707106781186547524f));
+  const __m128 tmp = _mm_and_ps(x, small);
+  x = _mm_add_ps(_mm_sub_ps(x, _mm_set1_ps(1.0f)), tmp);
+  e = _mm_sub_ps(e, _mm_and_ps(_mm_set1_ps(1.0f), small));
+  const __m128 z = _mm_mul_ps(x, x);
+  __m128 y = _mm_set1_ps(7.0376836292e-2f);
+  for (const float c : {-1.1514610310e-1f, 1.1676998740e-1f, -1.2420140846e-1f, 1.4249322787e-1f, -1.6668057665e-1f,
+                        2.0000714765e-1f, -2.4999993993e-1f, 3.3333331174e-1f})
+    y = _mm_add_ps(_mm_mul_ps(y, x), _mm_set1_ps(c));
+  y = _mm_mul_ps(_mm_mul_ps(y, x), z);
+  y = _mm_add_ps(y, _mm_mul_ps(e, _mm_set1_ps(-2.12194440e-4f)));
+  y = _mm_sub_ps(y, _mm_mul_ps(z, _mm_set1_ps(0.5f)));
+  return _mm_add_ps(_mm_add_ps(x, y), _mm_mul_ps(e, _mm_set1_ps(0.693359375f)));
+}
+
+// Eight standard normals from four words: Box-Muller, radius sqrt(-2 log u1) from each word's high half,
+// angle pi (u2 - 1/2) in (-pi/2, pi/2) from its low half, turned by pi (both normals negated) when bit 8 of the
+// low half is set. sin and cos by their Taylor series to x^11 and x^12 (truncation below 6e-8 on the range).
+// out[0..3] = r cos, out[4..7] = r sin.
+inline void box_muller8(const std::uint64_t* words, float* out) {
+  const __m128 a = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words)));
+  const __m128 b = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words + 2)));
+  const __m128i high = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
+  const __m128i low = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
+  const __m128 r = _mm_sqrt_ps(_mm_mul_ps(_mm_set1_ps(-2.0f), log4(open_uniform4(high))));
+  const __m128 x = _mm_mul_ps(_mm_sub_ps(open_uniform4(low), _mm_set1_ps(0.5f)), _mm_set1_ps(3.14159265358979f));
+  const __m128 x2 = _mm_mul_ps(x, x);
+  __m128 s = _mm_set1_ps(-2.5052108385e-8f);
+  for (const float c : {2.7557319224e-6f, -1.9841269841e-4f, 8.3333333333e-3f, -1.6666666667e-1f})
+    s = _mm_add_ps(_mm_mul_ps(s, x2), _mm_set1_ps(c));
+  s = _mm_add_ps(x, _mm_mul_ps(_mm_mul_ps(x, x2), s));
+  __m128 c = _mm_set1_ps(2.0876756988e-9f);
+  for (const float k : {-2.7557319224e-7f, 2.4801587302e-5f, -1.3888888889e-3f, 4.1666666667e-2f, -0.5f})
+    c = _mm_add_ps(_mm_mul_ps(c, x2), _mm_set1_ps(k));
+  c = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(x2, c));
+  const __m128 sign = _mm_castsi128_ps(_mm_slli_epi32(_mm_srli_epi32(low, 8), 31));
+  _mm_storeu_ps(out, _mm_xor_ps(_mm_mul_ps(r, c), sign));
+  _mm_storeu_ps(out + 4, _mm_xor_ps(_mm_mul_ps(r, s), sign));
+}
+#endif
+
+// n standard normals into out, eight per four words (a tail of n takes a whole group of words).
+void standard_normals(Rng& rng, float* out, std::size_t n) {
+#if defined(__SSE2__)
+  constexpr std::size_t kGroups = kWordChunk / 4;
+  std::array<std::uint64_t, kWordChunk> words;
+  for (std::size_t start = 0; start < n; start += 8 * kGroups) {
+    const std::size_t m = std::min(8 * kGroups, n - start);
+    const std::size_t groups = (m + 7) / 8;
+    rng.fill(words.data(), 4 * groups);
+    for (std::size_t g = 0; g + 1 < groups || (g < groups && m % 8 == 0); ++g)
+      box_muller8(words.data() + 4 * g, out + start + 8 * g);
+    if (m % 8 != 0) {
+      alignas(16) float last[8];
+      box_muller8(words.data() + 4 * (groups - 1), last);
+      std::copy(last, last + m % 8, out + start + 8 * (groups - 1));
+    }
+  }
+#else
+#error "the float RBM's samplers need SSE2 (x86-64)"
+#endif
+}
+
+// a holds pre-activations; replaced in place by h ~ Bernoulli(sigmoid(a)), tested in float as
+// u * (1 + exp(-a)) < 1 with a 23-bit u, four draws per two words (clamped as the double sampler's).
+void bernoulli_from_preactivation(float* a, std::size_t n, Rng& rng) {
+#if defined(__SSE2__)
+  constexpr std::size_t kChunk = 512;
+  std::array<std::uint64_t, kChunk / 2> words;
+  auto draw4 = [](float* p, const std::uint64_t* w) {
+    const __m128 x = _mm_xor_ps(_mm_loadu_ps(p), _mm_set1_ps(-0.0f));
+    const __m128 e = exp_approx4(_mm_min_ps(_mm_set1_ps(88.0f), _mm_max_ps(_mm_set1_ps(-87.0f), x)));
+    const __m128 u = open_uniform4(_mm_loadu_si128(reinterpret_cast<const __m128i*>(w)));
+    const __m128 one = _mm_set1_ps(1.0f);
+    _mm_storeu_ps(p, _mm_and_ps(_mm_cmplt_ps(_mm_mul_ps(u, _mm_add_ps(one, e)), one), one));
+  };
+  for (std::size_t start = 0; start < n; start += kChunk) {
+    const std::size_t m = std::min(kChunk, n - start);
+    const std::size_t quads = (m + 3) / 4;
+    rng.fill(words.data(), 2 * quads);
+    std::size_t q = 0;
+    for (; 4 * q + 4 <= m; ++q) draw4(a + start + 4 * q, words.data() + 2 * q);
+    if (q < quads) {
+      alignas(16) float last[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+      std::copy(a + start + 4 * q, a + start + m, last);
+      draw4(last, words.data() + 2 * q);
+      std::copy(last, last + (m - 4 * q), a + start + 4 * q);
+    }
+  }
+#endif
+}
+
+// h ~ Bernoulli(prob), elementwise, in float: u < prob with a 23-bit u, two draws per word.
+void bernoulli_from_probabilities(const Eigen::MatrixXf& prob, Rng& rng, Eigen::MatrixXf& h) {
+  h.resize(prob.rows(), prob.cols());
+  const float* q = prob.data();
+  float* p = h.data();
+  const std::size_t n = static_cast<std::size_t>(prob.size());
+  std::array<std::uint64_t, kWordChunk> words;
+  for (std::size_t start = 0; start < n; start += 2 * kWordChunk) {
+    const std::size_t m = std::min(2 * kWordChunk, n - start);
+    rng.fill(words.data(), (m + 1) / 2);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint64_t word = words[k / 2];
+      const auto lane = static_cast<std::uint32_t>(k % 2 == 0 ? word : word >> 32);
+      const float u = (static_cast<float>(lane >> 9) + 0.5f) * 0x1.0p-23f;
+      p[start + k] = u < q[start + k] ? 1.0f : 0.0f;
+    }
+  }
+}
+
 // log(1 + exp(x)) without overflow.
 inline double softplus(double x) { return std::max(x, 0.0) + std::log1p(std::exp(-std::fabs(x))); }
 
@@ -194,7 +365,8 @@ std::string index_text(Eigen::Index r, Eigen::Index c, bool matrix) {
 }
 
 // The first non-finite entry of m, as "(r, c) = value", or "" when all are finite.
-std::string first_non_finite(const Eigen::MatrixXd& m, bool matrix) {
+template <typename Derived>
+std::string first_non_finite(const Eigen::MatrixBase<Derived>& m, bool matrix) {
   for (Eigen::Index c = 0; c < m.cols(); ++c)
     for (Eigen::Index r = 0; r < m.rows(); ++r)
       if (!std::isfinite(m(r, c))) return index_text(r, c, matrix) + " = " + std::to_string(m(r, c));
@@ -207,7 +379,9 @@ const char* convention_name(HiddenBiasConvention c) {
 
 }  // namespace
 
-void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) {
+namespace {
+template <typename Scalar>
+void fill_normals(Rng& rng, Eigen::Ref<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> m) {
   if (m.outerStride() == m.rows()) {
     standard_normals(rng, m.data(), static_cast<std::size_t>(m.size()));
   } else {
@@ -215,6 +389,10 @@ void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) {
       standard_normals(rng, m.col(c).data(), static_cast<std::size_t>(m.rows()));
   }
 }
+}  // namespace
+
+void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m) { fill_normals<double>(rng, m); }
+void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXf> m) { fill_normals<float>(rng, m); }
 
 // ---- config ----
 
@@ -269,36 +447,40 @@ void CdSettings::validate() const {
 
 // ---- construction, parameters ----
 
-GaussianBernoulliRbm::GaussianBernoulliRbm(GaussianBernoulliRbmConfig config) : config_(config) {
+template <typename Scalar>
+BasicGaussianBernoulliRbm<Scalar>::BasicGaussianBernoulliRbm(GaussianBernoulliRbmConfig config) : config_(config) {
   config_.validate();
   const Eigen::Index d = config_.visible, h = config_.hidden;
-  w_ = Eigen::MatrixXd::Zero(d, h);
-  b_ = Eigen::VectorXd::Zero(h);
-  c_ = Eigen::VectorXd::Zero(d);
-  var_ = Eigen::VectorXd::Constant(d, config_.variance);
+  w_ = Matrix::Zero(d, h);
+  b_ = Vector::Zero(h);
+  c_ = Vector::Zero(d);
+  var_ = Vector::Constant(d, static_cast<Scalar>(config_.variance));
   reset_velocities();
   refresh();
 }
 
-void GaussianBernoulliRbm::reset_velocities() {
-  vel_w_ = Eigen::MatrixXd::Zero(w_.rows(), w_.cols());
-  vel_b_ = Eigen::VectorXd::Zero(b_.size());
-  vel_c_ = Eigen::VectorXd::Zero(c_.size());
-  vel_log_var_ = Eigen::VectorXd::Zero(config_.per_unit_variance ? config_.visible : 1);
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::reset_velocities() {
+  vel_w_ = Matrix::Zero(w_.rows(), w_.cols());
+  vel_b_ = Vector::Zero(b_.size());
+  vel_c_ = Vector::Zero(c_.size());
+  vel_log_var_ = Vector::Zero(config_.per_unit_variance ? config_.visible : 1);
 }
 
-void GaussianBernoulliRbm::initialize(Rng& rng, double weight_sd) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::initialize(Rng& rng, double weight_sd) {
   if (!(std::isfinite(weight_sd) && weight_sd >= 0.0))
     throw ConfigError(std::string(kOwner) + ".weight_sd", std::to_string(weight_sd), "must be finite and >= 0");
   for (Eigen::Index j = 0; j < w_.cols(); ++j)
-    for (Eigen::Index i = 0; i < w_.rows(); ++i) w_(i, j) = weight_sd * rng.normal();
+    for (Eigen::Index i = 0; i < w_.rows(); ++i) w_(i, j) = static_cast<Scalar>(weight_sd * rng.normal());
   b_.setZero();
   c_.setZero();
   reset_velocities();
   refresh();
 }
 
-void GaussianBernoulliRbm::refresh() {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::refresh() {
   inv_var_ = var_.cwiseInverse();
   sd_ = var_.cwiseSqrt();
   w_over_var_.noalias() = inv_var_.asDiagonal() * w_;
@@ -309,7 +491,8 @@ void GaussianBernoulliRbm::refresh() {
 }
 
 namespace {
-void check_setter(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const char* field) {
+template <typename Derived>
+void check_setter(const Eigen::MatrixBase<Derived>& m, Eigen::Index rows, Eigen::Index cols, const char* field) {
   if (m.rows() != rows || m.cols() != cols)
     throw ConfigError(std::string(kOwner) + "." + field, std::to_string(m.rows()) + "x" + std::to_string(m.cols()),
                       "must be " + std::to_string(rows) + "x" + std::to_string(cols));
@@ -318,58 +501,66 @@ void check_setter(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols
 }
 }  // namespace
 
-void GaussianBernoulliRbm::set_weights(const Eigen::MatrixXd& w) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::set_weights(const Matrix& w) {
   check_setter(w, config_.visible, config_.hidden, "weights");
   w_ = w;
   refresh();
 }
 
-void GaussianBernoulliRbm::set_hidden_bias(const Eigen::VectorXd& b) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::set_hidden_bias(const Vector& b) {
   check_setter(b, config_.hidden, 1, "hidden_bias");
   b_ = b;
   refresh();
 }
 
-void GaussianBernoulliRbm::set_visible_bias(const Eigen::VectorXd& c) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::set_visible_bias(const Vector& c) {
   check_setter(c, config_.visible, 1, "visible_bias");
   c_ = c;
   refresh();
 }
 
-void GaussianBernoulliRbm::set_variance(const Eigen::VectorXd& variance) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::set_variance(const Vector& variance) {
   const Eigen::Index n = config_.per_unit_variance ? config_.visible : 1;
   check_setter(variance, n, 1, "variance");
-  if ((variance.array() <= 0.0).any())
+  if ((variance.array() <= Scalar(0)).any())
     throw ConfigError(std::string(kOwner) + ".variance", std::to_string(variance.minCoeff()), "must be > 0");
-  var_ = n == 1 ? Eigen::VectorXd::Constant(config_.visible, variance[0]) : variance;
+  var_ = n == 1 ? Vector::Constant(config_.visible, variance[0]) : variance;
   refresh();
 }
 
 // ---- conditionals and sampling ----
 
-void GaussianBernoulliRbm::hidden_probabilities(const Eigen::Ref<const Eigen::MatrixXd>& v, Eigen::MatrixXd& p) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::hidden_probabilities(const Eigen::Ref<const Matrix>& v, Matrix& p) const {
   p.resize(v.rows(), config_.hidden);
   p.noalias() = v * w_over_var_;
   p.rowwise() += hidden_bias_eff_;
-  p.array() = ((-p.array()).exp() + 1.0).inverse();
+  p.array() = ((-p.array()).exp() + Scalar(1)).inverse();
 }
 
-void GaussianBernoulliRbm::visible_mean(const Eigen::Ref<const Eigen::MatrixXd>& h, Eigen::MatrixXd& mean) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::visible_mean(const Eigen::Ref<const Matrix>& h, Matrix& mean) const {
   mean.resize(h.rows(), config_.visible);
   mean.noalias() = h * w_.transpose();
   mean.rowwise() += c_.transpose();
 }
 
-void GaussianBernoulliRbm::sample_hidden(const Eigen::Ref<const Eigen::MatrixXd>& v, Rng& rng,
-                                         Eigen::MatrixXd& h) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::sample_hidden(const Eigen::Ref<const Matrix>& v, Rng& rng,
+                                         Matrix& h) const {
   h.resize(v.rows(), config_.hidden);
   h.noalias() = v * w_over_var_;
   h.rowwise() += hidden_bias_eff_;
-  bernoulli_from_preactivation(h, rng);
+  bernoulli_from_preactivation(h.data(), static_cast<std::size_t>(h.size()), rng);
 }
 
-void GaussianBernoulliRbm::sample_visible(const Eigen::Ref<const Eigen::MatrixXd>& h, Rng& rng, Eigen::MatrixXd& v,
-                                          const Eigen::VectorXd& extra_variance) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::sample_visible(const Eigen::Ref<const Matrix>& h, Rng& rng, Matrix& v,
+                                          const Vector& extra_variance) const {
   const Eigen::Index d = config_.visible;
   if (extra_variance.size() != 0 && extra_variance.size() != d)
     throw std::invalid_argument(std::string(kOwner) + ": extra_variance has size " +
@@ -378,17 +569,18 @@ void GaussianBernoulliRbm::sample_visible(const Eigen::Ref<const Eigen::MatrixXd
   v.noalias() = h * w_.transpose();
   // The normals go to a per-thread workspace first, so that drawing them is one tight loop and adding them
   // one vectorised expression per column.
-  thread_local Eigen::MatrixXd noise;
+  thread_local Matrix noise;  // one per Scalar
   noise.resize(v.rows(), d);
   standard_normals(rng, noise.data(), static_cast<std::size_t>(noise.size()));
   for (Eigen::Index i = 0; i < d; ++i) {
-    const double sd = extra_variance.size() == 0 ? sd_[i] : std::sqrt(var_[i] + extra_variance[i]);
+    const Scalar sd = extra_variance.size() == 0 ? sd_[i] : std::sqrt(var_[i] + extra_variance[i]);
     v.col(i).array() = (v.col(i).array() + c_[i]) + sd * noise.col(i).array();
   }
 }
 
-void GaussianBernoulliRbm::gibbs_step(Eigen::MatrixXd& v, Eigen::MatrixXd& h, Rng& rng,
-                                      const Eigen::VectorXd& extra_variance) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::gibbs_step(Matrix& v, Matrix& h, Rng& rng,
+                                      const Vector& extra_variance) const {
   if (v.cols() != config_.visible)
     throw std::invalid_argument(std::string(kOwner) + ": chains have " + std::to_string(v.cols()) +
                                 " columns, expected " + std::to_string(config_.visible));
@@ -396,19 +588,21 @@ void GaussianBernoulliRbm::gibbs_step(Eigen::MatrixXd& v, Eigen::MatrixXd& h, Rn
   sample_visible(h, rng, v, extra_variance);
 }
 
-void GaussianBernoulliRbm::gibbs_step(Eigen::VectorXd& v, Rng& rng) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::gibbs_step(Vector& v, Rng& rng) const {
   if (v.size() != config_.visible)
     throw std::invalid_argument(std::string(kOwner) + ": the chain has size " + std::to_string(v.size()) +
                                 ", expected " + std::to_string(config_.visible));
-  Eigen::MatrixXd chain = v.transpose();
-  Eigen::MatrixXd h;
+  Matrix chain = v.transpose();
+  Matrix h;
   gibbs_step(chain, h, rng);
   v = chain.row(0).transpose();
 }
 
 // ---- training ----
 
-void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& data, const CdSettings& s, Rng& rng) {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::cd_update(const Eigen::Ref<const Matrix>& data, const CdSettings& s, Rng& rng) {
   s.validate();
   const std::uint64_t update = updates_ + 1;
   const std::string where =
@@ -420,7 +614,11 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
   for (Eigen::Index r = 0; r < data.rows(); ++r)
     if (!data.row(r).allFinite())
       throw std::invalid_argument(where + ": data row " + std::to_string(r) + " is not finite");
-  const double inv_batch = 1.0 / static_cast<double>(data.rows());
+  const Scalar inv_batch = Scalar(1) / static_cast<Scalar>(data.rows());
+  // The settings in Scalar (the same values in double).
+  const auto gradient_scale = static_cast<Scalar>(s.gradient_scale), weight_decay = static_cast<Scalar>(s.weight_decay),
+             momentum = static_cast<Scalar>(s.momentum), learning_rate = static_cast<Scalar>(s.learning_rate),
+             max_gradient_norm = static_cast<Scalar>(s.max_gradient_norm);
   const bool over_var = config_.hidden_bias == HiddenBiasConvention::over_variance;
 
   // Positive phase on the data, negative phase after k Gibbs sweeps started from it.
@@ -439,28 +637,28 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
   grad_w_.resize(w_.rows(), w_.cols());
   grad_w_.noalias() = data.transpose() * p0_;
   grad_w_.noalias() -= vk_.transpose() * pk_;
-  grad_w_ = (inv_batch * s.gradient_scale) * (inv_var_.asDiagonal() * grad_w_);
-  if (s.weight_decay > 0.0) grad_w_ -= s.weight_decay * w_;
-  const double kappa_inv = over_var ? inv_var_[0] : 1.0;
-  Eigen::VectorXd grad_b =
-      ((p0_.colwise().sum() - pk_.colwise().sum()).transpose()) * (inv_batch * s.gradient_scale * kappa_inv);
-  Eigen::VectorXd grad_c = ((data.colwise().sum() - vk_.colwise().sum()).transpose()).cwiseProduct(inv_var_) *
-                           (inv_batch * s.gradient_scale);
-  Eigen::VectorXd grad_log_var = Eigen::VectorXd::Zero(vel_log_var_.size());
+  grad_w_ = (inv_batch * gradient_scale) * (inv_var_.asDiagonal() * grad_w_);
+  if (s.weight_decay > 0.0) grad_w_ -= weight_decay * w_;
+  const Scalar kappa_inv = over_var ? inv_var_[0] : Scalar(1);
+  Vector grad_b =
+      ((p0_.colwise().sum() - pk_.colwise().sum()).transpose()) * (inv_batch * gradient_scale * kappa_inv);
+  Vector grad_c = ((data.colwise().sum() - vk_.colwise().sum()).transpose()).cwiseProduct(inv_var_) *
+                           (inv_batch * gradient_scale);
+  Vector grad_log_var = Vector::Zero(vel_log_var_.size());
   if (config_.learn_variance) {
     // -dE/d(log s_i^2) = (v_i - c_i)^2 / (2 s_i^2) - v_i (W h)_i / s_i^2  [- b.h / s^2 with over-variance],
     // with h replaced by p(h | v), its exact conditional expectation (the term is linear in h).
-    auto phase = [&](const Eigen::Ref<const Eigen::MatrixXd>& v, const Eigen::MatrixXd& p) {
-      Eigen::MatrixXd wh = p * w_.transpose();
-      Eigen::ArrayXXd centred = v.array().rowwise() - c_.transpose().array();
-      Eigen::ArrayXXd term = (0.5 * centred.square() - v.array() * wh.array()).rowwise() * inv_var_.transpose().array();
-      Eigen::VectorXd per_unit = term.colwise().sum().transpose().matrix();
+    auto phase = [&](const Eigen::Ref<const Matrix>& v, const Matrix& p) {
+      Matrix wh = p * w_.transpose();
+      Eigen::Array<Scalar, Eigen::Dynamic, Eigen::Dynamic> centred = v.array().rowwise() - c_.transpose().array();
+      Eigen::Array<Scalar, Eigen::Dynamic, Eigen::Dynamic> term = (0.5 * centred.square() - v.array() * wh.array()).rowwise() * inv_var_.transpose().array();
+      Vector per_unit = term.colwise().sum().transpose().matrix();
       if (config_.per_unit_variance) return per_unit;
-      double total = per_unit.sum();
+      Scalar total = per_unit.sum();
       if (over_var) total -= (p * b_).sum() * inv_var_[0];
-      return Eigen::VectorXd::Constant(1, total).eval();
+      return Vector::Constant(1, total).eval();
     };
-    grad_log_var = (phase(data, p0_) - phase(vk_, pk_)) * (inv_batch * s.gradient_scale);
+    grad_log_var = (phase(data, p0_) - phase(vk_, pk_)) * (inv_batch * gradient_scale);
   }
 
   auto fail = [&](const std::string& parameter, const std::string& detail, const std::string& cause) {
@@ -468,7 +666,7 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
                                 "); the RBM keeps its parameters from before this update",
                             update, parameter);
   };
-  auto check_gradient = [&](const Eigen::MatrixXd& g, const char* name, bool matrix) {
+  auto check_gradient = [&](const Matrix& g, const char* name, bool matrix) {
     const std::string bad = first_non_finite(g, matrix);
     if (!bad.empty()) fail(std::string("gradient of ") + name, bad, "has a");
   };
@@ -478,10 +676,10 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
   check_gradient(grad_log_var, "log_variance", false);
 
   if (s.max_gradient_norm > 0.0) {
-    const double norm =
+    const Scalar norm =
         std::sqrt(grad_w_.squaredNorm() + grad_b.squaredNorm() + grad_c.squaredNorm() + grad_log_var.squaredNorm());
-    if (norm > s.max_gradient_norm) {
-      const double factor = s.max_gradient_norm / norm;
+    if (norm > max_gradient_norm) {
+      const Scalar factor = max_gradient_norm / norm;
       grad_w_ *= factor;
       grad_b *= factor;
       grad_c *= factor;
@@ -491,25 +689,26 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
 
   // Compute everything new first and commit only when all of it is finite.
   new_vel_w_.resize(w_.rows(), w_.cols());
-  new_vel_w_ = s.momentum * vel_w_ + s.learning_rate * grad_w_;
+  new_vel_w_ = momentum * vel_w_ + learning_rate * grad_w_;
   new_w_ = w_ + new_vel_w_;
-  Eigen::VectorXd new_vel_b = s.momentum * vel_b_ + s.learning_rate * grad_b;
-  Eigen::VectorXd new_b = b_ + new_vel_b;
-  Eigen::VectorXd new_vel_c = s.momentum * vel_c_ + s.learning_rate * grad_c;
-  Eigen::VectorXd new_c = c_ + new_vel_c;
-  Eigen::VectorXd new_vel_log_var = vel_log_var_;
-  Eigen::VectorXd new_var = var_;
+  Vector new_vel_b = momentum * vel_b_ + learning_rate * grad_b;
+  Vector new_b = b_ + new_vel_b;
+  Vector new_vel_c = momentum * vel_c_ + learning_rate * grad_c;
+  Vector new_c = c_ + new_vel_c;
+  Vector new_vel_log_var = vel_log_var_;
+  Vector new_var = var_;
   if (config_.learn_variance) {
-    new_vel_log_var = s.momentum * vel_log_var_ + s.learning_rate * grad_log_var;
-    const double lo = std::log(config_.min_variance), hi = std::log(config_.max_variance);
+    new_vel_log_var = momentum * vel_log_var_ + learning_rate * grad_log_var;
+    const auto lo = static_cast<Scalar>(std::log(config_.min_variance)),
+               hi = static_cast<Scalar>(std::log(config_.max_variance));
     for (Eigen::Index i = 0; i < new_var.size(); ++i) {
       const Eigen::Index k = config_.per_unit_variance ? i : 0;
-      const double log_var = std::log(var_[i]) + new_vel_log_var[k];
+      const Scalar log_var = std::log(var_[i]) + new_vel_log_var[k];
       // std::clamp would pass a NaN through silently; the finiteness check below must see it.
       new_var[i] = std::isnan(log_var) ? log_var : std::exp(std::clamp(log_var, lo, hi));
     }
   }
-  auto check_parameter = [&](const Eigen::MatrixXd& m, const char* name, bool matrix) {
+  auto check_parameter = [&](const Matrix& m, const char* name, bool matrix) {
     const std::string bad = first_non_finite(m, matrix);
     if (!bad.empty()) fail(name, bad, "would make");
   };
@@ -531,20 +730,63 @@ void GaussianBernoulliRbm::cd_update(const Eigen::Ref<const Eigen::MatrixXd>& da
   refresh();
 }
 
-// ---- energies and exact quantities ----
+// ---- energies and exact quantities, in double whatever Scalar is ----
 
-Eigen::VectorXd GaussianBernoulliRbm::free_energy(const Eigen::Ref<const Eigen::MatrixXd>& v) const {
+template <typename Scalar>
+struct BasicGaussianBernoulliRbm<Scalar>::Exact {
+  Eigen::MatrixXd w, w_over_var;
+  Eigen::VectorXd c, var, inv_var;
+  Eigen::RowVectorXd hidden_bias_eff;
+
+  // Log of the unnormalised mixture weight of hidden state h, and its component mean c + W h. Summed column by
+  // column (not by Gray-code increments) so that every state is as exact as a fresh sum.
+  double hidden_state_log_weight(std::uint64_t state, Eigen::VectorXd& mean) const {
+    Eigen::VectorXd wh = Eigen::VectorXd::Zero(w.rows());
+    double bias = 0.0;
+    for (Eigen::Index j = 0; j < w.cols(); ++j)
+      if ((state >> j) & 1U) {
+        wh += w.col(j);
+        bias += hidden_bias_eff[j];
+      }
+    double quadratic = 0.0;
+    for (Eigen::Index i = 0; i < wh.size(); ++i) quadratic += (wh[i] * wh[i] + 2.0 * c[i] * wh[i]) * 0.5 * inv_var[i];
+    mean = c + wh;
+    return bias + quadratic;
+  }
+};
+
+// In double the same operations as refresh(), so the same values as the caches.
+template <typename Scalar>
+typename BasicGaussianBernoulliRbm<Scalar>::Exact BasicGaussianBernoulliRbm<Scalar>::exact_parameters() const {
+  Exact e;
+  e.w = w_.template cast<double>();
+  e.c = c_.template cast<double>();
+  e.var = var_.template cast<double>();
+  e.inv_var = e.var.cwiseInverse();
+  e.w_over_var.noalias() = e.inv_var.asDiagonal() * e.w;
+  const Eigen::VectorXd b = b_.template cast<double>();
+  if (config_.hidden_bias == HiddenBiasConvention::over_variance)
+    e.hidden_bias_eff = (b * e.inv_var[0]).transpose();
+  else
+    e.hidden_bias_eff = b.transpose();
+  return e;
+}
+
+template <typename Scalar>
+Eigen::VectorXd BasicGaussianBernoulliRbm<Scalar>::free_energy(const Eigen::Ref<const Matrix>& v) const {
   if (v.cols() != config_.visible)
     throw std::invalid_argument(std::string(kOwner) + ": free_energy of rows of width " + std::to_string(v.cols()) +
                                 ", expected " + std::to_string(config_.visible));
-  Eigen::MatrixXd a = v * w_over_var_;
-  a.rowwise() += hidden_bias_eff_;
+  const Exact e = exact_parameters();
+  const auto vd = v.template cast<double>();
+  Eigen::MatrixXd a = vd * e.w_over_var;
+  a.rowwise() += e.hidden_bias_eff;
   Eigen::VectorXd f(v.rows());
   for (Eigen::Index r = 0; r < v.rows(); ++r) {
     double quadratic = 0.0;
     for (Eigen::Index i = 0; i < v.cols(); ++i) {
-      const double d = v(r, i) - c_[i];
-      quadratic += d * d * 0.5 * inv_var_[i];
+      const double d = vd(r, i) - e.c[i];
+      quadratic += d * d * 0.5 * e.inv_var[i];
     }
     double soft = 0.0;
     for (Eigen::Index j = 0; j < a.cols(); ++j) soft += softplus(a(r, j));
@@ -553,58 +795,49 @@ Eigen::VectorXd GaussianBernoulliRbm::free_energy(const Eigen::Ref<const Eigen::
   return f;
 }
 
-void GaussianBernoulliRbm::check_exact(const char* what) const {
+template <typename Scalar>
+void BasicGaussianBernoulliRbm<Scalar>::check_exact(const char* what) const {
   if (config_.hidden > kMaxExactHidden)
     throw std::domain_error(std::string(kOwner) + ": " + what +
                             " enumerates 2^H hidden states and is refused for H = " + std::to_string(config_.hidden) +
                             " > " + std::to_string(kMaxExactHidden));
 }
 
-double GaussianBernoulliRbm::hidden_state_log_weight(std::uint64_t state, Eigen::VectorXd& mean) const {
-  // Summed column by column (not by Gray-code increments) so that every state is as exact as a fresh sum.
-  Eigen::VectorXd wh = Eigen::VectorXd::Zero(config_.visible);
-  double bias = 0.0;
-  for (int j = 0; j < config_.hidden; ++j)
-    if ((state >> j) & 1U) {
-      wh += w_.col(j);
-      bias += hidden_bias_eff_[j];
-    }
-  double quadratic = 0.0;
-  for (Eigen::Index i = 0; i < wh.size(); ++i) quadratic += (wh[i] * wh[i] + 2.0 * c_[i] * wh[i]) * 0.5 * inv_var_[i];
-  mean = c_ + wh;
-  return bias + quadratic;
-}
-
-double GaussianBernoulliRbm::log_partition() const {
+template <typename Scalar>
+double BasicGaussianBernoulliRbm<Scalar>::log_partition() const {
   check_exact("log_partition");
+  const Exact e = exact_parameters();
   const std::uint64_t states = std::uint64_t{1} << config_.hidden;
   std::vector<double> log_w(states);
   Eigen::VectorXd mean;
   double max_w = -std::numeric_limits<double>::infinity();
   for (std::uint64_t s = 0; s < states; ++s) {
-    log_w[s] = hidden_state_log_weight(s, mean);
+    log_w[s] = e.hidden_state_log_weight(s, mean);
     max_w = std::max(max_w, log_w[s]);
   }
   double sum = 0.0;
   for (double lw : log_w) sum += std::exp(lw - max_w);
   constexpr double kLog2Pi = 1.8378770664093454836;
-  return 0.5 * static_cast<double>(config_.visible) * kLog2Pi + 0.5 * var_.array().log().sum() + max_w + std::log(sum);
+  return 0.5 * static_cast<double>(config_.visible) * kLog2Pi + 0.5 * e.var.array().log().sum() + max_w + std::log(sum);
 }
 
-Eigen::VectorXd GaussianBernoulliRbm::log_likelihood(const Eigen::Ref<const Eigen::MatrixXd>& v) const {
+template <typename Scalar>
+Eigen::VectorXd BasicGaussianBernoulliRbm<Scalar>::log_likelihood(const Eigen::Ref<const Matrix>& v) const {
   check_exact("log_likelihood");
   const double log_z = log_partition();
   return (-free_energy(v)).array() - log_z;
 }
 
-RbmExactMoments GaussianBernoulliRbm::exact_moments() const {
+template <typename Scalar>
+RbmExactMoments BasicGaussianBernoulliRbm<Scalar>::exact_moments() const {
   check_exact("exact_moments");
+  const Exact e = exact_parameters();
   const std::uint64_t states = std::uint64_t{1} << config_.hidden;
   std::vector<double> log_w(states);
   Eigen::VectorXd mean;
   double max_w = -std::numeric_limits<double>::infinity();
   for (std::uint64_t s = 0; s < states; ++s) {
-    log_w[s] = hidden_state_log_weight(s, mean);
+    log_w[s] = e.hidden_state_log_weight(s, mean);
     max_w = std::max(max_w, log_w[s]);
   }
   double total = 0.0;
@@ -614,67 +847,93 @@ RbmExactMoments GaussianBernoulliRbm::exact_moments() const {
   m.visible_second_moment = Eigen::MatrixXd::Zero(config_.visible, config_.visible);
   m.hidden_mean = Eigen::VectorXd::Zero(config_.hidden);
   for (std::uint64_t s = 0; s < states; ++s) {
-    hidden_state_log_weight(s, mean);
+    e.hidden_state_log_weight(s, mean);
     const double p = log_w[s] / total;
     m.visible_mean += p * mean;
     m.visible_second_moment.noalias() += p * (mean * mean.transpose());
     for (int j = 0; j < config_.hidden; ++j)
       if ((s >> j) & 1U) m.hidden_mean[j] += p;
   }
-  m.visible_second_moment.diagonal() += var_;
+  m.visible_second_moment.diagonal() += e.var;
   return m;
 }
 
 // ---- state ----
 
-nlohmann::json GaussianBernoulliRbm::to_json() const {
-  return {{"config", config_.to_json()},
-          {"W", matrix_to_json(w_)},
-          {"b", vector_to_json(b_)},
-          {"c", vector_to_json(c_)},
-          {"variance", vector_to_json(var_)},
-          {"updates", updates_},
-          {"velocity",
-           {{"W", matrix_to_json(vel_w_)},
-            {"b", vector_to_json(vel_b_)},
-            {"c", vector_to_json(vel_c_)},
-            {"log_variance", vector_to_json(vel_log_var_)}}}};
+namespace {
+template <typename Scalar>
+constexpr const char* precision_name() {
+  return std::is_same_v<Scalar, float> ? "float" : "double";
+}
+}  // namespace
+
+template <typename Scalar>
+nlohmann::json BasicGaussianBernoulliRbm<Scalar>::to_json() const {
+  // cast<double>() of a double matrix is the matrix itself.
+  nlohmann::json j = {{"config", config_.to_json()},
+                      {"W", matrix_to_json(w_.template cast<double>())},
+                      {"b", vector_to_json(b_.template cast<double>())},
+                      {"c", vector_to_json(c_.template cast<double>())},
+                      {"variance", vector_to_json(var_.template cast<double>())},
+                      {"updates", updates_},
+                      {"velocity",
+                       {{"W", matrix_to_json(vel_w_.template cast<double>())},
+                        {"b", vector_to_json(vel_b_.template cast<double>())},
+                        {"c", vector_to_json(vel_c_.template cast<double>())},
+                        {"log_variance", vector_to_json(vel_log_var_.template cast<double>())}}}};
+  if constexpr (std::is_same_v<Scalar, float>) j["precision"] = "float";
+  return j;
 }
 
-GaussianBernoulliRbm GaussianBernoulliRbm::from_json(const nlohmann::json& j) {
+template <typename Scalar>
+BasicGaussianBernoulliRbm<Scalar> BasicGaussianBernoulliRbm<Scalar>::from_json(const nlohmann::json& j) {
   try {
-    GaussianBernoulliRbm rbm(GaussianBernoulliRbmConfig::from_json(j.at("config")));
+    const nlohmann::json saved_precision = j.is_object() && j.contains("precision") ? j.at("precision") : "double";
+    if (saved_precision != "double" && saved_precision != "float")
+      throw StateError(std::string(kOwner) + ": saved 'precision' = " + saved_precision.dump() +
+                       ": must be \"double\" (or absent) or \"float\"");
+    if (saved_precision != precision_name<Scalar>())
+      throw StateError(std::string(kOwner) + ": the saved RBM is in " + saved_precision.get<std::string>() +
+                       " precision, this one in " + precision_name<Scalar>());
+    BasicGaussianBernoulliRbm rbm(GaussianBernoulliRbmConfig::from_json(j.at("config")));
     const Eigen::Index d = rbm.config_.visible, h = rbm.config_.hidden;
     auto expect = [](bool ok, const std::string& what) {
       if (!ok) throw StateError(std::string(kOwner) + ": saved " + what + " has the wrong size");
     };
-    rbm.w_ = matrix_from_json(j.at("W"), "W");
+    auto matrix = [](const nlohmann::json& m, const char* what) -> Matrix {
+      return matrix_from_json(m, what).template cast<Scalar>();
+    };
+    auto vector = [](const nlohmann::json& m, const char* what) -> Vector {
+      return vector_from_json(m, what).template cast<Scalar>();
+    };
+    rbm.w_ = matrix(j.at("W"), "W");
     expect(rbm.w_.rows() == d && rbm.w_.cols() == h, "W");
-    rbm.b_ = vector_from_json(j.at("b"), "b");
+    rbm.b_ = vector(j.at("b"), "b");
     expect(rbm.b_.size() == h, "b");
-    rbm.c_ = vector_from_json(j.at("c"), "c");
+    rbm.c_ = vector(j.at("c"), "c");
     expect(rbm.c_.size() == d, "c");
-    rbm.var_ = vector_from_json(j.at("variance"), "variance");
+    rbm.var_ = vector(j.at("variance"), "variance");
     expect(rbm.var_.size() == d, "variance");
     rbm.updates_ = count_from_json(j.at("updates"), "updates");
     const nlohmann::json& vel = j.at("velocity");
-    rbm.vel_w_ = matrix_from_json(vel.at("W"), "velocity.W");
+    rbm.vel_w_ = matrix(vel.at("W"), "velocity.W");
     expect(rbm.vel_w_.rows() == d && rbm.vel_w_.cols() == h, "velocity.W");
-    rbm.vel_b_ = vector_from_json(vel.at("b"), "velocity.b");
+    rbm.vel_b_ = vector(vel.at("b"), "velocity.b");
     expect(rbm.vel_b_.size() == h, "velocity.b");
-    rbm.vel_c_ = vector_from_json(vel.at("c"), "velocity.c");
+    rbm.vel_c_ = vector(vel.at("c"), "velocity.c");
     expect(rbm.vel_c_.size() == d, "velocity.c");
-    rbm.vel_log_var_ = vector_from_json(vel.at("log_variance"), "velocity.log_variance");
+    rbm.vel_log_var_ = vector(vel.at("log_variance"), "velocity.log_variance");
     expect(rbm.vel_log_var_.size() == (rbm.config_.per_unit_variance ? d : 1), "velocity.log_variance");
+    // Checked in double after the conversion: a value beyond float's range is infinite here.
     using state_checks::Sign;
-    state_checks::require_finite(rbm.w_, kOwner, "W");
-    state_checks::require_finite(rbm.b_, kOwner, "b");
-    state_checks::require_finite(rbm.c_, kOwner, "c");
-    state_checks::require_finite(rbm.var_, kOwner, "variance", Sign::positive);
-    state_checks::require_finite(rbm.vel_w_, kOwner, "velocity.W");
-    state_checks::require_finite(rbm.vel_b_, kOwner, "velocity.b");
-    state_checks::require_finite(rbm.vel_c_, kOwner, "velocity.c");
-    state_checks::require_finite(rbm.vel_log_var_, kOwner, "velocity.log_variance");
+    state_checks::require_finite(rbm.w_.template cast<double>(), kOwner, "W");
+    state_checks::require_finite(rbm.b_.template cast<double>(), kOwner, "b");
+    state_checks::require_finite(rbm.c_.template cast<double>(), kOwner, "c");
+    state_checks::require_finite(rbm.var_.template cast<double>(), kOwner, "variance", Sign::positive);
+    state_checks::require_finite(rbm.vel_w_.template cast<double>(), kOwner, "velocity.W");
+    state_checks::require_finite(rbm.vel_b_.template cast<double>(), kOwner, "velocity.b");
+    state_checks::require_finite(rbm.vel_c_.template cast<double>(), kOwner, "velocity.c");
+    state_checks::require_finite(rbm.vel_log_var_.template cast<double>(), kOwner, "velocity.log_variance");
     rbm.refresh();
     return rbm;
   } catch (const StateError&) {
@@ -683,5 +942,8 @@ GaussianBernoulliRbm GaussianBernoulliRbm::from_json(const nlohmann::json& j) {
     throw StateError(std::string(kOwner) + ": the saved state is malformed: " + e.what());
   }
 }
+
+template class BasicGaussianBernoulliRbm<double>;
+template class BasicGaussianBernoulliRbm<float>;
 
 }  // namespace compctl

@@ -117,6 +117,41 @@ void BM_GibbsStep(benchmark::State& state) {
   add_ratio(state, 2.0 * flops_per_product(state), seconds);
 }
 
+// The two halves of a Gibbs sweep alone, each against one product of the sweep's shape: the hidden
+// half-step (v W, the bias, B x H Bernoulli draws) and the visible half-step (h W^T, B x D normals).
+void BM_SampleHidden(benchmark::State& state) {
+  const auto b = state.range(0), d = state.range(1), h = state.range(2);
+  const GaussianBernoulliRbm rbm = make_rbm(static_cast<int>(d), static_cast<int>(h));
+  const Eigen::MatrixXd v = filled(b, d, 1.0, 4);
+  Eigen::MatrixXd hidden(b, h);
+  Rng rng(5);
+  reference_gflops(b, d, h);
+  const double start = cpu_seconds();
+  for (auto _ : state) {
+    rbm.sample_hidden(v, rng, hidden);
+    benchmark::DoNotOptimize(hidden.data());
+  }
+  const double seconds = cpu_seconds() - start;
+  add_counters(state, flops_per_product(state));
+  add_ratio(state, flops_per_product(state), seconds);
+}
+
+void BM_SampleVisible(benchmark::State& state) {
+  const auto b = state.range(0), d = state.range(1), h = state.range(2);
+  const GaussianBernoulliRbm rbm = make_rbm(static_cast<int>(d), static_cast<int>(h));
+  Eigen::MatrixXd hidden = (filled(b, h, 1.0, 4).array() > 0.0).cast<double>(), v(b, d);
+  Rng rng(5);
+  reference_gflops(b, d, h);
+  const double start = cpu_seconds();
+  for (auto _ : state) {
+    rbm.sample_visible(hidden, rng, v);
+    benchmark::DoNotOptimize(v.data());
+  }
+  const double seconds = cpu_seconds() - start;
+  add_counters(state, flops_per_product(state));
+  add_ratio(state, flops_per_product(state), seconds);
+}
+
 void BM_Cd1Update(benchmark::State& state) {
   const auto b = state.range(0), d = state.range(1), h = state.range(2);
   GaussianBernoulliRbm rbm = make_rbm(static_cast<int>(d), static_cast<int>(h));
@@ -190,6 +225,8 @@ void fill_shapes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_GibbsStep)->Apply(shapes);
+BENCHMARK(BM_SampleHidden)->Apply(shapes);
+BENCHMARK(BM_SampleVisible)->Apply(shapes);
 BENCHMARK(BM_Cd1Update)->Apply(shapes);
 BENCHMARK(BM_Gemm<double>)->Apply(shapes);
 BENCHMARK(BM_Gemm<float>)->Apply(shapes);
