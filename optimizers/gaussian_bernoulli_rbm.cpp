@@ -170,8 +170,8 @@ inline __m128d negated_clamped2(const double* a) {
 
 // Two 32-bit values held in 64-bit lanes, as doubles times 2^-32 (exact: 2^52 + x is a double for x < 2^52).
 inline __m128d u32_times_2m32(__m128i halves) {
-  const __m128d d = _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(halves, _mm_set1_epi64x(0x4330000000000000LL))),
-                               _mm_set1_pd(0x1.0p52));
+  const __m128d d =
+      _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(halves, _mm_set1_epi64x(0x4330000000000000LL))), _mm_set1_pd(0x1.0p52));
   return _mm_mul_pd(d, _mm_set1_pd(k2m32));
 }
 #endif
@@ -236,7 +236,8 @@ inline __m128 open_uniform4(__m128i lanes) {
 // Natural log of four positive normal floats: Cephes' logf (relative error about 1e-7), as in sse_mathfun.
 inline __m128 log4(__m128 x) {
   const __m128i bits = _mm_castps_si128(x);
-  __m128 e = _mm_add_ps(_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127))), _mm_set1_ps(1.0f));
+  __m128 e =
+      _mm_add_ps(_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127))), _mm_set1_ps(1.0f));
   // The mantissa in [0.5, 1), then moved to [sqrt(1/2) - 1, sqrt(2) - 1) with e adjusted.
   x = _mm_or_ps(_mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x007FFFFF))), _mm_set1_ps(0.5f));
   const __m128 small = _mm_cmplt_ps(x, _mm_set1_ps(0.707106781186547524f));
@@ -550,8 +551,7 @@ void BasicGaussianBernoulliRbm<Scalar>::visible_mean(const Eigen::Ref<const Matr
 }
 
 template <typename Scalar>
-void BasicGaussianBernoulliRbm<Scalar>::sample_hidden(const Eigen::Ref<const Matrix>& v, Rng& rng,
-                                         Matrix& h) const {
+void BasicGaussianBernoulliRbm<Scalar>::sample_hidden(const Eigen::Ref<const Matrix>& v, Rng& rng, Matrix& h) const {
   h.resize(v.rows(), config_.hidden);
   h.noalias() = v * w_over_var_;
   h.rowwise() += hidden_bias_eff_;
@@ -560,7 +560,7 @@ void BasicGaussianBernoulliRbm<Scalar>::sample_hidden(const Eigen::Ref<const Mat
 
 template <typename Scalar>
 void BasicGaussianBernoulliRbm<Scalar>::sample_visible(const Eigen::Ref<const Matrix>& h, Rng& rng, Matrix& v,
-                                          const Vector& extra_variance) const {
+                                                       const Vector& extra_variance) const {
   const Eigen::Index d = config_.visible;
   if (extra_variance.size() != 0 && extra_variance.size() != d)
     throw std::invalid_argument(std::string(kOwner) + ": extra_variance has size " +
@@ -579,8 +579,7 @@ void BasicGaussianBernoulliRbm<Scalar>::sample_visible(const Eigen::Ref<const Ma
 }
 
 template <typename Scalar>
-void BasicGaussianBernoulliRbm<Scalar>::gibbs_step(Matrix& v, Matrix& h, Rng& rng,
-                                      const Vector& extra_variance) const {
+void BasicGaussianBernoulliRbm<Scalar>::gibbs_step(Matrix& v, Matrix& h, Rng& rng, const Vector& extra_variance) const {
   if (v.cols() != config_.visible)
     throw std::invalid_argument(std::string(kOwner) + ": chains have " + std::to_string(v.cols()) +
                                 " columns, expected " + std::to_string(config_.visible));
@@ -640,10 +639,9 @@ void BasicGaussianBernoulliRbm<Scalar>::cd_update(const Eigen::Ref<const Matrix>
   grad_w_ = (inv_batch * gradient_scale) * (inv_var_.asDiagonal() * grad_w_);
   if (s.weight_decay > 0.0) grad_w_ -= weight_decay * w_;
   const Scalar kappa_inv = over_var ? inv_var_[0] : Scalar(1);
-  Vector grad_b =
-      ((p0_.colwise().sum() - pk_.colwise().sum()).transpose()) * (inv_batch * gradient_scale * kappa_inv);
-  Vector grad_c = ((data.colwise().sum() - vk_.colwise().sum()).transpose()).cwiseProduct(inv_var_) *
-                           (inv_batch * gradient_scale);
+  Vector grad_b = ((p0_.colwise().sum() - pk_.colwise().sum()).transpose()) * (inv_batch * gradient_scale * kappa_inv);
+  Vector grad_c =
+      ((data.colwise().sum() - vk_.colwise().sum()).transpose()).cwiseProduct(inv_var_) * (inv_batch * gradient_scale);
   Vector grad_log_var = Vector::Zero(vel_log_var_.size());
   if (config_.learn_variance) {
     // -dE/d(log s_i^2) = (v_i - c_i)^2 / (2 s_i^2) - v_i (W h)_i / s_i^2  [- b.h / s^2 with over-variance],
@@ -651,7 +649,8 @@ void BasicGaussianBernoulliRbm<Scalar>::cd_update(const Eigen::Ref<const Matrix>
     auto phase = [&](const Eigen::Ref<const Matrix>& v, const Matrix& p) {
       Matrix wh = p * w_.transpose();
       Eigen::Array<Scalar, Eigen::Dynamic, Eigen::Dynamic> centred = v.array().rowwise() - c_.transpose().array();
-      Eigen::Array<Scalar, Eigen::Dynamic, Eigen::Dynamic> term = (0.5 * centred.square() - v.array() * wh.array()).rowwise() * inv_var_.transpose().array();
+      Eigen::Array<Scalar, Eigen::Dynamic, Eigen::Dynamic> term =
+          (0.5 * centred.square() - v.array() * wh.array()).rowwise() * inv_var_.transpose().array();
       Vector per_unit = term.colwise().sum().transpose().matrix();
       if (config_.per_unit_variance) return per_unit;
       Scalar total = per_unit.sum();

@@ -166,7 +166,7 @@ class BasicGaussianBernoulliRbm {
   static BasicGaussianBernoulliRbm from_json(const nlohmann::json& j);
 
  private:
-  struct Exact;  // the parameters in double, for the exact quantities
+  struct Exact;    // the parameters in double, for the exact quantities
   void refresh();  // recomputes the caches below from w_, b_, var_
   void check_exact(const char* what) const;
   Exact exact_parameters() const;

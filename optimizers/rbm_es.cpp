@@ -60,6 +60,8 @@ void visit(RbmEsParameters& p, V&& v) {
   v("weight_decay", p.weight_decay, non_negative());
   v("max_gradient_norm", p.max_gradient_norm,
     Rule{[](double x) { return std::isfinite(x) && x >= 0.0; }, "must be finite and >= 0 (0: off)"});
+  v("precision", p.precision,
+    EnumNames<RbmPrecision>{{"double", RbmPrecision::double_precision}, {"float", RbmPrecision::single_precision}});
 }
 
 void RbmEsParameters::validate(const std::string& owner) const {
@@ -79,7 +81,13 @@ RbmEsParameters RbmEsParameters::from_json(const std::string& owner, const nlohm
   return p;
 }
 
-nlohmann::json RbmEsParameters::to_json() const { return fields_to_json(*this); }
+nlohmann::json RbmEsParameters::to_json() const {
+  nlohmann::json j = fields_to_json(*this);
+  // The default precision is not written: the resolved parameters of a double run (in every result file and
+  // checkpoint identity) stay what they were before the option existed, so older checkpoints still resume.
+  if (precision == RbmPrecision::double_precision) j.erase("precision");
+  return j;
+}
 
 // ---- the optimiser ----
 
@@ -99,18 +107,30 @@ const RbmEsParameters& validated(const RbmEsParameters& p, RbmEsVariant v) {
   p.validate(variant_name(v));
   return p;
 }
+
+std::variant<GaussianBernoulliRbm, GaussianBernoulliRbmFloat> make_rbm(const GaussianBernoulliRbmConfig& c,
+                                                                       RbmPrecision precision) {
+  if (precision == RbmPrecision::single_precision) return GaussianBernoulliRbmFloat(c);
+  return GaussianBernoulliRbm(c);
+}
 }  // namespace
 
 RbmEs::RbmEs(SearchSpace space, RbmEsParameters parameters, std::uint64_t seed, RbmEsVariant variant)
     : Optimizer(std::move(space), seed),
       parameters_(validated(parameters, variant)),
       variant_(variant),
-      rbm_(rbm_config(this->space().dimension(), parameters_, variant)) {
+      rbm_(make_rbm(rbm_config(this->space().dimension(), parameters_, variant), parameters_.precision)) {
   const SearchSpace& s = this->space();
   centre_ = 0.5 * (s.init_lower + s.init_upper);
   half_width_ = 0.5 * (s.init_upper - s.init_lower);
-  rbm_.initialize(rng(), parameters_.weight_init_sd);
-  if (parameters_.visible_bias_init == "centre") rbm_.set_visible_bias(to_model(centre_));
+  std::visit(
+      [&](auto& rbm) {
+        using Vector = typename std::decay_t<decltype(rbm)>::Vector;
+        rbm.initialize(rng(), parameters_.weight_init_sd);
+        if (parameters_.visible_bias_init == "centre")
+          rbm.set_visible_bias(Vector(to_model(centre_).template cast<typename Vector::Scalar>()));
+      },
+      rbm_);
   if (parameters_.initial_noise) {
     noise_ = Eigen::VectorXd::Constant(s.dimension(), *parameters_.initial_noise);
   } else {
@@ -122,6 +142,11 @@ RbmEs::RbmEs(SearchSpace space, RbmEsParameters parameters, std::uint64_t seed, 
 }
 
 std::string RbmEs::name() const { return variant_name(variant_); }
+
+const GaussianBernoulliRbm& RbmEs::rbm() const {
+  if (const auto* rbm = std::get_if<GaussianBernoulliRbm>(&rbm_)) return *rbm;
+  throw std::logic_error(name() + ": the meta-model is in float precision; model() gives it");
+}
 
 Eigen::VectorXd RbmEs::to_model(const Genotype& x) const {
   if (variant_ == RbmEsVariant::paper) return x;
@@ -148,17 +173,27 @@ Population RbmEs::do_ask() {
     return out;
   }
   const Eigen::Index n = parameters_.offspring;
-  Eigen::MatrixXd chains(n, parents_.cols());
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Index parent =
-        parameters_.chain_start == "random-parent"
-            ? static_cast<Eigen::Index>(rng().below(static_cast<std::uint64_t>(parents_.rows())))
-            : k % parents_.rows();
-    chains.row(k) = parents_.row(parent);
-  }
-  Eigen::MatrixXd hidden;
-  for (int step = 0; step < parameters_.gibbs_steps; ++step) rbm_.gibbs_step(chains, hidden, rng(), noise_);
-  for (Eigen::Index k = 0; k < n; ++k) out.push_back(into_bounds(from_model(chains.row(k).transpose())));
+  std::visit(
+      [&](const auto& rbm) {
+        // In the RBM's scalar type; for double every cast below is the matrix itself.
+        using Matrix = typename std::decay_t<decltype(rbm)>::Matrix;
+        using Vector = typename std::decay_t<decltype(rbm)>::Vector;
+        using Scalar = typename Matrix::Scalar;
+        Matrix chains(n, parents_.cols());
+        for (Eigen::Index k = 0; k < n; ++k) {
+          const Eigen::Index parent =
+              parameters_.chain_start == "random-parent"
+                  ? static_cast<Eigen::Index>(rng().below(static_cast<std::uint64_t>(parents_.rows())))
+                  : k % parents_.rows();
+          chains.row(k) = parents_.row(parent).template cast<Scalar>();
+        }
+        Matrix hidden;
+        const Vector noise = noise_.template cast<Scalar>();
+        for (int step = 0; step < parameters_.gibbs_steps; ++step) rbm.gibbs_step(chains, hidden, rng(), noise);
+        for (Eigen::Index k = 0; k < n; ++k)
+          out.push_back(into_bounds(from_model(chains.row(k).transpose().template cast<double>())));
+      },
+      rbm_);
   return out;
 }
 
@@ -192,7 +227,13 @@ void RbmEs::do_tell(const Population& candidates, const std::vector<double>& fit
   cd.max_gradient_norm = parameters_.max_gradient_norm;
   cd.gradient_scale = parameters_.variance;
   try {
-    for (int u = 0; u < parameters_.cd_updates; ++u) rbm_.cd_update(parents_, cd, rng());
+    std::visit(
+        [&](auto& rbm) {
+          using Matrix = typename std::decay_t<decltype(rbm)>::Matrix;
+          const Matrix parents = parents_.template cast<typename Matrix::Scalar>();
+          for (int u = 0; u < parameters_.cd_updates; ++u) rbm.cd_update(parents, cd, rng());
+        },
+        rbm_);
   } catch (const RbmNumericalError& e) {
     throw RbmNumericalError(name() + " generation " + std::to_string(generation_ + 1) + ": " + e.what(), e.update(),
                             e.parameter());
@@ -204,7 +245,7 @@ void RbmEs::do_tell(const Population& candidates, const std::vector<double>& fit
 nlohmann::json RbmEs::do_save_state() const {
   return {{"variant", variant_name(variant_)},
           {"generation", generation_},
-          {"rbm", rbm_.to_json()},
+          {"rbm", std::visit([](const auto& rbm) { return rbm.to_json(); }, rbm_)},
           {"noise", vector_to_json(noise_)},
           {"parents", matrix_to_json(parents_)},
           {"population", matrix_to_json(population_)},
@@ -216,11 +257,15 @@ void RbmEs::do_load_state(const nlohmann::json& state) {
   const std::string variant = state.at("variant").get<std::string>();
   if (variant != variant_name(variant_))
     throw StateError(name() + ": saved 'variant' = " + variant + ": must be " + variant_name(variant_));
-  GaussianBernoulliRbm rbm = GaussianBernoulliRbm::from_json(state.at("rbm"));
-  if (rbm.visible() != d || rbm.hidden() != parameters_.hidden)
-    throw StateError(name() + ": the saved RBM is " + std::to_string(rbm.visible()) + "x" +
-                     std::to_string(rbm.hidden()) + ", the parameters want " + std::to_string(d) + "x" +
-                     std::to_string(parameters_.hidden));
+  std::variant<GaussianBernoulliRbm, GaussianBernoulliRbmFloat> rbm =
+      parameters_.precision == RbmPrecision::single_precision
+          ? decltype(rbm)(GaussianBernoulliRbmFloat::from_json(state.at("rbm")))
+          : decltype(rbm)(GaussianBernoulliRbm::from_json(state.at("rbm")));
+  const int visible = std::visit([](const auto& r) { return r.visible(); }, rbm);
+  const int hidden = std::visit([](const auto& r) { return r.hidden(); }, rbm);
+  if (visible != d || hidden != parameters_.hidden)
+    throw StateError(name() + ": the saved RBM is " + std::to_string(visible) + "x" + std::to_string(hidden) +
+                     ", the parameters want " + std::to_string(d) + "x" + std::to_string(parameters_.hidden));
   Eigen::VectorXd noise = vector_from_json(state.at("noise"), "noise");
   Eigen::MatrixXd parents = matrix_from_json(state.at("parents"), "parents");
   Eigen::MatrixXd population = matrix_from_json(state.at("population"), "population");

@@ -4,6 +4,7 @@
 #include <compctl/core/optimizer.hpp>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include <compctl/core/optimizer_registry.hpp>
 #include "gaussian_bernoulli_rbm.hpp"
@@ -40,10 +41,14 @@ struct RbmEsParameters {
   std::string bounds = "clip";               ///< offspring outside finite hard bounds: "clip" | "reflect"
   double weight_decay = 0.0;                 ///< L2 on W, in the units of the paper's gradient
   double max_gradient_norm = 0.0;            ///< 0: off; clips the paper's gradient
+  /// The RBM's scalar type: "double" | "float" (twice the matrix-product rate, samplers of its own; results
+  /// differ from double's). Everything outside the RBM (offspring, noise, parents) stays double.
+  RbmPrecision precision = RbmPrecision::double_precision;
 
   /// Throws ConfigError naming "<owner>.<field>" and the value.
   void validate(const std::string& owner) const;
   static RbmEsParameters from_json(const std::string& owner, const nlohmann::json& overrides);
+  /// Every field but precision when it is "double" (the default; see to_json() in rbm_es.cpp).
   nlohmann::json to_json() const;
 };
 
@@ -55,8 +60,11 @@ class RbmEs final : public Optimizer {
   std::string name() const override;
   nlohmann::json parameters() const override { return parameters_.to_json(); }
 
-  /// The meta-model, in model coordinates (the genotype, or the scaled initial region).
-  const GaussianBernoulliRbm& rbm() const { return rbm_; }
+  /// The meta-model, in model coordinates (the genotype, or the scaled initial region): the double one, or
+  /// the float one with precision "float".
+  const std::variant<GaussianBernoulliRbm, GaussianBernoulliRbmFloat>& model() const { return rbm_; }
+  /// The double meta-model; throws std::logic_error with precision "float".
+  const GaussianBernoulliRbm& rbm() const;
   /// The exploration noise variance T per coordinate (model coordinates), as the next offspring will use it.
   const Eigen::VectorXd& noise() const { return noise_; }
   /// Generations told so far.
@@ -77,7 +85,7 @@ class RbmEs final : public Optimizer {
   RbmEsParameters parameters_;
   RbmEsVariant variant_;
   Eigen::VectorXd centre_, half_width_;  // of the initial region (model mapping of the scaled variant)
-  GaussianBernoulliRbm rbm_;
+  std::variant<GaussianBernoulliRbm, GaussianBernoulliRbmFloat> rbm_;
   Eigen::VectorXd noise_;
   Eigen::MatrixXd parents_;     // selected parents of the last generation told, model coordinates, rows
   Eigen::MatrixXd population_;  // the last generation told (genotypes, rows) and its fitness

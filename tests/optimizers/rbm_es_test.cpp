@@ -42,22 +42,30 @@ const Case kCases[] = {
     {"rbm-es-scaled", TestFunctionKind::rastrigin, 2, -5.12, 5.12, true, 0.5, 48000},
 };
 
+// The two precisions of the RBM: each RBM-ES test below runs with both.
+const nlohmann::json kPrecisions[] = {nlohmann::json::object(), {{"precision", "float"}}};
+
+std::string precision_of(const nlohmann::json& params) { return params.value("precision", "double"); }
+
 TEST(RbmEs, ReachesStatedTargetsWithinStatedBudgets) {
-  for (const Case& c : kCases) {
-    const TestFunction task = make_function(c.kind, c.dimension, c.lo, c.hi, c.box);
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-      auto optimizer = make_optimizer(c.optimizer, task.search_space(), {}, seed);
-      SerialEvaluator evaluator;
-      RunOptions options;
-      options.budget.max_evaluations = c.budget;
-      options.budget.target = c.target;
-      options.record_history = false;
-      const RunResult r = run(*optimizer, task, evaluator, options);
-      EXPECT_EQ(r.stop_reason, StopReason::target_reached)
-          << c.optimizer << " on " << task.name() << "-" << c.dimension << ", seed " << seed << ": best "
-          << r.best.fitness << " > " << c.target << " after " << r.evaluations << " evaluations";
+  // The budgets were measured in double; float's results differ run by run but must meet the same ones.
+  for (const nlohmann::json& precision : kPrecisions)
+    for (const Case& c : kCases) {
+      const TestFunction task = make_function(c.kind, c.dimension, c.lo, c.hi, c.box);
+      for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        auto optimizer = make_optimizer(c.optimizer, task.search_space(), precision, seed);
+        SerialEvaluator evaluator;
+        RunOptions options;
+        options.budget.max_evaluations = c.budget;
+        options.budget.target = c.target;
+        options.record_history = false;
+        const RunResult r = run(*optimizer, task, evaluator, options);
+        EXPECT_EQ(r.stop_reason, StopReason::target_reached)
+            << c.optimizer << " (" << precision_of(precision) << ") on " << task.name() << "-" << c.dimension
+            << ", seed " << seed << ": best " << r.best.fitness << " > " << c.target << " after " << r.evaluations
+            << " evaluations";
+      }
     }
-  }
 }
 
 TEST(RbmEs, FirstPopulationIsUniformOverTheInitialRegion) {
@@ -97,19 +105,20 @@ TEST(RbmEs, OffspringRespectTheHardBounds) {
 }
 
 TEST(RbmEs, SameSeedSameRunForSerialAndOpenMp) {
-  for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
-    const TestFunction task = make_function(TestFunctionKind::rosenbrock, 5, -4, 4, false);
-    RunOptions options;
-    options.budget.max_generations = 100;
-    auto a = make_optimizer(name, task.search_space(), {}, 17);
-    auto b = make_optimizer(name, task.search_space(), {}, 17);
-    SerialEvaluator serial;
-    OpenMpEvaluator threads(2);
-    const RunResult ra = run(*a, task, serial, options);
-    const RunResult rb = run(*b, task, threads, options);
-    EXPECT_EQ(ra.to_json(false), rb.to_json(false)) << name;
-    EXPECT_EQ(a->save_state(), b->save_state()) << name;
-  }
+  for (const nlohmann::json& precision : kPrecisions)
+    for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
+      const TestFunction task = make_function(TestFunctionKind::rosenbrock, 5, -4, 4, false);
+      RunOptions options;
+      options.budget.max_generations = 100;
+      auto a = make_optimizer(name, task.search_space(), precision, 17);
+      auto b = make_optimizer(name, task.search_space(), precision, 17);
+      SerialEvaluator serial;
+      OpenMpEvaluator threads(2);
+      const RunResult ra = run(*a, task, serial, options);
+      const RunResult rb = run(*b, task, threads, options);
+      EXPECT_EQ(ra.to_json(false), rb.to_json(false)) << name << " " << precision_of(precision);
+      EXPECT_EQ(a->save_state(), b->save_state()) << name << " " << precision_of(precision);
+    }
 }
 
 TEST(RbmEs, SaveAndLoadMidRunContinuesBitForBit) {
@@ -119,41 +128,43 @@ TEST(RbmEs, SaveAndLoadMidRunContinuesBitForBit) {
     for (const Genotype& x : pop) f.push_back(TestFunction::value(TestFunctionKind::rastrigin, x));
     return f;
   };
-  for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
-    const nlohmann::json params = {{"momentum", 0.9}, {"cd_updates", 2}};
-    auto a = make_optimizer(name, task.search_space(), params, 21);
-    for (int g = 0; g < 40; ++g) {
-      const Population pop = a->ask();
-      a->tell(pop, evaluate(pop));
+  for (const nlohmann::json& precision : kPrecisions)
+    for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
+      nlohmann::json params = {{"momentum", 0.9}, {"cd_updates", 2}};
+      params.update(precision);
+      auto a = make_optimizer(name, task.search_space(), params, 21);
+      for (int g = 0; g < 40; ++g) {
+        const Population pop = a->ask();
+        a->tell(pop, evaluate(pop));
+      }
+      // Saved between tell and ask, through text, into an optimiser built with another seed.
+      auto b = make_optimizer(name, task.search_space(), params, 999);
+      b->load_state(nlohmann::json::parse(a->save_state().dump()));
+      // And saved between ask and tell.
+      const Population pending = a->ask();
+      auto c = make_optimizer(name, task.search_space(), params, 5);
+      c->load_state(nlohmann::json::parse(a->save_state().dump()));
+      EXPECT_EQ(b->ask(), pending);
+      a->tell(pending, evaluate(pending));
+      b->tell(pending, evaluate(pending));
+      c->tell(pending, evaluate(pending));
+      for (int g = 0; g < 40; ++g) {
+        const Population pa = a->ask(), pb = b->ask(), pc = c->ask();
+        ASSERT_EQ(pa, pb) << name << " generation " << g;
+        ASSERT_EQ(pa, pc) << name << " generation " << g;
+        a->tell(pa, evaluate(pa));
+        b->tell(pb, evaluate(pb));
+        c->tell(pc, evaluate(pc));
+      }
+      // Everything but the construction seed, which the state records and load does not overwrite.
+      nlohmann::json sa = a->save_state(), sb = b->save_state(), sc = c->save_state();
+      sa.erase("seed");
+      sb.erase("seed");
+      sc.erase("seed");
+      EXPECT_EQ(sa, sb);
+      EXPECT_EQ(sa, sc);
+      EXPECT_EQ(a->best().fitness, b->best().fitness);
     }
-    // Saved between tell and ask, through text, into an optimiser built with another seed.
-    auto b = make_optimizer(name, task.search_space(), params, 999);
-    b->load_state(nlohmann::json::parse(a->save_state().dump()));
-    // And saved between ask and tell.
-    const Population pending = a->ask();
-    auto c = make_optimizer(name, task.search_space(), params, 5);
-    c->load_state(nlohmann::json::parse(a->save_state().dump()));
-    EXPECT_EQ(b->ask(), pending);
-    a->tell(pending, evaluate(pending));
-    b->tell(pending, evaluate(pending));
-    c->tell(pending, evaluate(pending));
-    for (int g = 0; g < 40; ++g) {
-      const Population pa = a->ask(), pb = b->ask(), pc = c->ask();
-      ASSERT_EQ(pa, pb) << name << " generation " << g;
-      ASSERT_EQ(pa, pc) << name << " generation " << g;
-      a->tell(pa, evaluate(pa));
-      b->tell(pb, evaluate(pb));
-      c->tell(pc, evaluate(pc));
-    }
-    // Everything but the construction seed, which the state records and load does not overwrite.
-    nlohmann::json sa = a->save_state(), sb = b->save_state(), sc = c->save_state();
-    sa.erase("seed");
-    sb.erase("seed");
-    sc.erase("seed");
-    EXPECT_EQ(sa, sb);
-    EXPECT_EQ(sa, sc);
-    EXPECT_EQ(a->best().fitness, b->best().fitness);
-  }
 }
 
 TEST(RbmEs, LoadRejectsForeignStates) {
@@ -166,6 +177,12 @@ TEST(RbmEs, LoadRejectsForeignStates) {
   nlohmann::json broken = paper.save_state();
   broken["state"]["noise"] = nlohmann::json::array({1.0});
   EXPECT_THROW(paper.load_state(broken), StateError);
+  // A float run's state into a double one and back.
+  RbmEs single(space, {.precision = RbmPrecision::single_precision}, 1);
+  EXPECT_THROW(paper.load_state(single.save_state()), StateError);
+  EXPECT_THROW(single.load_state(paper.save_state()), StateError);
+  EXPECT_THROW(single.rbm(), std::logic_error);
+  EXPECT_NO_THROW(std::get<GaussianBernoulliRbmFloat>(single.model()));
 }
 
 TEST(RbmEs, InvalidParametersNameTheField) {
@@ -190,6 +207,8 @@ TEST(RbmEs, InvalidParametersNameTheField) {
       {"bounds", "wrap"},
       {"weight_decay", -1.0},
       {"max_gradient_norm", -1.0},
+      {"precision", "half"},
+      {"precision", 32},
       {"parents", "three"},
       {"parnets", 3},
   };
@@ -224,6 +243,11 @@ TEST(RbmEs, ResolvedParametersAreThePublishedOnes) {
   EXPECT_EQ(p["noise_decay"], 0.99);
   EXPECT_EQ(p["hidden"], 10);
   EXPECT_TRUE(p["initial_noise"].is_null());
+  // The default precision is not written (results and checkpoints read as before the option); float is.
+  EXPECT_FALSE(p.contains("precision"));
+  const nlohmann::json f =
+      make_optimizer("rbm-es", SearchSpace::unbounded(2, -1, 1), {{"precision", "float"}}, 1)->parameters();
+  EXPECT_EQ(f["precision"], "float");
 }
 
 TEST(RbmEs, ExplodingModelIsAnErrorNamingGenerationAndUpdate) {
