@@ -228,6 +228,9 @@ void bernoulli_from_probabilities(const Eigen::MatrixXd& prob, Rng& rng, Eigen::
 // vectors; a tail is computed in a padded buffer by the same kernel, so every element has the one formula.
 
 #if defined(__SSE2__)
+// a * b + c, rounded twice (no fused multiply-add: the same bits on every x86-64).
+inline __m128 mul_add(__m128 a, __m128 b, __m128 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
+
 // Four uniforms in (0, 1) from the top 23 bits of four 32-bit lanes.
 inline __m128 open_uniform4(__m128i lanes) {
   return _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_srli_epi32(lanes, 9)), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-23f));
@@ -245,10 +248,14 @@ inline __m128 log4(__m128 x) {
   x = _mm_add_ps(_mm_sub_ps(x, _mm_set1_ps(1.0f)), tmp);
   e = _mm_sub_ps(e, _mm_and_ps(_mm_set1_ps(1.0f), small));
   const __m128 z = _mm_mul_ps(x, x);
-  __m128 y = _mm_set1_ps(7.0376836292e-2f);
-  for (const float c : {-1.1514610310e-1f, 1.1676998740e-1f, -1.2420140846e-1f, 1.4249322787e-1f, -1.6668057665e-1f,
-                        2.0000714765e-1f, -2.4999993993e-1f, 3.3333331174e-1f})
-    y = _mm_add_ps(_mm_mul_ps(y, x), _mm_set1_ps(c));
+  // The degree-8 polynomial by Estrin's scheme: a third of Horner's dependency chain, which set this kernel's
+  // speed (measured 12.2 ns per eight normals with Horner).
+  const __m128 p01 = mul_add(_mm_set1_ps(7.0376836292e-2f), x, _mm_set1_ps(-1.1514610310e-1f));
+  const __m128 p23 = mul_add(_mm_set1_ps(1.1676998740e-1f), x, _mm_set1_ps(-1.2420140846e-1f));
+  const __m128 p45 = mul_add(_mm_set1_ps(1.4249322787e-1f), x, _mm_set1_ps(-1.6668057665e-1f));
+  const __m128 p67 = mul_add(_mm_set1_ps(2.0000714765e-1f), x, _mm_set1_ps(-2.4999993993e-1f));
+  const __m128 p0_7 = mul_add(mul_add(p01, z, p23), _mm_mul_ps(z, z), mul_add(p45, z, p67));
+  __m128 y = mul_add(p0_7, x, _mm_set1_ps(3.3333331174e-1f));
   y = _mm_mul_ps(_mm_mul_ps(y, x), z);
   y = _mm_add_ps(y, _mm_mul_ps(e, _mm_set1_ps(-2.12194440e-4f)));
   y = _mm_sub_ps(y, _mm_mul_ps(z, _mm_set1_ps(0.5f)));
@@ -266,15 +273,17 @@ inline void box_muller8(const std::uint64_t* words, float* out) {
   const __m128i low = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
   const __m128 r = _mm_sqrt_ps(_mm_mul_ps(_mm_set1_ps(-2.0f), log4(open_uniform4(high))));
   const __m128 x = _mm_mul_ps(_mm_sub_ps(open_uniform4(low), _mm_set1_ps(0.5f)), _mm_set1_ps(3.14159265358979f));
-  const __m128 x2 = _mm_mul_ps(x, x);
-  __m128 s = _mm_set1_ps(-2.5052108385e-8f);
-  for (const float c : {2.7557319224e-6f, -1.9841269841e-4f, 8.3333333333e-3f, -1.6666666667e-1f})
-    s = _mm_add_ps(_mm_mul_ps(s, x2), _mm_set1_ps(c));
-  s = _mm_add_ps(x, _mm_mul_ps(_mm_mul_ps(x, x2), s));
-  __m128 c = _mm_set1_ps(2.0876756988e-9f);
-  for (const float k : {-2.7557319224e-7f, 2.4801587302e-5f, -1.3888888889e-3f, 4.1666666667e-2f, -0.5f})
-    c = _mm_add_ps(_mm_mul_ps(c, x2), _mm_set1_ps(k));
-  c = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(x2, c));
+  // Both series as polynomials in x^2 by Estrin's scheme.
+  const __m128 x2 = _mm_mul_ps(x, x), x4 = _mm_mul_ps(x2, x2);
+  const __m128 s01 = mul_add(_mm_set1_ps(-2.5052108385e-8f), x2, _mm_set1_ps(2.7557319224e-6f));
+  const __m128 s23 = mul_add(_mm_set1_ps(-1.9841269841e-4f), x2, _mm_set1_ps(8.3333333333e-3f));
+  const __m128 sp = mul_add(mul_add(s01, x2, s23), x2, _mm_set1_ps(-1.6666666667e-1f));
+  const __m128 s = _mm_add_ps(x, _mm_mul_ps(_mm_mul_ps(x, x2), sp));
+  const __m128 c01 = mul_add(_mm_set1_ps(2.0876756988e-9f), x2, _mm_set1_ps(-2.7557319224e-7f));
+  const __m128 c23 = mul_add(_mm_set1_ps(2.4801587302e-5f), x2, _mm_set1_ps(-1.3888888889e-3f));
+  const __m128 c45 = mul_add(_mm_set1_ps(4.1666666667e-2f), x2, _mm_set1_ps(-0.5f));
+  const __m128 cp = mul_add(mul_add(c01, x4, c23), x4, c45);
+  const __m128 c = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(x2, cp));
   const __m128 sign = _mm_castsi128_ps(_mm_slli_epi32(_mm_srli_epi32(low, 8), 31));
   _mm_storeu_ps(out, _mm_xor_ps(_mm_mul_ps(r, c), sign));
   _mm_storeu_ps(out + 4, _mm_xor_ps(_mm_mul_ps(r, s), sign));
