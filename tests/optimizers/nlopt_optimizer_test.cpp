@@ -357,9 +357,12 @@ TEST(NloptOptimizer, StopsWithCodedReasons) {
 }
 
 TEST(NloptOptimizer, DestructionMidRunNeverHangsNorLeaksStacks) {
-  const std::size_t mappings_before = memory_mappings();
   const std::vector<std::string> names = registered_nlopt_names();
   const SearchSpace space = SearchSpace::unbounded(4, -3, 3);
+  // One of each first, so that what the runtime maps once (ThreadSanitizer: 21 mappings at the first fibers'
+  // stacks, none in later repetitions of this test) is not counted as a leak.
+  for (const std::string& name : names) make(name.substr(6), space, 1)->ask();
+  const std::size_t mappings_before = memory_mappings();
   for (int i = 0; i < 300; ++i) {
     auto optimizer =
         make(names[static_cast<std::size_t>(i) % names.size()].substr(6), space, static_cast<std::uint64_t>(i));
