@@ -77,11 +77,15 @@ std::unique_ptr<TaskFamily> resolve_task_family(const Settings& settings) {
   return make_task_family(settings.text("task", "sphere"), task_settings);
 }
 
+int evaluator_threads(const Settings& settings) {
+  const bool mpi = settings.text("evaluator", "openmp") == "mpi";
+  return static_cast<int>(settings.integer("threads", mpi ? 1 : 2, 1, 1024));
+}
+
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings) {
-  const auto threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
   const std::string name = settings.text("evaluator", "openmp");
-  if (name == "mpi") return make_mpi_evaluator(settings, settings.has("threads") ? threads : 1);
-  return make_evaluator(name, threads);
+  if (name == "mpi") return make_mpi_evaluator(settings, evaluator_threads(settings));
+  return make_evaluator(name, evaluator_threads(settings));
 }
 
 std::unique_ptr<UnitExecutor> resolve_unit_executor(const Settings& settings) {

@@ -22,7 +22,9 @@ std::unique_ptr<Task> resolve_task(const Settings& settings);
 /// The task family of "task", "dim" and "task_settings" (make_task_family(): "fit:<NAME>" and "snake:<style>" are
 /// trained per trial seed, any other task is the same for every seed). Throws ConfigError.
 std::unique_ptr<TaskFamily> resolve_task_family(const Settings& settings);
-/// Builds the evaluator from "evaluator" (default openmp) and "threads" (default 2).
+/// The threads of each evaluating process: "threads" (default 2; under "evaluator" mpi, per worker rank, default 1).
+int evaluator_threads(const Settings& settings);
+/// Builds the evaluator from "evaluator" (default openmp) and evaluator_threads().
 std::unique_ptr<Evaluator> resolve_evaluator(const Settings& settings);
 /// Where a study's units run, from "evaluator": null for serial and openmp (the study's own threads), the MPI
 /// ranks for mpi.

@@ -27,7 +27,8 @@ SnakeStudySpec study_spec(const Settings& settings) {
   if (settings.has("styles")) spec.styles = settings.names("styles", "straight,left,right");
   spec.reward_mode = settings.text("reward_mode");
   spec.seed = static_cast<std::uint64_t>(settings.integer("seed", 1, 0, INT64_MAX));
-  spec.threads = static_cast<int>(settings.integer("threads", 2, 1, 1024));
+  // What each episode runs on: under mpi, a worker rank's threads (snake.json's settings.threads).
+  spec.threads = evaluator_threads(settings);
   spec.out = settings.text("out", "results/snake");
   spec.replays = settings.has("html");
   spec.names = [&settings](const std::string& key) { return settings.source(key); };
@@ -57,8 +58,12 @@ void train(const Settings& given, const CheckpointFlags& checkpoint, bool quiet)
     write_snake_files(spec.out, result);
     write_snake_page_if_asked(settings, result);
     end_results(spec.out, "snake", "complete");
-    std::printf("%swall time %.1f s (%d threads)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
-                result.table().c_str(), result.seconds, spec.threads, spec.out.c_str());
+    const std::string layout = result.evaluator.value("name", "") == "mpi"
+                                   ? result.evaluator.at("ranks").dump() + " MPI ranks, " +
+                                         std::to_string(spec.threads) + " threads per worker"
+                                   : std::to_string(spec.threads) + " threads";
+    std::printf("%swall time %.1f s (%s)\nwritten %s/snake.json, controller.json, summary.txt and figures\n",
+                result.table().c_str(), result.seconds, layout.c_str(), spec.out.c_str());
     std::printf("%s", checkpointing.summary().c_str());
   });
 }

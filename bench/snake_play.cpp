@@ -67,6 +67,8 @@ void play_snake_command(const Settings& settings, const CheckpointFlags& checkpo
   reject_checkpoint_flags_for_play(checkpoint);
   settings.refuse({"optimizer", "optimizer_params", "episodes", "threads", "seed", "styles"},
                   "is a training setting; --play replays without training");
+  settings.refuse({"evaluator"},
+                  "--play replays one episode in this process, on one thread: there is nothing to spread");
   const std::string out = settings.text("out", "results/snake");
   check_page_folder(settings);
   begin_results(out, "snake");

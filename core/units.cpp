@@ -50,4 +50,10 @@ void ThreadUnitExecutor::run(const std::vector<nlohmann::json>& units, const Uni
 
 nlohmann::json ThreadUnitExecutor::describe() const { return {{"name", "threads"}, {"threads", threads_}}; }
 
+nlohmann::json describe_units(const UnitExecutor& executor, int unit_threads) {
+  nlohmann::json j = executor.describe();
+  j["unit_threads"] = unit_threads;
+  return j;
+}
+
 }  // namespace compctl

@@ -47,6 +47,10 @@ class ThreadUnitExecutor final : public UnitExecutor {
   int threads_;
 };
 
+/// executor.describe() with "unit_threads": the threads each unit runs on, which the executor does not know: how a
+/// study's results record the way its units ran.
+nlohmann::json describe_units(const UnitExecutor& executor, int unit_threads);
+
 /// runner(unit) as an outcome: its result, or its exception's message, or interrupted.
 UnitOutcome run_unit(const UnitRunner& runner, const nlohmann::json& unit);
 

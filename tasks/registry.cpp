@@ -29,23 +29,56 @@ Registry<TaskInfo>& registry() {
   return *instance;
 }
 
+// f(description[key]) with any failure of a malformed member as a ConfigError naming "task.<key>" (and the
+// member's own field below it) and its value: a worker rank gets the description from rank 0, and a broken one
+// should say where it is broken, not throw a JSON library's type_error.
+template <typename F>
+auto from_member(const nlohmann::json& description, const std::string& key, F&& f) {
+  const std::string field = "task." + key;
+  const auto it = description.find(key);
+  if (it == description.end()) throw ConfigError(field, "(missing)", "an incremental task's description must have it");
+  try {
+    return f(*it);
+  } catch (const ConfigError& e) {
+    // The member's own field below task.<key> (LearnerSettings, given the owner task.learner, names it whole).
+    std::string inner = e.field();
+    if (inner.rfind(field, 0) != 0) inner = inner.empty() ? field : field + "." + inner;
+    throw ConfigError(inner, e.value(), e.why());
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(field, it->dump(), std::string("malformed: ") + e.what());
+  } catch (const StateError& e) {
+    throw ConfigError(field, it->dump(), e.what());
+  }
+}
+
 // One row's training over the snake objective (IncrementalTask::describe()), as `compctl snake --evaluator mpi`
 // sends it to the worker ranks; rebuilt only when its description comes out the same.
 std::unique_ptr<Task> incremental_task(const nlohmann::json& description) {
-  const nlohmann::json& objective = description.at("objective");
-  if (objective.value("name", "") != "snake-locomotion")
-    throw ConfigError("task", description["name"].dump(),
-                      "an incremental task is rebuilt for the snake-locomotion objective only, not " +
-                          objective.value("name", objective.dump()));
-  nlohmann::json settings = objective;
-  for (const char* key : {"name", "sub_controller", "mixing", "loss"}) settings.erase(key);
-  const SnakeLocomotion snake(SnakeLocomotionSettings::from_json(settings));
-  auto task = std::make_unique<IncrementalTask>(
-      CompositionalController::from_json(description.at("frozen")), snake, description.at("task").get<std::size_t>(),
-      snake.settings().prototype(), LearnerSettings::from_json(description.at("learner")));
-  if (task->describe() != description)
+  const SnakeLocomotion snake = from_member(description, "objective", [&](const nlohmann::json& objective) {
+    if (!objective.is_object()) throw ConfigError("", objective.dump(), "must be a JSON object");
+    if (objective.value("name", nlohmann::json()) != "snake-locomotion")
+      throw ConfigError("name", objective.value("name", nlohmann::json()).dump(),
+                        "an incremental task is rebuilt for the snake-locomotion objective only");
+    nlohmann::json settings = objective;
+    for (const char* key : {"name", "sub_controller", "mixing", "loss"}) settings.erase(key);
+    return SnakeLocomotion(SnakeLocomotionSettings::from_json(settings));
+  });
+  const CompositionalController frozen =
+      from_member(description, "frozen", [](const nlohmann::json& j) { return CompositionalController::from_json(j); });
+  const auto task = from_member(description, "task", [](const nlohmann::json& j) { return j.get<std::size_t>(); });
+  const LearnerSettings learner = from_member(description, "learner", [](const nlohmann::json& j) {
+    if (!j.is_object()) throw ConfigError("", j.dump(), "must be a JSON object");
+    return LearnerSettings::from_json(j, "task.learner");
+  });
+  std::unique_ptr<Task> rebuilt;
+  try {
+    rebuilt = std::make_unique<IncrementalTask>(frozen, snake, task, snake.settings().prototype(), learner);
+  } catch (const ConfigError& e) {  // "task" (the index) or "prototype", of the description
+    throw ConfigError("task." + e.field(), e.value(), e.why());
+  }
+  if (rebuilt->describe() != description)
     throw ConfigError("task", description["name"].dump(), "its description does not rebuild the same task");
-  return task;
+  return rebuilt;
 }
 
 }  // namespace

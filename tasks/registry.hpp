@@ -27,7 +27,7 @@ std::vector<TaskInfo> registered_tasks();
 /// Throws ConfigError ("task" = name) for an unknown name.
 std::unique_ptr<Task> make_task(const std::string& name, const nlohmann::json& settings);
 /// make_task(description["name"], description): the inverse of Task::describe(); also an "incremental:*" row
-/// training over the snake objective (IncrementalTask).
+/// training over the snake objective (IncrementalTask), whose malformed members throw ConfigError "task.<member>".
 std::unique_ptr<Task> task_from_description(const nlohmann::json& description);
 
 }  // namespace compctl

@@ -396,7 +396,7 @@ CompareResult compare(const CompareSpec& spec, Evaluator& evaluator, const Compa
   CompareResult result;
   result.plan = plan_compare(spec);
   const ComparePlan& plan = result.plan;
-  result.evaluator = units ? units->describe() : evaluator.describe();
+  result.evaluator = units ? describe_units(*units, 1) : evaluator.describe();  // run_compare_unit: serial
   result.runs = spec.finished;
   std::vector<char> done(plan.optimizers.size() * static_cast<std::size_t>(plan.trials), 0);
   for (const auto& r : spec.finished) done[run_index(plan, r)] = 1;

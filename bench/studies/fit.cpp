@@ -265,6 +265,7 @@ FitResult fit_study(const FitSpec& spec, const FitCallbacks& callbacks, UnitExec
   CheckpointText checkpoint(spec, callbacks.checkpoint);
   std::map<std::string, std::vector<ScenarioResult>> by_scenario;
   if (units) run_trials_as_units(spec, *units, callbacks, checkpoint, by_scenario);
+  if (units) result.units = describe_units(*units, 1);  // run_fit_trial_unit: one thread
   for (const auto& scenario : spec.scenarios)
     for (auto& r : units ? by_scenario.at(scenario) : run_scenario(spec, scenario, objective, callbacks, checkpoint))
       result.trials.push_back(std::move(r));
@@ -294,6 +295,8 @@ nlohmann::json FitResult::to_json() const {
                         {"threads", spec.threads},
                         {"scenarios", spec.scenarios},
                         {"baselines", spec.baselines}};
+  // Only when the trials ran as units (MPI): the files of a run on threads stay as they were.
+  if (!units.is_null()) report["settings"]["evaluator"] = units;
   if (spec.baselines > 0) report["forgetting"] = forgetting_json();
   return report;
 }

@@ -56,6 +56,7 @@ struct FitResult {
   std::vector<ScenarioResult> trials;     ///< scenario then seed, in the spec's order
   MonolithicSettings baseline_settings;   ///< the learner's settings, the baselines' sizes
   std::vector<FitForgetting> forgetting;  ///< one per baseline seed
+  nlohmann::json units;                   ///< how the trials ran when as units (describe_units()); null: on threads
 
   /// fit.json (without "build").
   nlohmann::json to_json() const;

@@ -10,9 +10,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -85,6 +87,7 @@ class Job {
     return o;
   }
   std::string output_so_far() const { return read_text(log_); }
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
  private:
   static inline int count_ = 0;
@@ -134,8 +137,7 @@ nlohmann::json without_timings(nlohmann::json j) {
 
 void expect_mpi_run_as_serial(const std::string& arguments, const std::string& mpi_threads) {
   const fs::path a = fresh_dir("serial"), b = fresh_dir("mpi");
-  const Outcome s =
-      run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
+  const Outcome s = run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const Outcome m = run(compctl_under_mpi(
       3, "optimize " + arguments + " --evaluator mpi " + mpi_threads + " --quiet --out " + b.string()));
@@ -176,6 +178,8 @@ TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
   ASSERT_EQ(m.exit_code, 0) << m.output;
   nlohmann::json ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
   ASSERT_EQ(jb["runs"].size(), 6u);
+  EXPECT_EQ(jb["settings"]["evaluator"]["workers"], 2);
+  EXPECT_EQ(jb["settings"]["evaluator"]["unit_threads"], 1);  // each trial's runs serially on its rank
   for (auto* j : {&ja, &jb}) {
     (*j)["settings"].erase("evaluator");
     for (auto& r : (*j)["runs"]) r.erase("seconds");
@@ -249,8 +253,9 @@ TEST(CompctlMpi, IdleRanksAreNoted) {
 }
 
 // Every result file of two paper, fit or snake runs (b's folder named as a's), byte for byte apart from wall times,
-// the command line and the evaluator: JSON without "seconds", "command_line", "checkpoint" and "evaluator",
-// report.md without its Command, Wall time and checkpoint lines; the figures' data and scripts, not the images.
+// the command line and the layout: JSON without "seconds", "command_line", "checkpoint", "evaluator" and "threads"
+// (the tests check those of the MPI run themselves), report.md without its Command, Wall time and checkpoint lines;
+// the figures' data and scripts, not the images.
 void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least) {
   int files = 0;
   for (const auto& entry : fs::recursive_directory_iterator(a)) {
@@ -271,6 +276,7 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
             v->erase("command_line");
             v->erase("checkpoint");
             v->erase("evaluator");
+            v->erase("threads");
           }
           if (v->is_structured())
             for (auto& child : *v) todo.push_back(&child);
@@ -327,8 +333,15 @@ TEST(CompctlMpi, SnakeEpisodesOverRanksAreTheSerialFiles) {
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
   expect_same_result_files(a, b, 4);
-  EXPECT_EQ(read_json(a / "snake.json")["settings"]["evaluator"]["name"], "openmp");
-  EXPECT_EQ(read_json(b / "snake.json")["settings"]["evaluator"]["name"], "mpi");
+  const nlohmann::json serial = read_json(a / "snake.json")["settings"], mpi = read_json(b / "snake.json")["settings"];
+  EXPECT_EQ(serial["evaluator"], (nlohmann::json{{"name", "openmp"}, {"threads", 2}}));
+  EXPECT_EQ(serial["threads"], 2);
+  // What ran: 2 worker ranks of 1 thread each (the default under mpi), not the 2 threads of a run without MPI.
+  EXPECT_EQ(mpi["evaluator"]["name"], "mpi");
+  EXPECT_EQ(mpi["evaluator"]["ranks"], 3);
+  EXPECT_EQ(mpi["evaluator"]["workers"], 2);
+  EXPECT_EQ(mpi["evaluator"]["threads"], 1);
+  EXPECT_EQ(mpi["threads"], 1);
   EXPECT_EQ(read_json(b / "snake.json")["styles"].size(), 3u);
   fs::remove_all(a);
   fs::remove_all(b);
@@ -343,6 +356,12 @@ TEST(CompctlMpi, FitTrialsOverRanksAreTheSerialFiles) {
   ASSERT_EQ(m.exit_code, 0) << m.output;
   expect_same_result_files(a, b, 4);
   EXPECT_EQ(read_json(b / "fit.json")["trials"].size(), 4u);  // 2 per scenario
+  // The trials ran as units on 2 worker ranks, one thread each; a run without MPI records no evaluator, as before.
+  EXPECT_FALSE(read_json(a / "fit.json")["settings"].contains("evaluator"));
+  const nlohmann::json units = read_json(b / "fit.json")["settings"]["evaluator"];
+  EXPECT_EQ(units["name"], "mpi");
+  EXPECT_EQ(units["ranks"], 3);
+  EXPECT_EQ(units["unit_threads"], 1);
   fs::remove_all(a);
   fs::remove_all(b);
 }
@@ -361,6 +380,26 @@ std::vector<std::string> exit_lines(const std::string& output) {
 std::string each_rank_reports(const std::string& program) {
   return mpiexec(3) + "sh -c '" + program +
          "; code=$?; echo \"rank ${OMPI_COMM_WORLD_RANK:-$PMI_RANK} exits with $code\"'";
+}
+
+// A replay is one episode in one process: with --evaluator mpi it is refused before any work, on every rank.
+TEST(CompctlMpi, SnakeReplayRefusesTheMpiEvaluator) {
+  const fs::path trained = fresh_dir("play_trained"), out = fresh_dir("play_mpi");
+  const Outcome t = run(compctl_command(
+      "snake --episodes 6 --optimizer cma-es --snake '{\"episode\": {\"control_steps\": 10}}' --quiet --out " +
+      trained.string()));
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  const std::string play = "snake --play " + (trained / "controller.json").string() + " --style left --out ";
+  ASSERT_EQ(run(compctl_command(play + out.string())).exit_code, 0);  // the replay itself works
+  fs::remove_all(out);
+  const Outcome o = run(each_rank_reports(compctl_command(play + out.string() + " --evaluator mpi")));
+  ASSERT_TRUE(o.finished) << o.output;
+  EXPECT_NE(o.output.find("'--evaluator' = \"mpi\": --play replays one episode"), std::string::npos) << o.output;
+  EXPECT_EQ(exit_lines(o.output),
+            (std::vector<std::string>{"rank 0 exits with 2", "rank 1 exits with 2", "rank 2 exits with 2"}))
+      << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(trained);
 }
 
 TEST(CompctlMpi, ErrorOnRankZeroEndsEveryRankNonZero) {
@@ -425,6 +464,25 @@ pid_t serving_rank(int rank, const fs::path& checkpoint, double wait) {
   return -1;
 }
 
+// Polls condition every 5 ms until it holds or `seconds` pass; whether it held at the end.
+bool wait_until(const std::function<bool()>& condition, double seconds) {
+  const auto start = Clock::now();
+  while (!condition() && std::chrono::duration<double>(Clock::now() - start).count() < seconds)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return condition();
+}
+
+// Kills rank 0 of the job by SIGKILL (the case: the launcher then ends the other ranks) and waits up to 60 s
+// for the job to end, which must then have failed. Fatal failures: use it under ASSERT_NO_FATAL_FAILURE.
+void kill_rank_zero(Job& job, const fs::path& checkpoint) {
+  const pid_t rank0 = serving_rank(0, checkpoint, 10.0);
+  ASSERT_GT(rank0, 0) << job.output_so_far();
+  ::kill(rank0, SIGKILL);
+  const Outcome killed = job.finish(job.elapsed() + 60.0);
+  ASSERT_TRUE(killed.finished) << killed.output;
+  EXPECT_NE(killed.exit_code, 0) << killed.output;
+}
+
 // compare.json's runs and bases, without wall times and the evaluator.
 std::string compare_results(const fs::path& dir) {
   nlohmann::json j = read_json(dir / "compare.json");
@@ -446,20 +504,12 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
 
   Job job(compctl_under_mpi(3, arguments + " --evaluator mpi --out " + out.string() + " --checkpoint " + ck.string()));
   // Kill rank 0 once the first trial's runs are checkpointed and before the last trial's.
-  std::size_t done = 0;
-  const auto start = Clock::now();
-  while (done < 2 && std::chrono::duration<double>(Clock::now() - start).count() < 120.0) {
+  const auto done = [&] {
     const nlohmann::json j = nlohmann::json::parse(read_text(ck / "checkpoint.json"), nullptr, false);
-    if (!j.is_discarded()) done = j["state"]["done"].size();
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ASSERT_GE(done, 2u) << job.output_so_far();
-  const pid_t rank0 = serving_rank(0, ck, 10.0);
-  ASSERT_GT(rank0, 0) << job.output_so_far();
-  ::kill(rank0, SIGKILL);
-  const Outcome killed = job.finish(60.0);
-  ASSERT_TRUE(killed.finished) << killed.output;
-  EXPECT_NE(killed.exit_code, 0) << killed.output;
+    return j.is_discarded() ? std::size_t{0} : j["state"]["done"].size();
+  };
+  ASSERT_TRUE(wait_until([&] { return done() >= 2; }, 120.0)) << job.output_so_far();
+  ASSERT_NO_FATAL_FAILURE(kill_rank_zero(job, ck));
   const std::size_t saved = read_json(ck / "checkpoint.json")["state"]["done"].size();
   ASSERT_LT(saved, 8u) << "the comparison ended before rank 0 was killed";
 
@@ -497,16 +547,8 @@ TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
-  const auto start = Clock::now();
-  while (finished_fit_trials(ck).first < 1 && std::chrono::duration<double>(Clock::now() - start).count() < 120.0)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ASSERT_GE(finished_fit_trials(ck).first, 1u) << job.output_so_far();
-  const pid_t rank0 = serving_rank(0, ck, 10.0);
-  ASSERT_GT(rank0, 0) << job.output_so_far();
-  ::kill(rank0, SIGKILL);
-  const Outcome killed = job.finish(60.0);
-  ASSERT_TRUE(killed.finished) << killed.output;
-  EXPECT_NE(killed.exit_code, 0) << killed.output;
+  ASSERT_TRUE(wait_until([&] { return finished_fit_trials(ck).first >= 1; }, 120.0)) << job.output_so_far();
+  ASSERT_NO_FATAL_FAILURE(kill_rank_zero(job, ck));
   const auto [trials, tasks] = finished_fit_trials(ck);
   ASSERT_LT(trials, 4u) << "fit ended before rank 0 was killed";
 
@@ -515,6 +557,47 @@ TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
   EXPECT_NE(resumed.output.find("resumed with " + std::to_string(tasks) + " finished tasks"), std::string::npos)
       << resumed.output;
   expect_same_result_files(serial, out, 4);
+  fs::remove_all(serial);
+  fs::remove_all(out);
+  fs::remove_all(ck);
+}
+
+// The snake seeds a paper checkpoint records as done: none while there is no checkpoint (or it is being written).
+std::vector<std::uint64_t> paper_snake_seeds_done(const fs::path& checkpoint) {
+  const nlohmann::json j = nlohmann::json::parse(read_text(checkpoint / "checkpoint.json"), nullptr, false);
+  if (j.is_discarded() || !j.contains("state")) return {};
+  return j["state"].value("snake_done", std::vector<std::uint64_t>{});
+}
+
+// paper's units over 3 ranks (fit trials, table trials, then 3 snake seeds and random search's 3), rank 0 killed by
+// SIGKILL once a snake seed is checkpointed: resumed in one process without MPI, the paper takes the finished units
+// (the fit's trials, the table's, the seeds done) and writes the uninterrupted run's files.
+TEST(CompctlMpi, PaperResumesWithoutMpiAfterRankZeroIsKilled) {
+  const fs::path serial = fresh_dir("kpaper_serial"), out = fresh_dir("kpaper_mpi"), ck = fresh_dir("kpaper_ck");
+  const std::string arguments =
+      "paper --fit-trials 1 --max-epochs 20 --snake-trials 3 --episodes 60 --optimizer cma-es --snake "
+      "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --threads 2 --quiet --out ";
+  const Outcome s = run(compctl_command(arguments + serial.string()));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
+  ASSERT_TRUE(wait_until([&] { return !paper_snake_seeds_done(ck).empty(); }, 120.0)) << job.output_so_far();
+  ASSERT_NO_FATAL_FAILURE(kill_rank_zero(job, ck));
+  ASSERT_FALSE(fs::exists(out / "paper.json")) << "the paper ended before rank 0 was killed";
+  const std::vector<std::uint64_t> done = paper_snake_seeds_done(ck);
+  ASSERT_FALSE(done.empty());
+  ASSERT_LT(done.size(), 3u) << "every snake seed was done before rank 0 was killed";
+
+  const Outcome resumed = run(compctl_command("paper --resume " + ck.string() + " --evaluator openmp"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("paper: sensitivity table, "), std::string::npos) << resumed.output;  // taken
+  for (const std::uint64_t seed : done)
+    EXPECT_NE(resumed.output.find("paper: snake seed " + std::to_string(seed) + " done before"), std::string::npos)
+        << resumed.output;
+  EXPECT_EQ(resumed.output.find("paper: experiment 2 (snake), seed " + std::to_string(done.front())),
+            std::string::npos)
+      << resumed.output;  // not trained again
+  expect_same_result_files(serial, out, 30);
   fs::remove_all(serial);
   fs::remove_all(out);
   fs::remove_all(ck);

@@ -158,6 +158,7 @@ TEST_F(SnakeCommand, BadInputExitsTwoNamingTheFileOrField) {
       {"--play " + controller + " --style up", "'--style' = 'up'"},
       {"--play " + controller, "'--style'"},
       {"--play " + controller + " --style left --episodes 5", "'--episodes'"},
+      {"--play " + controller + " --style left --evaluator mpi", "'--evaluator' = \"mpi\": --play replays one episode"},
       {"--styles left,up --episodes 9", "'--styles' = 'up'"},
       {"--reward-mode sideways --episodes 9", "'--reward-mode' = 'sideways'"},
       {"--snake '{\"episode\": {\"control_steps\": -1}}'", "'episode.control_steps' = -1"},

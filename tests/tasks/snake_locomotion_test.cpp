@@ -13,10 +13,12 @@
 #include <compctl/tasks/registry.hpp>
 #include <compctl/tasks/snake_locomotion.hpp>
 #include <compctl/tasks/snake_locomotion_settings.hpp>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace compctl {
 namespace {
@@ -60,6 +62,16 @@ std::string field_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
+// Row 2's training (objective task 2) over two frozen rows of random tables, straight and left: what the learner's
+// fast path and a worker rank's rebuild are tested on.
+std::unique_ptr<IncrementalTask> right_over_two_frozen_rows(const SnakeLocomotionSettings& s,
+                                                            const SnakeLocomotion& objective) {
+  CompositionalController frozen(4.0);
+  frozen.add_task(table_with(s, random_genes(11)), Eigen::VectorXd::Constant(1, 0.0), "straight");
+  frozen.add_task(table_with(s, random_genes(12)), random_genes(13, 2), "left");
+  return std::make_unique<IncrementalTask>(frozen, objective, 2, s.prototype(), SnakeExperiment::default_learner());
+}
+
 TEST(SnakeLocomotion, OneSubControllerIsRunSnakeEpisodeOnItsDecodedTableBitForBit) {
   const SnakeLocomotionSettings s = short_settings();
   const SnakeLocomotion objective(s);
@@ -91,10 +103,8 @@ TEST(SnakeLocomotion, OneSubControllerIsRunSnakeEpisodeOnItsDecodedTableBitForBi
 TEST(SnakeLocomotion, LearnerFastPathMatchesTheDecodedControllerBitForBit) {
   const SnakeLocomotionSettings s = short_settings(20);
   const SnakeLocomotion objective(s);
-  CompositionalController frozen(4.0);
-  frozen.add_task(table_with(s, random_genes(11)), Eigen::VectorXd::Constant(1, 0.0), "straight");
-  frozen.add_task(table_with(s, random_genes(12)), random_genes(13, 2), "left");
-  const IncrementalTask task(frozen, objective, 2, s.prototype(), SnakeExperiment::default_learner());
+  const std::unique_ptr<IncrementalTask> trained = right_over_two_frozen_rows(s, objective);
+  const IncrementalTask& task = *trained;
   for (std::uint64_t seed : {21u, 22u}) {
     const Genotype x = random_genes(seed, 19);
     EXPECT_EQ(task.evaluate(x, EvalContext{}), task.evaluate_by_decoding(x));
@@ -106,10 +116,8 @@ TEST(SnakeLocomotion, LearnerFastPathMatchesTheDecodedControllerBitForBit) {
 TEST(SnakeLocomotion, IncrementalTaskIsRebuiltFromItsDescriptionBitForBit) {
   const SnakeLocomotionSettings s = short_settings(20);
   const SnakeLocomotion objective(s);
-  CompositionalController frozen(4.0);
-  frozen.add_task(table_with(s, random_genes(11)), Eigen::VectorXd::Constant(1, 0.0), "straight");
-  frozen.add_task(table_with(s, random_genes(12)), random_genes(13, 2), "left");
-  const IncrementalTask task(frozen, objective, 2, s.prototype(), SnakeExperiment::default_learner());
+  const std::unique_ptr<IncrementalTask> trained = right_over_two_frozen_rows(s, objective);
+  const IncrementalTask& task = *trained;
   const std::unique_ptr<Task> again = task_from_description(task.describe());
   EXPECT_EQ(again->describe(), task.describe());
   for (std::uint64_t seed : {21u, 22u}) {
@@ -118,7 +126,45 @@ TEST(SnakeLocomotion, IncrementalTaskIsRebuiltFromItsDescriptionBitForBit) {
   }
   nlohmann::json other = task.describe();
   other["objective"]["name"] = "function-fitting";
-  EXPECT_EQ(field_of([&] { task_from_description(other); }), "task");
+  EXPECT_EQ(field_of([&] { task_from_description(other); }), "task.objective.name");
+}
+
+// A malformed description (a rank's message gone wrong, a hand-made one) is a ConfigError naming the member and its
+// value, not a JSON library's exception.
+TEST(SnakeLocomotion, MalformedIncrementalDescriptionNamesTheMemberAndValue) {
+  const SnakeLocomotionSettings s = short_settings(20);
+  const SnakeLocomotion objective(s);
+  const nlohmann::json good = right_over_two_frozen_rows(s, objective)->describe();
+  struct Case {
+    std::function<void(nlohmann::json&)> spoil;
+    std::string field, value;
+  };
+  const std::vector<Case> cases = {
+      {[](nlohmann::json& d) { d.erase("objective"); }, "task.objective", "(missing)"},
+      {[](nlohmann::json& d) { d["objective"] = "snake"; }, "task.objective", "\"snake\""},
+      {[](nlohmann::json& d) { d["objective"]["episode"]["control_steps"] = "many"; },
+       "task.objective.episode.control_steps", "\"many\""},
+      {[](nlohmann::json& d) { d["task"] = "two"; }, "task.task", "\"two\""},
+      {[](nlohmann::json& d) { d["task"] = 7; }, "task.task", "7"},
+      {[](nlohmann::json& d) { d["frozen"] = 5; }, "task.frozen", "5"},
+      {[](nlohmann::json& d) { d["frozen"]["tasks"][1].erase("gating_coefficients"); }, "task.frozen", ""},
+      {[](nlohmann::json& d) { d["learner"] = nlohmann::json::array(); }, "task.learner", "[]"},
+      {[](nlohmann::json& d) { d["learner"]["max_evaluations"] = "lots"; }, "task.learner.max_evaluations", "\"lots\""},
+  };
+  for (const auto& c : cases) {
+    nlohmann::json d = good;
+    c.spoil(d);
+    try {
+      task_from_description(d);
+      ADD_FAILURE() << d.dump() << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), c.field) << e.what();
+      if (!c.value.empty()) {
+        EXPECT_EQ(e.value(), c.value) << e.what();
+      }
+      EXPECT_NE(std::string(e.what()).find("'" + c.field + "'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(SnakeLocomotion, AllGatingWeightOnOneSubControllerGivesExactlyItsEpisode) {
