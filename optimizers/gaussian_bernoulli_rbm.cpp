@@ -204,21 +204,31 @@ void bernoulli_from_preactivation(double* a, std::size_t n, Rng& rng) {
   }
 }
 
+// The uniform of Bernoulli draw k from its word (two draws per word): in double the 32-bit half, high half
+// first; in float 23 bits of the half, low half first, centred in its interval.
+inline bool draw_below(double probability, std::uint64_t word, std::size_t k) {
+  return static_cast<double>(k % 2 == 0 ? word >> 32 : word & 0xFFFFFFFFULL) * k2m32 < probability;
+}
+inline bool draw_below(float probability, std::uint64_t word, std::size_t k) {
+  const auto lane = static_cast<std::uint32_t>(k % 2 == 0 ? word : word >> 32);
+  return (static_cast<float>(lane >> 9) + 0.5f) * 0x1.0p-23f < probability;
+}
+inline void set_indicator(double& out, bool below) { out = indicator(below); }
+inline void set_indicator(float& out, bool below) { out = below ? 1.0f : 0.0f; }
+
 // h ~ Bernoulli(prob), elementwise.
-void bernoulli_from_probabilities(const Eigen::MatrixXd& prob, Rng& rng, Eigen::MatrixXd& h) {
+template <typename Scalar>
+void bernoulli_from_probabilities(const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& prob, Rng& rng,
+                                  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& h) {
   h.resize(prob.rows(), prob.cols());
-  const double* q = prob.data();
-  double* p = h.data();
+  const Scalar* q = prob.data();
+  Scalar* p = h.data();
   const std::size_t n = static_cast<std::size_t>(prob.size());
   std::array<std::uint64_t, kWordChunk> words;
   for (std::size_t start = 0; start < n; start += 2 * kWordChunk) {
     const std::size_t m = std::min(2 * kWordChunk, n - start);
     rng.fill(words.data(), (m + 1) / 2);
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint64_t word = words[k / 2];
-      const double u = static_cast<double>(k % 2 == 0 ? word >> 32 : word & 0xFFFFFFFFULL) * k2m32;
-      p[start + k] = indicator(u < q[start + k]);
-    }
+    for (std::size_t k = 0; k < m; ++k) set_indicator(p[start + k], draw_below(q[start + k], words[k / 2], k));
   }
 }
 
@@ -339,25 +349,6 @@ void bernoulli_from_preactivation(float* a, std::size_t n, Rng& rng) {
     }
   }
 #endif
-}
-
-// h ~ Bernoulli(prob), elementwise, in float: u < prob with a 23-bit u, two draws per word.
-void bernoulli_from_probabilities(const Eigen::MatrixXf& prob, Rng& rng, Eigen::MatrixXf& h) {
-  h.resize(prob.rows(), prob.cols());
-  const float* q = prob.data();
-  float* p = h.data();
-  const std::size_t n = static_cast<std::size_t>(prob.size());
-  std::array<std::uint64_t, kWordChunk> words;
-  for (std::size_t start = 0; start < n; start += 2 * kWordChunk) {
-    const std::size_t m = std::min(2 * kWordChunk, n - start);
-    rng.fill(words.data(), (m + 1) / 2);
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint64_t word = words[k / 2];
-      const auto lane = static_cast<std::uint32_t>(k % 2 == 0 ? word : word >> 32);
-      const float u = (static_cast<float>(lane >> 9) + 0.5f) * 0x1.0p-23f;
-      p[start + k] = u < q[start + k] ? 1.0f : 0.0f;
-    }
-  }
 }
 
 // log(1 + exp(x)) without overflow.

@@ -8,6 +8,7 @@
 #include <compctl/tasks/test_functions.hpp>
 
 #include "make_function.hpp"
+#include "save_load_check.hpp"
 
 namespace compctl {
 namespace {
@@ -122,48 +123,11 @@ TEST(RbmEs, SameSeedSameRunForSerialAndOpenMp) {
 }
 
 TEST(RbmEs, SaveAndLoadMidRunContinuesBitForBit) {
-  const TestFunction task = make_function(TestFunctionKind::rastrigin, 3, -5.12, 5.12, true);
-  auto evaluate = [&](const Population& pop) {
-    std::vector<double> f;
-    for (const Genotype& x : pop) f.push_back(TestFunction::value(TestFunctionKind::rastrigin, x));
-    return f;
-  };
   for (const nlohmann::json& precision : kPrecisions)
     for (const char* name : {"rbm-es", "rbm-es-scaled"}) {
       nlohmann::json params = {{"momentum", 0.9}, {"cd_updates", 2}};
       params.update(precision);
-      auto a = make_optimizer(name, task.search_space(), params, 21);
-      for (int g = 0; g < 40; ++g) {
-        const Population pop = a->ask();
-        a->tell(pop, evaluate(pop));
-      }
-      // Saved between tell and ask, through text, into an optimiser built with another seed.
-      auto b = make_optimizer(name, task.search_space(), params, 999);
-      b->load_state(nlohmann::json::parse(a->save_state().dump()));
-      // And saved between ask and tell.
-      const Population pending = a->ask();
-      auto c = make_optimizer(name, task.search_space(), params, 5);
-      c->load_state(nlohmann::json::parse(a->save_state().dump()));
-      EXPECT_EQ(b->ask(), pending);
-      a->tell(pending, evaluate(pending));
-      b->tell(pending, evaluate(pending));
-      c->tell(pending, evaluate(pending));
-      for (int g = 0; g < 40; ++g) {
-        const Population pa = a->ask(), pb = b->ask(), pc = c->ask();
-        ASSERT_EQ(pa, pb) << name << " generation " << g;
-        ASSERT_EQ(pa, pc) << name << " generation " << g;
-        a->tell(pa, evaluate(pa));
-        b->tell(pb, evaluate(pb));
-        c->tell(pc, evaluate(pc));
-      }
-      // Everything but the construction seed, which the state records and load does not overwrite.
-      nlohmann::json sa = a->save_state(), sb = b->save_state(), sc = c->save_state();
-      sa.erase("seed");
-      sb.erase("seed");
-      sc.erase("seed");
-      EXPECT_EQ(sa, sb);
-      EXPECT_EQ(sa, sc);
-      EXPECT_EQ(a->best().fitness, b->best().fitness);
+      test::expect_save_and_load_continue_bit_for_bit(name, params);
     }
 }
 
