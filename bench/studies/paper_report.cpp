@@ -274,7 +274,9 @@ void settings_and_seeds(Report& r, const nlohmann::json& paper) {
   if (reduced.empty()) {
     r.md << "Nothing is reduced relative to the paper's sizes.\n\n";
   } else {
-    r.md << "**Reduced or changed relative to the paper** (`--full` runs the paper's sizes):\n\n";
+    // At --full only our choices (the reading) differ: there is no larger size to point to.
+    r.md << "**Reduced or changed relative to the paper**"
+         << (paper.at("settings").at("full").get<bool>() ? ":\n\n" : " (`--full` runs the paper's sizes):\n\n");
     for (const auto& d : reduced)
       r.md << "- `" << d.at("setting").get<std::string>() << "`: " << dump_value(d.at("this_run")) << " instead of "
            << dump_value(d.at("paper")) << ": " << d.at("why").get<std::string>() << "\n";
@@ -805,8 +807,10 @@ void does_it_reproduce(Report& r, const nlohmann::json& paper, const std::vector
     r.md << "- Does the paper's optimiser learn experiment 2, or is the task easy at this budget? " << snake_random
          << ".\n";
   if (!paper.at("reduced").empty())
-    r.md << "- This run is smaller than the paper's or differs from it (above): `compctl paper --full` runs the "
-            "paper's sizes.\n";
+    r.md << (paper.at("settings").at("full").get<bool>()
+                 ? "- This run has the paper's sizes; where it differs from the paper is listed above.\n"
+                 : "- This run is smaller than the paper's or differs from it (above): `compctl paper --full` runs "
+                   "the paper's sizes.\n");
   if (!r.missing.empty())
     r.md << "- Figures missing (gnuplot not installed or failed; their .gp scripts are written next to the data): "
          << join(r.missing, "") << ".\n";

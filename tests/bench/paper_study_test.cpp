@@ -269,6 +269,25 @@ TEST_F(PaperStudy, ReportGivesSmallRatiosInSignificantDigits) {
   EXPECT_EQ(report.find("| 0.00 |"), std::string::npos);
 }
 
+// At the paper's sizes only our choices differ (the reading): the report lists them and does not point to --full.
+TEST_F(PaperStudy, AFullSizeReportDoesNotPointToFull) {
+  nlohmann::json paper = result_->to_json(build_info(), "compctl paper --tiny");
+  const std::string reduced = paper_report_markdown(paper, fs::temp_directory_path().string());
+  EXPECT_NE(reduced.find("`compctl paper --full` runs the paper's sizes"), std::string::npos);
+  // What a --full run records: the full flag, and only the reading among the differences.
+  paper["settings"]["full"] = true;
+  nlohmann::json reading_only = nlohmann::json::array();
+  for (const auto& d : paper.at("reduced"))
+    if (d.at("setting") == "reading") reading_only.push_back(d);
+  ASSERT_EQ(reading_only.size(), 1u);
+  paper["reduced"] = reading_only;
+  const std::string full = paper_report_markdown(paper, fs::temp_directory_path().string());
+  EXPECT_EQ(full.find("--full"), std::string::npos) << full;
+  EXPECT_NE(full.find("This run has the paper's sizes; where it differs from the paper is listed above."),
+            std::string::npos);
+  EXPECT_NE(full.find("**Reduced or changed relative to the paper**:"), std::string::npos);
+}
+
 // The per-reading verdict on "pre-training speeds up every target" from its targets' verdicts: every target
 // undecided is "cannot be decided at this n", none reached in either scenario "does not hold", all faster "holds".
 TEST_F(PaperStudy, ReportsTheClaimPerReadingFromItsTargetsVerdicts) {
