@@ -17,11 +17,6 @@ foreach(folder core optimizers tasks sims bench)
     target_compile_definitions(${folder}_tests PRIVATE COMPCTL_BINARY="$<TARGET_FILE:compctl_cli>")
     add_dependencies(${folder}_tests compctl_cli)
   endif()
-  if(folder STREQUAL "bench")
-    # Not in batches: its files share the helpers of cli_test_support.hpp through using-declarations in
-    # anonymous namespaces, and `compctl` there names both our namespace and the helper that runs the program.
-    set_target_properties(${folder}_tests PROPERTIES UNITY_BUILD OFF)
-  endif()
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
 endforeach()
 

@@ -16,8 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using compctl_cli_test::compctl;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
 
 struct Row {
   int line;
@@ -83,8 +83,8 @@ void make_fixtures(const fs::path& d) {
 
   // One finished run's checkpoint, and copies damaged in one field each.
   const fs::path good = d / "checkpoint";
-  const auto made = compctl("optimize --task sphere --dim 3 --max-evals 300 --checkpoint " + good.string() +
-                            " --checkpoint-every 1 --quiet --out " + (d / "checkpoint_out").string());
+  const auto made = run_compctl("optimize --task sphere --dim 3 --max-evals 300 --checkpoint " + good.string() +
+                                " --checkpoint-every 1 --quiet --out " + (d / "checkpoint_out").string());
   ASSERT_EQ(made.exit_code, 0) << made.output;
   const std::string text = read_text(good / "checkpoint.json");
   const nlohmann::json checkpoint = nlohmann::json::parse(text);
@@ -138,7 +138,7 @@ TEST(BadInputTable, EveryRowEndsWithItsExitCodeAndWords) {
   for (const Row& row : rows) {
     std::string arguments = row.arguments;
     replace_all(arguments, "$D", d.string());
-    const auto outcome = compctl(arguments);
+    const auto outcome = run_compctl(arguments);
     SCOPED_TRACE("bad_input_table.tsv:" + std::to_string(row.line) + ": compctl " + row.arguments);
     EXPECT_EQ(outcome.exit_code, row.exit_code) << outcome.output.substr(0, 2000);
     for (const std::string& word : row.words)

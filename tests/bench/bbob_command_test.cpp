@@ -8,16 +8,16 @@
 
 namespace {
 
-using compctl_cli_test::compctl;
 using compctl_cli_test::fresh_dir;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
 
 const std::string kSmall = " --functions 1,8,15 --dims 2,3 --instances 1-3 --budget-multiplier 500 --quiet";
 
 TEST(BbobCommand, WritesCocoLayoutAndReport) {
   const auto dir = fresh_dir("bbob", "layout");
-  const auto outcome = compctl("bbob --optimizers cma-es,random-search --threads 2 --out " + dir.string() + kSmall);
+  const auto outcome = run_compctl("bbob --optimizers cma-es,random-search --threads 2 --out " + dir.string() + kSmall);
   ASSERT_EQ(outcome.exit_code, 0) << outcome.output;
   const auto info = read_text(dir / "coco" / "cma-es" / "bbobexp_f8.info");
   // One block per dimension: header, comment line, data file with instance:evaluations|best f - f_opt entries.
@@ -62,14 +62,14 @@ TEST(BbobCommand, WritesCocoLayoutAndReport) {
 
 TEST(BbobCommand, SameBytesForAnyThreadCountAndOnResume) {
   const auto one = fresh_dir("bbob", "one"), two = fresh_dir("bbob", "two");
-  ASSERT_EQ(compctl("bbob --threads 1 --out " + one.string() + kSmall).exit_code, 0);
-  ASSERT_EQ(compctl("bbob --threads 2 --out " + two.string() + kSmall).exit_code, 0);
+  ASSERT_EQ(run_compctl("bbob --threads 1 --out " + one.string() + kSmall).exit_code, 0);
+  ASSERT_EQ(run_compctl("bbob --threads 2 --out " + two.string() + kSmall).exit_code, 0);
   for (const char* file : {"coco/cma-es/bbobexp_f15.info", "coco/cma-es/data_f15/bbobexp_f15_DIM3.dat",
                            "coco/cma-es/data_f15/bbobexp_f15_DIM3.tdat", "bbob-runs.json"})
     EXPECT_EQ(read_text(one / file), read_text(two / file)) << file;
   // Resume: remove one problem's part file; the rerun recomputes only it and gives the same bytes.
   std::filesystem::remove(two / "coco" / "cma-es" / ".parts" / "f8_d3_i2.json");
-  const auto resumed = compctl("bbob --threads 2 --resume --out " + two.string() + kSmall);
+  const auto resumed = run_compctl("bbob --threads 2 --resume --out " + two.string() + kSmall);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("17 taken from the previous run"), std::string::npos) << resumed.output;
   EXPECT_EQ(read_text(one / "coco/cma-es/data_f8/bbobexp_f8_DIM3.dat"),
@@ -81,7 +81,7 @@ TEST(BbobCommand, BadFlagsExitWithCode2BeforeAnyWork) {
   for (const std::string flags :
        {"--functions 0-3", "--dims 1", "--instances 3-1", "--optimizers nope", "--budget-multiplier 0",
         "--evaluator gpu", "--optimizer-params '{\"cma-es\":{\"sigma0\":-1}}'"}) {
-    const auto outcome = compctl("bbob --quiet --out " + dir.string() + " " + flags);
+    const auto outcome = run_compctl("bbob --quiet --out " + dir.string() + " " + flags);
     EXPECT_EQ(outcome.exit_code, 2) << flags << ": " << outcome.output;
     EXPECT_FALSE(std::filesystem::exists(dir)) << flags;
   }

@@ -2,7 +2,6 @@
 // killed with SIGKILL once its checkpoint has advanced, resumed with --resume, and its results file must equal
 // an uninterrupted run's, bit for bit, but for wall times.
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,29 +20,21 @@
 
 #include "cli_test_support.hpp"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
-using compctl_cli_test::compctl;
+using compctl_cli_test::kTinySnake;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
+using compctl_cli_test::start_compctl;
 using compctl_cli_test::without_timings;
 using nlohmann::json;
 
-// Starts compctl in the background; exec replaces the shell, so the pid is compctl's own.
-pid_t start_compctl(const std::string& arguments) {
-  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + arguments + " >/dev/null 2>&1";
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  pid_t pid = 0;
-  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) return -1;
-  return pid;
+fs::path fresh_checkpoint_dir(const std::string& name) {
+  return compctl_cli_test::fresh_dir("compctl_checkpoint_cli", name);
 }
-
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_checkpoint_cli", name); }
-
 
 struct KillCase {
   std::string command;  // "optimize --task ... " (everything but --out, --checkpoint, --quiet)
@@ -61,9 +52,10 @@ struct KillCase {
 
 // The test the issue asks for: kill part-way, resume, compare with an uninterrupted run.
 void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, const KillCase& c) {
-  const fs::path reference = fresh_dir(name + "_ref"), out = fresh_dir(name + "_out"), ck = fresh_dir(name + "_ck");
+  const fs::path reference = fresh_checkpoint_dir(name + "_ref"), out = fresh_checkpoint_dir(name + "_out"),
+                 ck = fresh_checkpoint_dir(name + "_ck");
   const auto started = std::chrono::steady_clock::now();
-  const Outcome plain = compctl(c.command + " --quiet --out " + reference.string());
+  const Outcome plain = run_compctl(c.command + " --quiet --out " + reference.string());
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   const double plain_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
@@ -92,7 +84,8 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
   }
   if (!exited && c.check_lock) {
     // A second process on the same checkpoint, while the first one runs, is refused and changes nothing.
-    const Outcome second = compctl(c.command.substr(0, c.command.find(' ')) + " --resume " + ck.string() + " --quiet");
+    const Outcome second =
+        run_compctl(c.command.substr(0, c.command.find(' ')) + " --resume " + ck.string() + " --quiet");
     EXPECT_EQ(second.exit_code, 2) << second.output;
     EXPECT_NE(second.output.find("in use by another compctl process"), std::string::npos) << second.output;
   }
@@ -110,7 +103,7 @@ void expect_resume_after_sigkill_equals_uninterrupted(const std::string& name, c
   EXPECT_FALSE(fs::exists(out / c.results));
 
   const std::string verb = c.command.substr(0, c.command.find(' '));
-  const Outcome resumed = compctl(verb + " --resume " + ck.string() + " --quiet");
+  const Outcome resumed = run_compctl(verb + " --resume " + ck.string() + " --quiet");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find(c.resumed_from(killed["state"])), std::string::npos)
       << "expected '" << c.resumed_from(killed["state"]) << "' in\n"
@@ -158,8 +151,8 @@ TEST(CheckpointCli, OptimizeNloptResumedAfterSigkillEqualsUninterrupted) {
 // NLopt's replay (one entry per evaluation) goes to DIR/replay.jsonl, appended, not into every checkpoint write;
 // the checkpoint counts its lines and their checksum, so a damaged log is refused and left as it is.
 TEST(CheckpointCli, NloptReplayIsAnAppendOnlyLogBesideTheCheckpoint) {
-  const fs::path ck = fresh_dir("nlopt_log_ck"), out = fresh_dir("nlopt_log_out");
-  const Outcome o = compctl(
+  const fs::path ck = fresh_checkpoint_dir("nlopt_log_ck"), out = fresh_checkpoint_dir("nlopt_log_out");
+  const Outcome o = run_compctl(
       "optimize --task sphere --dim 4 --optimizer nlopt:GN_CRS2_LM --max-evals 3000 --target null "
       "--quiet --checkpoint-every 10 --checkpoint " +
       ck.string() + " --out " + out.string());
@@ -175,7 +168,7 @@ TEST(CheckpointCli, NloptReplayIsAnAppendOnlyLogBesideTheCheckpoint) {
   const std::size_t digit = damaged.find_first_of("123456789", damaged.size() / 2);
   damaged[digit] = damaged[digit] == '9' ? '8' : static_cast<char>(damaged[digit] + 1);
   std::ofstream(ck / "replay.jsonl", std::ios::binary | std::ios::trunc) << damaged;
-  const Outcome refused = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome refused = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find((ck / "replay.jsonl").string()), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("checksum"), std::string::npos) << refused.output;
@@ -262,9 +255,10 @@ TEST(CheckpointCli, SnakeResumedAfterSigkillEqualsUninterrupted) {
 
 // A finished optimize checkpoint to break in the tests below.
 fs::path finished_checkpoint(const std::string& name, const std::string& extra = "") {
-  const fs::path ck = fresh_dir(name);
-  const Outcome o = compctl("optimize --task sphere --dim 3 --optimizer cma-es --max-evals 300 --quiet --checkpoint " +
-                            ck.string() + " --checkpoint-every 5 " + extra);
+  const fs::path ck = fresh_checkpoint_dir(name);
+  const Outcome o =
+      run_compctl("optimize --task sphere --dim 3 --optimizer cma-es --max-evals 300 --quiet --checkpoint " +
+                  ck.string() + " --checkpoint-every 5 " + extra);
   EXPECT_EQ(o.exit_code, 0) << o.output;
   return ck;
 }
@@ -276,7 +270,7 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   ASSERT_GT(text.size(), 100u);
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text.substr(0, text.size() / 2);
   const std::string truncated = read_text(file);
-  const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome o = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("corrupt"), std::string::npos) << o.output;
@@ -287,7 +281,7 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   json j = json::parse(text);
   j["state"]["optimizer"]["state"] = "garbage";
   std::ofstream(file, std::ios::binary | std::ios::trunc) << compctl::Checkpoint::seal(j);
-  const Outcome broken = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome broken = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(broken.exit_code, 2) << broken.output;
   EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
   EXPECT_EQ(read_text(file), compctl::Checkpoint::seal(j));
@@ -295,13 +289,13 @@ TEST(CheckpointCli, CorruptCheckpointIsNamedExitsTwoAndIsLeftAsItIs) {
   // The history log that the checkpoint counts on is gone: named, exit 2.
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
   fs::remove(ck / "history.jsonl");
-  const Outcome no_history = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome no_history = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(no_history.exit_code, 2) << no_history.output;
   EXPECT_NE(no_history.output.find((ck / "history.jsonl").string()), std::string::npos) << no_history.output;
   EXPECT_EQ(read_text(file), text);
 
   // No checkpoint at all.
-  const Outcome missing = compctl("optimize --resume " + (ck / "nowhere").string() + " --quiet");
+  const Outcome missing = run_compctl("optimize --resume " + (ck / "nowhere").string() + " --quiet");
   EXPECT_EQ(missing.exit_code, 2) << missing.output;
   EXPECT_NE(missing.output.find("holds no checkpoint"), std::string::npos) << missing.output;
   fs::remove_all(ck);
@@ -322,7 +316,7 @@ TEST(CheckpointCli, SingleBitFlipsAreAllRefusedAndLeftAsTheyAre) {
     const std::size_t at = k == kFlips - 1 ? good.size() - 1 : static_cast<std::size_t>(k) * good.size() / kFlips + 7;
     damaged[at] = static_cast<char>(damaged[at] ^ (1 << (k % 8)));
     std::ofstream(file, std::ios::binary | std::ios::trunc) << damaged;
-    const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet");
+    const Outcome o = run_compctl("optimize --resume " + ck.string() + " --quiet");
     EXPECT_EQ(o.exit_code, 2) << "flip of bit " << k % 8 << " at byte " << at << "\n" << o.output;
     EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
     EXPECT_EQ(read_text(file), damaged);
@@ -330,7 +324,7 @@ TEST(CheckpointCli, SingleBitFlipsAreAllRefusedAndLeftAsTheyAre) {
   }
   EXPECT_EQ(refused, kFlips);
   std::ofstream(file, std::ios::binary | std::ios::trunc) << good;
-  const Outcome intact = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome intact = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(intact.exit_code, 0) << intact.output;
 }
 
@@ -345,22 +339,22 @@ TEST(CheckpointCli, MismatchedSettingsOnResumeAreNamedAndExitTwo) {
                                          {"--optimizer rbm-es", "'--optimizer' = \"rbm-es\""},
                                          {"--seed 2", "'--seed' = 2"},
                                          {"--optimizer-params '{\"popsize\": 8}'", "'--optimizer-params'"}}) {
-    const Outcome o = compctl("optimize --resume " + ck.string() + " " + c.flags + " --quiet");
+    const Outcome o = run_compctl("optimize --resume " + ck.string() + " " + c.flags + " --quiet");
     EXPECT_EQ(o.exit_code, 2) << c.flags << "\n" << o.output;
     EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.flags << "\n" << o.output;
     EXPECT_NE(o.output.find("differs from the checkpoint"), std::string::npos) << o.output;
     EXPECT_EQ(read_text(ck / "checkpoint.json"), before);
   }
   // The same values, a default given explicitly, and settings that do not change results are accepted.
-  const fs::path out = fresh_dir("mismatch_out");
-  const Outcome same = compctl("optimize --resume " + ck.string() +
-                               " --dim 3 --seed 1 --max-evals 300 --threads 1 "
-                               "--quiet --out " +
-                               out.string());
+  const fs::path out = fresh_checkpoint_dir("mismatch_out");
+  const Outcome same = run_compctl("optimize --resume " + ck.string() +
+                                   " --dim 3 --seed 1 --max-evals 300 --threads 1 "
+                                   "--quiet --out " +
+                                   out.string());
   EXPECT_EQ(same.exit_code, 0) << same.output;
   EXPECT_TRUE(fs::exists(out / "run.json"));
   // Another command's checkpoint.
-  const Outcome other = compctl("compare --resume " + ck.string() + " --quiet");
+  const Outcome other = run_compctl("compare --resume " + ck.string() + " --quiet");
   EXPECT_EQ(other.exit_code, 2) << other.output;
   EXPECT_NE(other.output.find("compctl optimize"), std::string::npos) << other.output;
   fs::remove_all(ck);
@@ -372,22 +366,22 @@ TEST(CheckpointCli, NewRunOntoAnExistingCheckpointIsRefused) {
   const std::string before = read_text(ck / "checkpoint.json");
   for (const std::string command : {"optimize --task sphere --dim 3", "compare --optimizers cma-es --trials 1",
                                     "fit --trials 1 --max-epochs 3", "snake --episodes 9"}) {
-    const Outcome o = compctl(command + " --quiet --checkpoint " + ck.string());
+    const Outcome o = run_compctl(command + " --quiet --checkpoint " + ck.string());
     EXPECT_EQ(o.exit_code, 2) << command << "\n" << o.output;
     EXPECT_NE(o.output.find("already holds a checkpoint"), std::string::npos) << o.output;
     EXPECT_NE(o.output.find("--resume"), std::string::npos) << o.output;
     EXPECT_EQ(read_text(ck / "checkpoint.json"), before);
   }
-  const Outcome every = compctl("optimize --task sphere --dim 3 --checkpoint-every 5 --quiet");
+  const Outcome every = run_compctl("optimize --task sphere --dim 3 --checkpoint-every 5 --quiet");
   EXPECT_EQ(every.exit_code, 2) << every.output;
   EXPECT_NE(every.output.find("--checkpoint-every"), std::string::npos) << every.output;
   fs::remove_all(ck);
 }
 
 TEST(CheckpointCli, ResumingAFinishedRunRewritesItsResults) {
-  const fs::path out = fresh_dir("finished_out"), again = fresh_dir("finished_again");
+  const fs::path out = fresh_checkpoint_dir("finished_out"), again = fresh_checkpoint_dir("finished_again");
   const fs::path ck = finished_checkpoint("finished", "--out " + out.string());
-  const Outcome o = compctl("optimize --resume " + ck.string() + " --quiet --out " + again.string());
+  const Outcome o = run_compctl("optimize --resume " + ck.string() + " --quiet --out " + again.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_EQ(without_timings(read_json(out / "run.json")).dump(), without_timings(read_json(again / "run.json")).dump());
   // The checkpoint remembers the new output folder.
@@ -397,20 +391,19 @@ TEST(CheckpointCli, ResumingAFinishedRunRewritesItsResults) {
   fs::remove_all(again);
 }
 
-// A finished snake checkpoint (tiny: 18 episodes of 20 control steps per style).
-const std::string kTinySnake = "snake --episodes 18 --seed 5 --snake '{\"episode\": {\"control_steps\": 20}}'";
+// A finished snake checkpoint (kTinySnake: 18 episodes of 20 control steps per style).
 
 fs::path finished_snake_checkpoint(const std::string& name, const fs::path& out) {
-  const fs::path ck = fresh_dir(name);
+  const fs::path ck = fresh_checkpoint_dir(name);
   const Outcome o =
-      compctl(kTinySnake + " --quiet --checkpoint-every 1 --checkpoint " + ck.string() + " --out " + out.string());
+      run_compctl(kTinySnake + " --checkpoint-every 1 --checkpoint " + ck.string() + " --out " + out.string());
   EXPECT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("checkpoint " + (ck / "checkpoint.json").string()), std::string::npos) << o.output;
   return ck;
 }
 
 TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLeftAsTheyAre) {
-  const fs::path out = fresh_dir("snake_out"), again = fresh_dir("snake_again");
+  const fs::path out = fresh_checkpoint_dir("snake_out"), again = fresh_checkpoint_dir("snake_again");
   const fs::path ck = finished_snake_checkpoint("snake_refused", out);
   const fs::path file = ck / "checkpoint.json";
   const std::string text = read_text(file);
@@ -428,7 +421,7 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
                                          {"--reward-mode forward", "'--reward-mode'"},
                                          {"--optimizer cma-es", "'--optimizer'"},
                                          {"--snake '{\"episode\": {\"control_steps\": 21}}'", "'--snake'"}}) {
-    const Outcome o = compctl("snake --resume " + ck.string() + " " + c.flags + " --quiet");
+    const Outcome o = run_compctl("snake --resume " + ck.string() + " " + c.flags + " --quiet");
     EXPECT_EQ(o.exit_code, 2) << c.flags << "\n" << o.output;
     EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.flags << "\n" << o.output;
     EXPECT_NE(o.output.find("differs from the checkpoint"), std::string::npos) << o.output;
@@ -436,14 +429,14 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
   }
 
   // A new run into the folder, and --play with a checkpoint flag.
-  const Outcome exists = compctl(kTinySnake + " --quiet --checkpoint " + ck.string());
+  const Outcome exists = run_compctl(kTinySnake + " --checkpoint " + ck.string());
   EXPECT_EQ(exists.exit_code, 2) << exists.output;
   EXPECT_NE(exists.output.find("already holds a checkpoint"), std::string::npos) << exists.output;
   EXPECT_EQ(read_text(file), text);
   for (const std::string flag : {"--checkpoint", "--resume", "--checkpoint-every"}) {
     const std::string value = flag == "--checkpoint-every" ? "3" : ck.string();
-    const Outcome play = compctl("snake --play " + (out / "controller.json").string() + " --style left " + flag + " " +
-                                 value + " --quiet --out " + again.string());
+    const Outcome play = run_compctl("snake --play " + (out / "controller.json").string() + " --style left " + flag +
+                                     " " + value + " --quiet --out " + again.string());
     EXPECT_EQ(play.exit_code, 2) << play.output;
     EXPECT_NE(play.output.find("'" + flag + "'"), std::string::npos) << play.output;
     EXPECT_NE(play.output.find("--play replays without training"), std::string::npos) << play.output;
@@ -451,8 +444,8 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
   }
 
   // The same settings, with the free ones changed, go on (here: the finished run's results, written again).
-  const Outcome same =
-      compctl("snake --resume " + ck.string() + " --episodes 18 --seed 5 --threads 1 --quiet --out " + again.string());
+  const Outcome same = run_compctl("snake --resume " + ck.string() +
+                                   " --episodes 18 --seed 5 --threads 1 --quiet --out " + again.string());
   ASSERT_EQ(same.exit_code, 0) << same.output;
   EXPECT_NE(same.output.find("resumed with 3 finished styles\n"), std::string::npos) << same.output;
   EXPECT_EQ(read_text(out / "controller.json"), read_text(again / "controller.json"));
@@ -466,7 +459,7 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
   // Corrupt: truncated, and a valid file whose state is another training's or malformed.
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text.substr(0, text.size() / 2);
   const std::string truncated = read_text(file);
-  const Outcome o = compctl("snake --resume " + file.parent_path().string() + " --quiet");
+  const Outcome o = run_compctl("snake --resume " + file.parent_path().string() + " --quiet");
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find(file.string()), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("corrupt"), std::string::npos) << o.output;
@@ -483,7 +476,7 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
     json j = saved;
     j[json::json_pointer(c.pointer)] = c.value;
     std::ofstream(file, std::ios::binary | std::ios::trunc) << compctl::Checkpoint::seal(j);
-    const Outcome broken = compctl("snake --resume " + ck.string() + " --quiet");
+    const Outcome broken = run_compctl("snake --resume " + ck.string() + " --quiet");
     EXPECT_EQ(broken.exit_code, 2) << c.pointer << "\n" << broken.output;
     EXPECT_NE(broken.output.find(file.string()), std::string::npos) << broken.output;
     EXPECT_NE(broken.output.find("is not a usable checkpoint"), std::string::npos) << broken.output;
@@ -492,7 +485,7 @@ TEST(CheckpointCli, SnakeMismatchedCorruptAndExistingCheckpointsAreRefusedAndLef
   }
   // Another command's checkpoint.
   std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
-  const Outcome other = compctl("optimize --resume " + ck.string() + " --quiet");
+  const Outcome other = run_compctl("optimize --resume " + ck.string() + " --quiet");
   EXPECT_EQ(other.exit_code, 2) << other.output;
   EXPECT_NE(other.output.find("compctl snake"), std::string::npos) << other.output;
   EXPECT_EQ(read_text(file), text);

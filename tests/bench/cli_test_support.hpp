@@ -1,6 +1,7 @@
 #pragma once
-/// What the tests of the compctl program (tests/bench/) share: running the real binary (COMPCTL_BINARY),
-/// making a fresh folder for its output, reading the files it wrote.
+/// What the tests of tests/bench/ share: running the real binary (COMPCTL_BINARY), making a fresh folder for its
+/// output, reading the files it wrote and comparing them without wall times.
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+
+extern char** environ;
 
 namespace compctl_cli_test {
 
@@ -21,7 +24,7 @@ struct Outcome {
 
 /// Runs `COMPCTL_BINARY arguments` through the shell (arguments may hold quotes) and waits for it. environment:
 /// assignments put before the program, e.g. "PATH=/nonexistent" (no gnuplot on the PATH).
-inline Outcome compctl(const std::string& arguments, const std::string& environment = "") {
+inline Outcome run_compctl(const std::string& arguments, const std::string& environment = "") {
   const std::string command = environment + " " + std::string(COMPCTL_BINARY) + " " + arguments + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   std::string output;
@@ -29,6 +32,16 @@ inline Outcome compctl(const std::string& arguments, const std::string& environm
   while (std::fgets(buffer, sizeof buffer, pipe)) output += buffer;
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+/// Starts `COMPCTL_BINARY arguments` in the background, its output in log, and returns its pid (-1 when it could
+/// not start): exec replaces the shell, so the pid is compctl's own, for signals and waitpid().
+inline pid_t start_compctl(const std::string& arguments, const std::string& log = "/dev/null") {
+  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + arguments + " >" + log + " 2>&1";
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  pid_t pid = 0;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) return -1;
+  return pid;
 }
 
 /// TMPDIR/<prefix>_<name>_<pid>, removed if it exists (not created): the pid keeps test processes that run at
@@ -62,5 +75,24 @@ inline nlohmann::json without_timings(nlohmann::json j) {
   }
   return j;
 }
+
+/// A run.json without its wall times (its own and each history row's) and the evaluator's description (what
+/// differs between runs on other thread counts or evaluators that must otherwise be equal).
+inline nlohmann::json without_timings_and_evaluator(nlohmann::json j) {
+  j.erase("seconds");
+  j["settings"].erase("evaluator");
+  for (auto& row : j["history"]) row.erase("seconds");
+  return j;
+}
+
+/// The runs of a compare.json without their wall times.
+inline nlohmann::json runs_without_timings(nlohmann::json j) {
+  for (auto& run : j["runs"]) run.erase("seconds");
+  return j["runs"];
+}
+
+/// A tiny snake training (18 episodes of 20 control steps per style, seed 5), quiet: add --out and the like.
+inline const std::string kTinySnake =
+    "snake --episodes 18 --snake '{\"episode\": {\"control_steps\": 20}}' --seed 5 --quiet";
 
 }  // namespace compctl_cli_test

@@ -1,6 +1,5 @@
 // compctl compare on the compositional tasks fit:<NAME> and snake:<style>: real processes, real files.
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,33 +17,31 @@
 
 #include "cli_test_support.hpp"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
 
-using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
+using compctl_cli_test::runs_without_timings;
+using compctl_cli_test::start_compctl;
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_compare_test", name); }
-
-nlohmann::json runs_without_timings(nlohmann::json j) {
-  for (auto& run : j["runs"]) run.erase("seconds");
-  return j["runs"];
+fs::path fresh_compare_dir(const std::string& name) {
+  return compctl_cli_test::fresh_dir("compctl_compare_test", name);
 }
 
-const std::string kTinyFit =
+// The flags of a tiny fit:T4 (compare_test.cpp's kTinyFit as the program takes it).
+const std::string kTinyFitFlags =
     "--task fit:T4 --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}'";
 
 // The logic is tested as a library call (compare_test.cpp); here the program's side: progress, files, basis files.
 TEST(CompareCompositional, FitWritesResultsBasisFilesAndProgress) {
-  const fs::path a = fresh_dir("fit1");
+  const fs::path a = fresh_compare_dir("fit1");
   const Outcome oa =
-      compctl("compare " + kTinyFit + " --optimizers cma-es,nlopt:GN_CRS2_LM --trials 2 --max-evals 300 " +
-              "--threads 1 --out " + a.string());
+      run_compctl("compare " + kTinyFitFlags + " --optimizers cma-es,nlopt:GN_CRS2_LM --trials 2 --max-evals 300 " +
+                  "--threads 1 --out " + a.string());
   ASSERT_EQ(oa.exit_code, 0) << oa.output;
   EXPECT_NE(oa.output.find("basis for seed 2: B1"), std::string::npos) << oa.output;
   EXPECT_NE(oa.output.find("measure: error"), std::string::npos) << oa.output;
@@ -72,11 +69,11 @@ TEST(CompareCompositional, FitWritesResultsBasisFilesAndProgress) {
 // With no trial at the threshold the two "to threshold" panels are empty: the figure is still drawn (gnuplot
 // refused the empty panel's range on the log axis once, and the figure was missing).
 TEST(CompareCompositional, FigureIsDrawnWhenNoTrialReachesTheThreshold) {
-  const fs::path dir = fresh_dir("unreached");
-  const Outcome o = compctl("compare " + kTinyFit +
-                            " --optimizers cma-es --trials 2 --max-evals 40 --target 1e-300 "
-                            "--quiet --out " +
-                            dir.string());
+  const fs::path dir = fresh_compare_dir("unreached");
+  const Outcome o = run_compctl("compare " + kTinyFitFlags +
+                                " --optimizers cma-es --trials 2 --max-evals 40 --target 1e-300 "
+                                "--quiet --out " +
+                                dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_EQ(read_json(dir / "compare.json")["summary"][0]["successes"], 0);
   EXPECT_TRUE(fs::exists(dir / "compare.png")) << read_text(dir / "compare.gp.log");
@@ -100,8 +97,8 @@ TEST(CompareCompositional, BadInputExitsWithTwoAndWritesNothing) {
       {"--task snake:left --evaluator mpi", "'mpi'"},
   };
   for (const auto& c : cases) {
-    const fs::path dir = fresh_dir("bad");
-    const Outcome o = compctl("compare " + c.arguments + " --trials 1 --quiet --out " + dir.string());
+    const fs::path dir = fresh_compare_dir("bad");
+    const Outcome o = run_compctl("compare " + c.arguments + " --trials 1 --quiet --out " + dir.string());
     EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
     EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.arguments << "\n" << o.output;
     EXPECT_FALSE(fs::exists(dir)) << c.arguments;
@@ -109,17 +106,19 @@ TEST(CompareCompositional, BadInputExitsWithTwoAndWritesNothing) {
 }
 
 TEST(CompareCompositional, ResumingAFinishedCheckpointGivesTheSameRuns) {
-  const fs::path dir = fresh_dir("ck_out"), ck = fresh_dir("ck");
-  const std::string args = "compare " + kTinyFit + " --optimizers cma-es,rbm-es --trials 2 --max-evals 300 --quiet";
-  const Outcome first = compctl(args + " --checkpoint " + ck.string() + " --checkpoint-every 3 --out " + dir.string());
+  const fs::path dir = fresh_compare_dir("ck_out"), ck = fresh_compare_dir("ck");
+  const std::string args =
+      "compare " + kTinyFitFlags + " --optimizers cma-es,rbm-es --trials 2 --max-evals 300 --quiet";
+  const Outcome first =
+      run_compctl(args + " --checkpoint " + ck.string() + " --checkpoint-every 3 --out " + dir.string());
   ASSERT_EQ(first.exit_code, 0) << first.output;
   const auto before = read_json(dir / "compare.json");
   fs::remove_all(dir);
-  const Outcome again = compctl("compare --resume " + ck.string() + " --quiet --out " + dir.string());
+  const Outcome again = run_compctl("compare --resume " + ck.string() + " --quiet --out " + dir.string());
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(runs_without_timings(read_json(dir / "compare.json")).dump(), runs_without_timings(before).dump());
   // Another basis learner is another problem: the checkpoint refuses it.
-  const Outcome other = compctl(
+  const Outcome other = run_compctl(
       "compare --resume " + ck.string() +
       " --task-settings '{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":5}}' --quiet");
   EXPECT_EQ(other.exit_code, 2) << other.output;
@@ -130,17 +129,16 @@ TEST(CompareCompositional, ResumingAFinishedCheckpointGivesTheSameRuns) {
 // Killed part-way through a run on the compositional problem: the resumed comparison trains the bases again and
 // ends with the uninterrupted one's runs, bit for bit.
 TEST(CompareCompositional, ResumedAfterSigkillEqualsUninterrupted) {
-  const fs::path reference = fresh_dir("kill_ref"), out = fresh_dir("kill_out"), ck = fresh_dir("kill_ck");
+  const fs::path reference = fresh_compare_dir("kill_ref"), out = fresh_compare_dir("kill_out"),
+                 ck = fresh_compare_dir("kill_ck");
   // --target 0: no run stops early, so there is a run under way to kill.
-  const std::string args =
-      "compare " + kTinyFit + " --optimizers cma-es,rbm-es --trials 2 --max-evals 8000 --target 0 --threads 1 --quiet";
-  const Outcome plain = compctl(args + " --out " + reference.string());
+  const std::string args = "compare " + kTinyFitFlags +
+                           " --optimizers cma-es,rbm-es --trials 2 --max-evals 8000 --target 0 --threads 1 --quiet";
+  const Outcome plain = run_compctl(args + " --out " + reference.string());
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
-  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + args + " --out " + out.string() +
-                              " --checkpoint " + ck.string() + " --checkpoint-every 20 >/dev/null 2>&1";
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid =
+      start_compctl(args + " --out " + out.string() + " --checkpoint " + ck.string() + " --checkpoint-every 20");
+  ASSERT_GT(pid, 0);
   const fs::path file = ck / "checkpoint.json";
   bool advanced = false, exited = false;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -164,7 +162,7 @@ TEST(CompareCompositional, ResumedAfterSigkillEqualsUninterrupted) {
   ASSERT_FALSE(exited) << "the run ended before it could be killed";
   ASSERT_TRUE(advanced) << "the checkpoint did not advance within 60 s";
   const nlohmann::json killed = nlohmann::json::parse(read_text(file));
-  const Outcome resumed = compctl("compare --resume " + ck.string() + " --quiet");
+  const Outcome resumed = run_compctl("compare --resume " + ck.string() + " --quiet");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed after " + std::to_string(killed["state"]["done"].size()) + " finished runs"),
             std::string::npos)

@@ -12,18 +12,15 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_test_support.hpp"
+
 namespace compctl {
 namespace {
 
 const nlohmann::json kTinyFit = {{"samples", {{"steps", 10}, {"period", 5}}}, {"basis_learner", {{"max_epochs", 4}}}};
 const nlohmann::json kTinySnake = {{"episode", {{"control_steps", 5}}}, {"basis_learner", {{"max_evaluations", 12}}}};
 
-// The runs of compare.json without their wall times.
-nlohmann::json runs_without_timings(const CompareResult& result) {
-  nlohmann::json runs = result.to_json()["runs"];
-  for (auto& run : runs) run.erase("seconds");
-  return runs;
-}
+using compctl_cli_test::runs_without_timings;
 
 CompareSpec small_spec(const std::string& task, const nlohmann::json& settings) {
   CompareSpec spec;
@@ -46,7 +43,7 @@ TEST(Compare, FitIsTheSameBitForBitForOneAndTwoThreadsAndMeasuresTheError) {
   OpenMpEvaluator two(2);
   const CompareResult a = compare(spec, serial, callbacks);
   const CompareResult b = compare(spec, two);
-  EXPECT_EQ(runs_without_timings(a).dump(), runs_without_timings(b).dump());
+  EXPECT_EQ(runs_without_timings(a.to_json()).dump(), runs_without_timings(b.to_json()).dump());
   EXPECT_EQ(a.plan.measure.kind, ProblemMeasure::error);
   EXPECT_EQ(a.plan.measure.target, 0.9);
   EXPECT_EQ(a.plan.budget.max_evaluations, 400u);
@@ -144,7 +141,7 @@ TEST(Compare, FinishedRunsAreKeptAndTheRestRunToTheSameBits) {
   callbacks.finished = [&](const CompareRun&) { ++ran; };
   const CompareResult resumed = compare(spec, evaluator, callbacks);
   EXPECT_EQ(ran, 1);
-  EXPECT_EQ(runs_without_timings(resumed).dump(), runs_without_timings(whole).dump());
+  EXPECT_EQ(runs_without_timings(resumed.to_json()).dump(), runs_without_timings(whole.to_json()).dump());
 }
 
 TEST(Compare, BadSpecsThrowBeforeAnyRun) {
@@ -195,7 +192,7 @@ TEST(Compare, TrialsAsUnitsGiveTheSameRunsAndBases) {
   CompareCallbacks callbacks;
   callbacks.finished = [&](const CompareRun& r) { finished.push_back(r.optimizer + std::to_string(r.trial)); };
   const CompareResult as_units = compare(spec, serial, callbacks, &units);
-  EXPECT_EQ(runs_without_timings(as_units).dump(), runs_without_timings(in_turn).dump());
+  EXPECT_EQ(runs_without_timings(as_units.to_json()).dump(), runs_without_timings(in_turn.to_json()).dump());
   EXPECT_EQ(as_units.to_json()["bases"].dump(), in_turn.to_json()["bases"].dump());
   EXPECT_EQ(as_units.evaluator["name"], "threads");
   EXPECT_EQ(finished.size(), 6u);
@@ -204,7 +201,7 @@ TEST(Compare, TrialsAsUnitsGiveTheSameRunsAndBases) {
   finished.clear();
   const CompareResult resumed = compare(spec, serial, callbacks, &units);
   EXPECT_EQ(finished.size(), 4u);
-  EXPECT_EQ(runs_without_timings(resumed).dump(), runs_without_timings(in_turn).dump());
+  EXPECT_EQ(runs_without_timings(resumed.to_json()).dump(), runs_without_timings(in_turn.to_json()).dump());
 
   spec.finished.clear();
   spec.family = std::make_shared<PlainTaskFamily>(make_task("sphere", {{"dimension", 2}}));

@@ -13,45 +13,38 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
+using compctl_cli_test::run_compctl;
+using compctl_cli_test::without_timings_and_evaluator;  // the thread count is the point
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_cli_test", name); }
-
-// Everything but wall times and the evaluator's own description (the thread count is the point).
-nlohmann::json without_timings(nlohmann::json j) {
-  j.erase("seconds");
-  j["settings"].erase("evaluator");
-  for (auto& row : j["history"]) row.erase("seconds");
-  return j;
-}
+fs::path fresh_cli_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_cli_test", name); }
 
 void expect_same_run_for_1_and_2_threads(const std::string& arguments) {
-  const fs::path a = fresh_dir("t1"), b = fresh_dir("t2");
-  ASSERT_EQ(compctl("optimize " + arguments + " --threads 1 --quiet --out " + a.string()).exit_code, 0);
-  ASSERT_EQ(compctl("optimize " + arguments + " --threads 2 --quiet --out " + b.string()).exit_code, 0);
+  const fs::path a = fresh_cli_dir("t1"), b = fresh_cli_dir("t2");
+  ASSERT_EQ(run_compctl("optimize " + arguments + " --threads 1 --quiet --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(run_compctl("optimize " + arguments + " --threads 2 --quiet --out " + b.string()).exit_code, 0);
   const auto ja = read_json(a / "run.json"), jb = read_json(b / "run.json");
   EXPECT_EQ(ja["settings"]["evaluator"]["threads"], 1);
   EXPECT_EQ(jb["settings"]["evaluator"]["threads"], 2);
   EXPECT_GT(ja["history"].size(), 3u);
-  EXPECT_EQ(without_timings(ja).dump(), without_timings(jb).dump());
+  EXPECT_EQ(without_timings_and_evaluator(ja).dump(), without_timings_and_evaluator(jb).dump());
   fs::remove_all(a);
   fs::remove_all(b);
 }
 
 TEST(CompctlCli, ListNamesOptimizersAndTasks) {
-  const Outcome o = compctl("list");
+  const Outcome o = run_compctl("list");
   EXPECT_EQ(o.exit_code, 0);
   EXPECT_NE(o.output.find("random-search"), std::string::npos);
   EXPECT_NE(o.output.find("rosenbrock"), std::string::npos);
 }
 
 TEST(CompctlCli, OptimizeWritesTheRecordTheIssueAsksFor) {
-  const fs::path dir = fresh_dir("record");
-  const Outcome o =
-      compctl("optimize --task rosenbrock --dim 3 --optimizer random-search --seed 4 --max-evals 500 --quiet --out " +
-              dir.string());
+  const fs::path dir = fresh_cli_dir("record");
+  const Outcome o = run_compctl(
+      "optimize --task rosenbrock --dim 3 --optimizer random-search --seed 4 --max-evals 500 --quiet --out " +
+      dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto j = read_json(dir / "run.json");
   EXPECT_EQ(j["settings"]["task"]["name"], "rosenbrock");
@@ -81,12 +74,12 @@ TEST(CompctlCli, SameSeedSameRunJsonForOneAndTwoThreadsNloptStochastic) {
 }
 
 TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
-  const fs::path dir = fresh_dir("config");
+  const fs::path dir = fresh_cli_dir("config");
   fs::create_directories(dir);
   std::ofstream(dir / "settings.json")
       << R"({"task": "sphere", "dim": 2, "optimizer": "random-search", "max_evals": 64, "seed": 3})";
-  const Outcome o = compctl("optimize --config " + (dir / "settings.json").string() + " --dim 5 --quiet --out " +
-                            (dir / "out").string());
+  const Outcome o = run_compctl("optimize --config " + (dir / "settings.json").string() + " --dim 5 --quiet --out " +
+                                (dir / "out").string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto j = read_json(dir / "out" / "run.json");
   EXPECT_EQ(j["settings"]["task"]["dimension"], 5);  // the flag wins
@@ -96,9 +89,10 @@ TEST(CompctlCli, ConfigFileSettingsAndFlagOverride) {
 }
 
 TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
-  const fs::path dir = fresh_dir("bad");
+  const fs::path dir = fresh_cli_dir("bad");
   ASSERT_EQ(
-      compctl("optimize --optimizer random-search --dim 2 --max-evals 64 --quiet --out " + dir.string()).exit_code, 0);
+      run_compctl("optimize --optimizer random-search --dim 2 --max-evals 64 --quiet --out " + dir.string()).exit_code,
+      0);
   const std::string before = read_json(dir / "run.json").dump();
 
   struct Case {
@@ -120,7 +114,7 @@ TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
       {"--optimizer random-search --config /nonexistent/settings.json", "/nonexistent/settings.json"},
   };
   for (const auto& c : cases) {
-    const Outcome o = compctl("optimize " + c.arguments + " --quiet --out " + dir.string());
+    const Outcome o = run_compctl("optimize " + c.arguments + " --quiet --out " + dir.string());
     EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
     EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.arguments << "\n" << o.output;
     EXPECT_EQ(o.output.find("terminate"), std::string::npos) << o.output;
@@ -130,8 +124,8 @@ TEST(CompctlCli, BadInputNamesFieldAndValueExitsTwoAndKeepsEarlierResults) {
 }
 
 TEST(CompctlCli, CompareWritesTablesForEveryOptimizer) {
-  const fs::path dir = fresh_dir("compare");
-  const Outcome o = compctl(
+  const fs::path dir = fresh_cli_dir("compare");
+  const Outcome o = run_compctl(
       "compare --optimizers random-search --task sphere --dim 2 --trials 4 --max-evals 3000 --target 1e-2 --quiet "
       "--out " +
       dir.string());
@@ -154,9 +148,9 @@ TEST(CompctlCli, CompareWritesTablesForEveryOptimizer) {
 namespace {
 
 TEST(CompctlCli, FitWithTinyBudgetWritesBothScenariosAndFigureData) {
-  const fs::path dir = fresh_dir("fit");
+  const fs::path dir = fresh_cli_dir("fit");
   const Outcome o =
-      compctl("fit --optimizer rbm-es --trials 2 --max-epochs 25 --threads 2 --quiet --out " + dir.string());
+      run_compctl("fit --optimizer rbm-es --trials 2 --max-epochs 25 --threads 2 --quiet --out " + dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("T4"), std::string::npos);
   const auto j = read_json(dir / "fit.json");
@@ -183,18 +177,18 @@ TEST(CompctlCli, FitWithTinyBudgetWritesBothScenariosAndFigureData) {
 }
 
 TEST(CompctlCli, FitRejectsBadSettings) {
-  const fs::path dir = fresh_dir("fitbad");
-  EXPECT_EQ(compctl("fit --scenarios scratch,warm --out " + dir.string()).exit_code, 2);
+  const fs::path dir = fresh_cli_dir("fitbad");
+  EXPECT_EQ(run_compctl("fit --scenarios scratch,warm --out " + dir.string()).exit_code, 2);
   // A name given twice would run (and count) its trials twice.
   for (const std::string command :
        {"fit --scenarios scratch,scratch", "compare --optimizers cma-es,random-search,cma-es",
         "snake --styles straight,left,straight"}) {
-    const Outcome twice = compctl(command + " --out " + dir.string());
+    const Outcome twice = run_compctl(command + " --out " + dir.string());
     EXPECT_EQ(twice.exit_code, 2) << command;
     EXPECT_NE(twice.output.find("twice"), std::string::npos) << twice.output;
     EXPECT_FALSE(fs::exists(dir)) << command;
   }
-  const Outcome o = compctl("fit --fitting '{\"tau\": \"hot\"}' --out " + dir.string());
+  const Outcome o = run_compctl("fit --fitting '{\"tau\": \"hot\"}' --out " + dir.string());
   EXPECT_EQ(o.exit_code, 2);
   EXPECT_NE(o.output.find("tau"), std::string::npos) << o.output;
   fs::remove_all(dir);
@@ -204,23 +198,23 @@ TEST(CompctlCli, FitRejectsBadSettings) {
 
 // A text flag takes any text, even one that reads as JSON; --help shows each flag's type.
 TEST(CompctlCli, TextFlagsTakeAnyTextAndHelpShowsTypes) {
-  const fs::path parent = fresh_dir("text");
+  const fs::path parent = fresh_cli_dir("text");
   fs::create_directories(parent);
   const fs::path dir = parent / "2024";
-  const Outcome o =
-      compctl("optimize --task sphere --dim 2 --optimizer random-search --max-evals 64 --quiet --out " + dir.string());
+  const Outcome o = run_compctl(
+      "optimize --task sphere --dim 2 --optimizer random-search --max-evals 64 --quiet --out " + dir.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_TRUE(fs::exists(dir / "run.json"));
   const Outcome t =
-      compctl("optimize --task sphere --dim 2 --max-evals 64 --quiet --out true", "cd " + parent.string() + " &&");
+      run_compctl("optimize --task sphere --dim 2 --max-evals 64 --quiet --out true", "cd " + parent.string() + " &&");
   ASSERT_EQ(t.exit_code, 0) << t.output;
   EXPECT_TRUE(fs::exists(parent / "true" / "run.json"));
-  const Outcome help = compctl("optimize --help");
+  const Outcome help = run_compctl("optimize --help");
   EXPECT_NE(help.output.find("--max-evals INT"), std::string::npos) << help.output;
   EXPECT_NE(help.output.find("--target FLOAT"), std::string::npos) << help.output;
   EXPECT_NE(help.output.find("--out TEXT"), std::string::npos) << help.output;
   EXPECT_NE(help.output.find("--task-settings JSON"), std::string::npos) << help.output;
-  const Outcome bad = compctl("optimize --max-evals many --quiet");
+  const Outcome bad = run_compctl("optimize --max-evals many --quiet");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--max-evals"), std::string::npos) << bad.output;
   fs::remove_all(parent);
@@ -228,16 +222,17 @@ TEST(CompctlCli, TextFlagsTakeAnyTextAndHelpShowsTypes) {
 
 // Like fit, snake and paper: a default folder without --out; like compare: the known optimum + 1e-8 as target.
 TEST(CompctlCli, OptimizeDefaultsToAResultsFolderAndTheKnownOptimumAsTarget) {
-  const fs::path dir = fresh_dir("defaults");
+  const fs::path dir = fresh_cli_dir("defaults");
   fs::create_directories(dir);
-  const Outcome o = compctl("optimize --task sphere --dim 3 --optimizer cma-es --quiet", "cd " + dir.string() + " &&");
+  const Outcome o =
+      run_compctl("optimize --task sphere --dim 3 --optimizer cma-es --quiet", "cd " + dir.string() + " &&");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto j = read_json(dir / "results" / "optimize" / "run.json");
   EXPECT_EQ(j["settings"]["budget"]["target"], 1e-8);
   EXPECT_EQ(j["stop_reason"], "target_reached");
   EXPECT_LE(j["best"]["fitness"].get<double>(), 1e-8);
-  const Outcome none =
-      compctl("optimize --task sphere --dim 3 --max-evals 300 --target null --quiet --out " + (dir / "none").string());
+  const Outcome none = run_compctl("optimize --task sphere --dim 3 --max-evals 300 --target null --quiet --out " +
+                                   (dir / "none").string());
   ASSERT_EQ(none.exit_code, 0) << none.output;
   EXPECT_TRUE(read_json(dir / "none" / "run.json")["settings"]["budget"]["target"].is_null());
   fs::remove_all(dir);

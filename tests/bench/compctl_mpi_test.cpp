@@ -31,10 +31,12 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::without_timings_and_evaluator;
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_mpi_test", name); }
+fs::path fresh_mpi_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_mpi_test", name); }
 
-struct Outcome {
+// What a finished (or killed) Job gave.
+struct JobOutcome {
   bool finished = false;  // false: the deadline passed and the job was killed
   int exit_code = -1;     // -signal when killed by one
   double seconds = 0.0;
@@ -45,7 +47,7 @@ struct Outcome {
 // while it runs and kill whatever is left of it.
 class Job {
  public:
-  explicit Job(const std::string& command) : log_(fresh_dir("log_" + std::to_string(++count_))) {
+  explicit Job(const std::string& command) : log_(fresh_mpi_dir("log_" + std::to_string(++count_))) {
     const std::string path = log_.string();
     start_ = Clock::now();
     pid_ = ::fork();
@@ -65,8 +67,8 @@ class Job {
   }
 
   /// Waits up to deadline seconds; past it, kills the process group and reports finished = false.
-  Outcome finish(double deadline) {
-    Outcome o;
+  JobOutcome finish(double deadline) {
+    JobOutcome o;
     int status = 0;
     for (;;) {
       if (::waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -97,7 +99,7 @@ class Job {
   bool done_ = false;
 };
 
-Outcome run(const std::string& command, double deadline = 120.0) { return Job(command).finish(deadline); }
+JobOutcome run(const std::string& command, double deadline = 120.0) { return Job(command).finish(deadline); }
 
 // compctl with gnuplot off its PATH (through env: mpiexec puts its own folder first on a rank's PATH): the figures'
 // data and scripts are written, the images, which no test compares, are not drawn (seconds a run).
@@ -127,19 +129,12 @@ std::string compctl_under_mpi(int ranks, const std::string& arguments) {
   return mpiexec(ranks) + compctl_command(arguments);
 }
 
-// Everything but wall times and the evaluator's own description.
-nlohmann::json without_timings(nlohmann::json j) {
-  j.erase("seconds");
-  j["settings"].erase("evaluator");
-  for (auto& row : j["history"]) row.erase("seconds");
-  return j;
-}
-
 void expect_mpi_run_as_serial(const std::string& arguments, const std::string& mpi_threads) {
-  const fs::path a = fresh_dir("serial"), b = fresh_dir("mpi");
-  const Outcome s = run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
+  const fs::path a = fresh_mpi_dir("serial"), b = fresh_mpi_dir("mpi");
+  const JobOutcome s =
+      run(compctl_command("optimize " + arguments + " --evaluator serial --quiet --out " + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const Outcome m = run(compctl_under_mpi(
+  const JobOutcome m = run(compctl_under_mpi(
       3, "optimize " + arguments + " --evaluator mpi " + mpi_threads + " --quiet --out " + b.string()));
   ASSERT_TRUE(m.finished) << m.output;
   ASSERT_EQ(m.exit_code, 0) << m.output;
@@ -149,7 +144,7 @@ void expect_mpi_run_as_serial(const std::string& arguments, const std::string& m
   EXPECT_EQ(jb["settings"]["evaluator"]["ranks"], 3);
   EXPECT_EQ(jb["settings"]["evaluator"]["workers"], 2);
   EXPECT_GT(ja["history"].size(), 2u);
-  EXPECT_EQ(without_timings(ja).dump(), without_timings(jb).dump());
+  EXPECT_EQ(without_timings_and_evaluator(ja).dump(), without_timings_and_evaluator(jb).dump());
   fs::remove_all(a);
   fs::remove_all(b);
 }
@@ -169,12 +164,12 @@ TEST(CompctlMpi, SnakeRunIsTheSerialRun) {
 }
 
 TEST(CompctlMpi, CompareRunsEveryTrialOnTheSameWorkers) {
-  const fs::path a = fresh_dir("compare_serial"), b = fresh_dir("compare_mpi");
+  const fs::path a = fresh_mpi_dir("compare_serial"), b = fresh_mpi_dir("compare_mpi");
   const std::string arguments =
       "compare --optimizers random-search,cma-es --task sphere --dim 3 --trials 3 "
       "--max-evals 600 --target 1e-3 --quiet --out ";
   ASSERT_EQ(run(compctl_command(arguments + a.string() + " --evaluator serial")).exit_code, 0);
-  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  const JobOutcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   nlohmann::json ja = read_json(a / "compare.json"), jb = read_json(b / "compare.json");
   ASSERT_EQ(jb["runs"].size(), 6u);
@@ -210,19 +205,19 @@ void expect_same_bbob_files(const fs::path& a, const fs::path& b) {
 }
 
 TEST(CompctlMpi, BbobProblemsOverRanksAreTheSerialFilesAndResumeWithAnotherRankCount) {
-  const fs::path a = fresh_dir("bbob_serial"), b = fresh_dir("bbob_mpi");
+  const fs::path a = fresh_mpi_dir("bbob_serial"), b = fresh_mpi_dir("bbob_mpi");
   const std::string arguments =
       "bbob --optimizers cma-es,nlopt:LN_BOBYQA --functions 1,8,15 --dims 2,3 --instances 1-3 "
       "--budget-multiplier 300 --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 1"));
+  const JobOutcome s = run(compctl_command(arguments + a.string() + " --threads 1"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  const JobOutcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   expect_same_bbob_files(a, b);
   // Resume on 2 ranks after losing some finished problems: only they run again, and the files are the same.
   for (const char* part : {"cma-es/.parts/f8_d3_i2.json", "nlopt_LN_BOBYQA/.parts/f1_d2_i1.json"})
     ASSERT_TRUE(fs::remove(b / "coco" / part)) << part;
-  const Outcome r = run(compctl_under_mpi(2, arguments + b.string() + " --evaluator mpi --resume"));
+  const JobOutcome r = run(compctl_under_mpi(2, arguments + b.string() + " --evaluator mpi --resume"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("34 taken from the previous run"), std::string::npos) << r.output;
   expect_same_bbob_files(a, b);
@@ -231,15 +226,15 @@ TEST(CompctlMpi, BbobProblemsOverRanksAreTheSerialFilesAndResumeWithAnotherRankC
 }
 
 TEST(CompctlMpi, OneRankIsAClearError) {
-  const Outcome o = run(compctl_under_mpi(1, "optimize --evaluator mpi --max-evals 10 --quiet"));
+  const JobOutcome o = run(compctl_under_mpi(1, "optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("needs at least 2 MPI ranks"), std::string::npos) << o.output;
 }
 
 TEST(CompctlMpi, NoLauncherIsAClearError) {
   for (const char* command : {"optimize --evaluator mpi --max-evals 10 --quiet", "snake --evaluator mpi --quiet"}) {
-    const fs::path out = fresh_dir("no_launcher");
-    const Outcome o = run(compctl_command(std::string(command) + " --out " + out.string()));
+    const fs::path out = fresh_mpi_dir("no_launcher");
+    const JobOutcome o = run(compctl_command(std::string(command) + " --out " + out.string()));
     EXPECT_EQ(o.exit_code, 2) << command << o.output;
     EXPECT_NE(o.output.find("'--evaluator' = 'mpi': needs an MPI launch"), std::string::npos) << o.output;
     EXPECT_FALSE(fs::exists(out)) << command;  // refused before any work or output
@@ -247,7 +242,7 @@ TEST(CompctlMpi, NoLauncherIsAClearError) {
 }
 
 TEST(CompctlMpi, IdleRanksAreNoted) {
-  const Outcome o = run(compctl_under_mpi(2, "optimize --evaluator serial --dim 2 --max-evals 20 --quiet"));
+  const JobOutcome o = run(compctl_under_mpi(2, "optimize --evaluator serial --dim 2 --max-evals 20 --quiet"));
   EXPECT_EQ(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("nothing used --evaluator mpi: ranks 1..1 stayed idle"), std::string::npos) << o.output;
 }
@@ -298,14 +293,14 @@ void expect_same_result_files(const fs::path& a, const fs::path& b, int at_least
 }
 
 TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWithAnotherRankCount) {
-  const fs::path a = fresh_dir("paper_serial"), b = fresh_dir("paper_mpi");
+  const fs::path a = fresh_mpi_dir("paper_serial"), b = fresh_mpi_dir("paper_mpi");
   const std::string arguments =
       "paper --fit-trials 1 --max-epochs 20 --snake-trials 2 --episodes 18 --optimizer cma-es --snake "
       "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + a.string() + " --threads 2"));
+  const JobOutcome s = run(compctl_command(arguments + a.string() + " --threads 2"));
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const fs::path ck = fresh_dir("paper_mpi_checkpoint");
-  const Outcome m =
+  const fs::path ck = fresh_mpi_dir("paper_mpi_checkpoint");
+  const JobOutcome m =
       run(compctl_under_mpi(3, arguments + b.string() + " --threads 2 --evaluator mpi --checkpoint " + ck.string()));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
@@ -313,7 +308,7 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
   // Resume on 2 ranks after losing seed 4's files: seed 3, the fit trials and random search's seeds are taken, seed 4
   // trains again (the only unit).
   fs::remove_all(b / "snake" / "seed-4");
-  const Outcome r = run(compctl_under_mpi(2, "paper --resume " + ck.string() + " --evaluator mpi"));
+  const JobOutcome r = run(compctl_under_mpi(2, "paper --resume " + ck.string() + " --evaluator mpi"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("snake seed 3 done before"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("snake seed 4 done (1/1)"), std::string::npos) << r.output;
@@ -326,12 +321,12 @@ TEST(CompctlMpi, PaperSpreadsItsUnitsOverRanksWritesTheSerialFilesAndResumesWith
 
 // snake is one training (each style starts from the rows before it): each generation's episodes go to the ranks.
 TEST(CompctlMpi, SnakeEpisodesOverRanksAreTheSerialFiles) {
-  const fs::path a = fresh_dir("snake_serial"), b = fresh_dir("snake_mpi");
+  const fs::path a = fresh_mpi_dir("snake_serial"), b = fresh_mpi_dir("snake_mpi");
   const std::string arguments =
       "snake --episodes 30 --optimizer cma-es --snake '{\"episode\": {\"control_steps\": 20}}' --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + a.string()));
+  const JobOutcome s = run(compctl_command(arguments + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  const JobOutcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   EXPECT_EQ(m.output.find("stayed idle"), std::string::npos) << m.output;
   expect_same_result_files(a, b, 4);
@@ -350,11 +345,11 @@ TEST(CompctlMpi, SnakeEpisodesOverRanksAreTheSerialFiles) {
 }
 
 TEST(CompctlMpi, FitTrialsOverRanksAreTheSerialFiles) {
-  const fs::path a = fresh_dir("fit_serial"), b = fresh_dir("fit_mpi");
+  const fs::path a = fresh_mpi_dir("fit_serial"), b = fresh_mpi_dir("fit_mpi");
   const std::string arguments = "fit --trials 2 --max-epochs 30 --optimizer cma-es --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + a.string()));
+  const JobOutcome s = run(compctl_command(arguments + a.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const Outcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
+  const JobOutcome m = run(compctl_under_mpi(3, arguments + b.string() + " --evaluator mpi"));
   ASSERT_EQ(m.exit_code, 0) << m.output;
   expect_same_result_files(a, b, 4);
   EXPECT_EQ(read_json(b / "fit.json")["trials"].size(), 4u);  // 2 per scenario
@@ -386,15 +381,15 @@ std::string each_rank_reports(const std::string& program) {
 
 // A replay is one episode in one process: with --evaluator mpi it is refused before any work, on every rank.
 TEST(CompctlMpi, SnakeReplayRefusesTheMpiEvaluator) {
-  const fs::path trained = fresh_dir("play_trained"), out = fresh_dir("play_mpi");
-  const Outcome t = run(compctl_command(
+  const fs::path trained = fresh_mpi_dir("play_trained"), out = fresh_mpi_dir("play_mpi");
+  const JobOutcome t = run(compctl_command(
       "snake --episodes 6 --optimizer cma-es --snake '{\"episode\": {\"control_steps\": 10}}' --quiet --out " +
       trained.string()));
   ASSERT_EQ(t.exit_code, 0) << t.output;
   const std::string play = "snake --play " + (trained / "controller.json").string() + " --style left --out ";
   ASSERT_EQ(run(compctl_command(play + out.string())).exit_code, 0);  // the replay itself works
   fs::remove_all(out);
-  const Outcome o = run(each_rank_reports(compctl_command(play + out.string() + " --evaluator mpi")));
+  const JobOutcome o = run(each_rank_reports(compctl_command(play + out.string() + " --evaluator mpi")));
   ASSERT_TRUE(o.finished) << o.output;
   EXPECT_NE(o.output.find("'--evaluator' = \"mpi\": --play replays one episode"), std::string::npos) << o.output;
   EXPECT_EQ(exit_lines(o.output),
@@ -405,22 +400,22 @@ TEST(CompctlMpi, SnakeReplayRefusesTheMpiEvaluator) {
 }
 
 TEST(CompctlMpi, ErrorOnRankZeroEndsEveryRankNonZero) {
-  const Outcome o = run(each_rank_reports(std::string(COMPCTL_BINARY) +
-                                          " optimize --evaluator mpi --optimizer no-such --max-evals 10 --quiet"));
+  const JobOutcome o = run(each_rank_reports(std::string(COMPCTL_BINARY) +
+                                             " optimize --evaluator mpi --optimizer no-such --max-evals 10 --quiet"));
   ASSERT_TRUE(o.finished) << o.output;
   EXPECT_NE(o.output.find("'optimizer' = 'no-such'"), std::string::npos) << o.output;
   EXPECT_EQ(exit_lines(o.output),
             (std::vector<std::string>{"rank 0 exits with 2", "rank 1 exits with 2", "rank 2 exits with 2"}))
       << o.output;
   // Without the shell around it, mpiexec itself fails.
-  const Outcome plain =
+  const JobOutcome plain =
       run(compctl_under_mpi(3, "optimize --evaluator mpi --optimizer no-such --max-evals 10 --quiet"));
   EXPECT_TRUE(plain.finished);
   EXPECT_NE(plain.exit_code, 0) << plain.output;
 }
 
 TEST(CompctlMpi, ThrowingTaskEndsTheRunWithItsIndexAndEveryRankNonZero) {
-  const Outcome o = run(each_rank_reports(std::string(COMPCTL_MPI_TEST_PROGRAM) + " --throwing-run"));
+  const JobOutcome o = run(each_rank_reports(std::string(COMPCTL_MPI_TEST_PROGRAM) + " --throwing-run"));
   ASSERT_TRUE(o.finished) << o.output;
   EXPECT_NE(o.output.find("error: evaluation of candidate 5 failed: test:throws: candidate 5"), std::string::npos)
       << o.output;
@@ -480,7 +475,7 @@ void kill_rank_zero(Job& job, const fs::path& checkpoint) {
   const pid_t rank0 = serving_rank(0, checkpoint, 10.0);
   ASSERT_GT(rank0, 0) << job.output_so_far();
   ::kill(rank0, SIGKILL);
-  const Outcome killed = job.finish(job.elapsed() + 60.0);
+  const JobOutcome killed = job.finish(job.elapsed() + 60.0);
   ASSERT_TRUE(killed.finished) << killed.output;
   EXPECT_NE(killed.exit_code, 0) << killed.output;
 }
@@ -496,12 +491,12 @@ std::string compare_results(const fs::path& dir) {
 // there; killed (rank 0, by SIGKILL) after some trials, the comparison resumes on 2 ranks and ends with the
 // serial run's results.
 TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZeroIsKilled) {
-  const fs::path serial = fresh_dir("cfit_serial"), out = fresh_dir("cfit_mpi"), ck = fresh_dir("cfit_ck");
+  const fs::path serial = fresh_mpi_dir("cfit_serial"), out = fresh_mpi_dir("cfit_mpi"), ck = fresh_mpi_dir("cfit_ck");
   const std::string arguments =
       "compare --task fit:T4 --task-settings "
       "'{\"samples\":{\"steps\":10,\"period\":5},\"basis_learner\":{\"max_epochs\":4}}' "
       "--optimizers cma-es,rbm-es --trials 4 --max-evals 6000 --target 0 --quiet";
-  const Outcome s = run(compctl_command(arguments + " --threads 1 --out " + serial.string()));
+  const JobOutcome s = run(compctl_command(arguments + " --threads 1 --out " + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + " --evaluator mpi --out " + out.string() + " --checkpoint " + ck.string()));
@@ -515,7 +510,7 @@ TEST(CompctlMpi, CompareOnACompositionalTaskSpreadsTrialsAndResumesAfterRankZero
   const std::size_t saved = read_json(ck / "checkpoint.json")["state"]["done"].size();
   ASSERT_LT(saved, 8u) << "the comparison ended before rank 0 was killed";
 
-  const Outcome resumed = run(compctl_under_mpi(2, "compare --resume " + ck.string() + " --evaluator mpi --quiet"));
+  const JobOutcome resumed = run(compctl_under_mpi(2, "compare --resume " + ck.string() + " --evaluator mpi --quiet"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed after " + std::to_string(saved) + " finished runs"), std::string::npos)
       << resumed.output;
@@ -543,9 +538,9 @@ std::pair<std::size_t, std::size_t> finished_fit_trials(const fs::path& checkpoi
 // fit's trials are units; rank 0 killed by SIGKILL (the case: the launcher then ends the job) once one is
 // checkpointed, the study resumes on 2 ranks, runs only the unfinished trials and writes the serial run's files.
 TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
-  const fs::path serial = fresh_dir("kfit_serial"), out = fresh_dir("kfit_mpi"), ck = fresh_dir("kfit_ck");
+  const fs::path serial = fresh_mpi_dir("kfit_serial"), out = fresh_mpi_dir("kfit_mpi"), ck = fresh_mpi_dir("kfit_ck");
   const std::string arguments = "fit --trials 2 --max-epochs 40 --optimizer cma-es --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + serial.string()));
+  const JobOutcome s = run(compctl_command(arguments + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
@@ -554,7 +549,7 @@ TEST(CompctlMpi, FitResumesOnAnotherRankCountAfterRankZeroIsKilled) {
   const auto [trials, tasks] = finished_fit_trials(ck);
   ASSERT_LT(trials, 4u) << "fit ended before rank 0 was killed";
 
-  const Outcome resumed = run(compctl_under_mpi(2, "fit --resume " + ck.string() + " --evaluator mpi --quiet"));
+  const JobOutcome resumed = run(compctl_under_mpi(2, "fit --resume " + ck.string() + " --evaluator mpi --quiet"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed with " + std::to_string(tasks) + " finished tasks"), std::string::npos)
       << resumed.output;
@@ -575,11 +570,12 @@ std::vector<std::uint64_t> paper_snake_seeds_done(const fs::path& checkpoint) {
 // SIGKILL once a snake seed is checkpointed: resumed in one process without MPI, the paper takes the finished units
 // (the fit's trials, the table's, the seeds done) and writes the uninterrupted run's files.
 TEST(CompctlMpi, PaperResumesWithoutMpiAfterRankZeroIsKilled) {
-  const fs::path serial = fresh_dir("kpaper_serial"), out = fresh_dir("kpaper_mpi"), ck = fresh_dir("kpaper_ck");
+  const fs::path serial = fresh_mpi_dir("kpaper_serial"), out = fresh_mpi_dir("kpaper_mpi"),
+                 ck = fresh_mpi_dir("kpaper_ck");
   const std::string arguments =
       "paper --fit-trials 1 --max-epochs 20 --snake-trials 3 --episodes 60 --optimizer cma-es --snake "
       "'{\"episode\": {\"control_steps\": 20}}' --seed 3 --threads 2 --quiet --out ";
-  const Outcome s = run(compctl_command(arguments + serial.string()));
+  const JobOutcome s = run(compctl_command(arguments + serial.string()));
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   Job job(compctl_under_mpi(3, arguments + out.string() + " --evaluator mpi --checkpoint " + ck.string()));
@@ -590,7 +586,7 @@ TEST(CompctlMpi, PaperResumesWithoutMpiAfterRankZeroIsKilled) {
   ASSERT_FALSE(done.empty());
   ASSERT_LT(done.size(), 3u) << "every snake seed was done before rank 0 was killed";
 
-  const Outcome resumed = run(compctl_command("paper --resume " + ck.string() + " --evaluator openmp"));
+  const JobOutcome resumed = run(compctl_command("paper --resume " + ck.string() + " --evaluator openmp"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("paper: sensitivity table, "), std::string::npos) << resumed.output;  // taken
   for (const std::uint64_t seed : done)
@@ -606,13 +602,13 @@ TEST(CompctlMpi, PaperResumesWithoutMpiAfterRankZeroIsKilled) {
 }
 
 TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
-  const fs::path checkpoint = fresh_dir("killed_worker");
+  const fs::path checkpoint = fresh_mpi_dir("killed_worker");
   Job job(compctl_under_mpi(3, long_snake_run(checkpoint)));
   const pid_t worker = serving_rank(2, checkpoint, 60.0);
   ASSERT_GT(worker, 0) << "rank 2 never served: " << job.output_so_far();
   ::kill(worker, SIGKILL);
   const auto killed = Clock::now();
-  const Outcome o = job.finish(120.0);
+  const JobOutcome o = job.finish(120.0);
   const double after_kill = std::chrono::duration<double>(Clock::now() - killed).count();
   ASSERT_TRUE(o.finished) << o.output;
   EXPECT_LT(after_kill, 20.0);
@@ -623,13 +619,13 @@ TEST(CompctlMpi, KilledWorkerEndsTheJobWithinSeconds) {
 }
 
 TEST(CompctlMpi, HungWorkerEndsTheRunAfterTheTimeout) {
-  const fs::path checkpoint = fresh_dir("hung_worker");
+  const fs::path checkpoint = fresh_mpi_dir("hung_worker");
   Job job("COMPCTL_MPI_TIMEOUT=2 " + compctl_under_mpi(3, long_snake_run(checkpoint)));
   const pid_t worker = serving_rank(1, checkpoint, 60.0);
   ASSERT_GT(worker, 0) << "rank 1 never served: " << job.output_so_far();
   ::kill(worker, SIGSTOP);
   const auto stopped = Clock::now();
-  const Outcome o = job.finish(120.0);
+  const JobOutcome o = job.finish(120.0);
   const double after_stop = std::chrono::duration<double>(Clock::now() - stopped).count();
   ::kill(worker, SIGKILL);  // in case the launcher left it stopped
   ASSERT_TRUE(o.finished) << o.output;
@@ -641,7 +637,7 @@ TEST(CompctlMpi, HungWorkerEndsTheRunAfterTheTimeout) {
 }
 
 TEST(CompctlMpi, BadTimeoutIsAClearError) {
-  const Outcome o =
+  const JobOutcome o =
       run("COMPCTL_MPI_TIMEOUT=soon " + compctl_under_mpi(2, "optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_NE(o.exit_code, 0) << o.output;
   EXPECT_NE(o.output.find("'COMPCTL_MPI_TIMEOUT' = 'soon': must be a number of seconds > 0"), std::string::npos)
@@ -651,7 +647,7 @@ TEST(CompctlMpi, BadTimeoutIsAClearError) {
 #else
 
 TEST(CompctlMpi, WithoutMpiTheEvaluatorIsAClearError) {
-  const Outcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
+  const JobOutcome o = run(compctl_command("optimize --evaluator mpi --max-evals 10 --quiet"));
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("built without MPI"), std::string::npos) << o.output;
 }

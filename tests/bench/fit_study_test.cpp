@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Two basis functions and two targets, every task running all of its few epochs.
-FitSpec tiny_spec() {
+FitSpec tiny_fit_spec() {
   FitSpec spec;
   spec.experiment.learner.max_epochs = 12;
   spec.experiment.learner.threshold.reset();
@@ -47,7 +47,7 @@ std::size_t count_lines(const std::string& text) {
 }
 
 TEST(FitStudy, SameBitsForOneAndTwoThreadsAndOneCsvRowPerTask) {
-  FitSpec spec = tiny_spec();
+  FitSpec spec = tiny_fit_spec();
   std::vector<std::string> lines;
   FitCallbacks callbacks;
   callbacks.line = [&](const std::string& text) { lines.push_back(text); };
@@ -79,7 +79,7 @@ TEST(FitStudy, SameBitsForOneAndTwoThreadsAndOneCsvRowPerTask) {
 }
 
 TEST(FitStudy, ResumedFromASavedStateGivesTheUninterruptedResults) {
-  FitSpec spec = tiny_spec();
+  FitSpec spec = tiny_fit_spec();
   spec.threads = 2;
   spec.save_every = 5;
   std::vector<std::string> states;
@@ -103,11 +103,12 @@ TEST(FitStudy, ResumedFromASavedStateGivesTheUninterruptedResults) {
       ASSERT_TRUE(t.has_value()) << scenario;
       EXPECT_TRUE(t->finished) << scenario;
     }
-  EXPECT_THROW(read_fit_checkpoint(tiny_spec(), nlohmann::json{{"scenarios", {{"scratch", {nullptr}}}}}), StateError);
+  EXPECT_THROW(read_fit_checkpoint(tiny_fit_spec(), nlohmann::json{{"scenarios", {{"scratch", {nullptr}}}}}),
+               StateError);
 }
 
 TEST(FitStudy, TrialsAsUnitsGiveTheSameBitsAndResumeFromAnyCheckpoint) {
-  FitSpec spec = tiny_spec();
+  FitSpec spec = tiny_fit_spec();
   spec.save_every = 5;
   std::vector<std::string> in_turn_states;
   FitCallbacks saving;
@@ -163,28 +164,28 @@ TEST(FitStudy, BadSpecsAreRefusedBeforeAnyWork) {
     }
     EXPECT_FALSE(worked) << field;
   };
-  FitSpec spec = tiny_spec();
+  FitSpec spec = tiny_fit_spec();
   spec.scenarios = {"scratch", "warm"};
   refused(spec, "scenarios");
   spec.scenarios = {"pretrained", "pretrained"};
   refused(spec, "scenarios");
-  spec = tiny_spec();
+  spec = tiny_fit_spec();
   spec.scenarios = {"scratch"};
   spec.baselines = 1;
   refused(spec, "baselines");  // the baselines compare with the pretrained controller
-  spec = tiny_spec();
+  spec = tiny_fit_spec();
   spec.baselines = 4;
   refused(spec, "baselines");  // more than the trials
-  spec = tiny_spec();
+  spec = tiny_fit_spec();
   spec.trials = 0;
   refused(spec, "trials");
-  spec = tiny_spec();
+  spec = tiny_fit_spec();
   spec.resume["pretrained"] = std::vector<std::optional<TrialState>>(2);
   refused(spec, "resume.pretrained");
 }
 
 TEST(FitStudy, BaselinesGiveAForgettingTablePerSeedAndTheFilesAreWritten) {
-  FitSpec spec = tiny_spec();
+  FitSpec spec = tiny_fit_spec();
   spec.experiment.learner.max_epochs = 4;
   spec.trials = 2;
   spec.threads = 2;

@@ -3,7 +3,6 @@
 // at a generation boundary with exit 130, a final checkpoint (with --checkpoint) and status.json "interrupted",
 // and the resume ends with the uninterrupted run's results.
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,20 +18,20 @@
 
 #include "cli_test_support.hpp"
 
-extern char** environ;
-
 namespace {
 
 namespace fs = std::filesystem;
-using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
+using compctl_cli_test::start_compctl;
 using compctl_cli_test::without_timings;
 using nlohmann::json;
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_interrupt_cli", name); }
-
+fs::path fresh_interrupt_dir(const std::string& name) {
+  return compctl_cli_test::fresh_dir("compctl_interrupt_cli", name);
+}
 
 // Names in dir that hold ".tmp" (write_file_atomically()'s temporaries) or the probe of prepare_output_folder().
 std::vector<std::string> debris(const fs::path& dir) {
@@ -43,15 +42,6 @@ std::vector<std::string> debris(const fs::path& dir) {
     if (name.find(".tmp") != std::string::npos || name.find("write-test") != std::string::npos) names.push_back(name);
   }
   return names;
-}
-
-// Starts compctl with its output in log; exec replaces the shell, so the pid is compctl's own.
-pid_t start_compctl(const std::string& arguments, const fs::path& log) {
-  const std::string command = "exec " + std::string(COMPCTL_BINARY) + " " + arguments + " >" + log.string() + " 2>&1";
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  pid_t pid = 0;
-  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0) return -1;
-  return pid;
 }
 
 // Waits for pid; its exit code, or -1 when a signal ended it.
@@ -80,7 +70,7 @@ struct Interrupted {
 Interrupted interrupt(const std::string& command, const fs::path& out, const fs::path& ck) {
   const fs::path log = out.string() + ".log";
   const std::string checkpoint = ck.empty() ? "" : " --checkpoint " + ck.string() + " --checkpoint-every 1000000";
-  const pid_t pid = start_compctl(command + " --out " + out.string() + checkpoint, log);
+  const pid_t pid = start_compctl(command + " --out " + out.string() + checkpoint, log.string());
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (!fs::exists(out / "status.json") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -97,9 +87,9 @@ std::string status_of(const fs::path& out) { return read_json(out / "status.json
 void expect_interrupted_then_resumed_equal(const std::string& command, const std::string& verb,
                                            const std::vector<std::string>& results,
                                            const std::function<bool(const json& state)>& under_way) {
-  const fs::path reference = fresh_dir(verb + "_reference"), out = fresh_dir(verb + "_out"),
-                 ck = fresh_dir(verb + "_ck");
-  const Outcome plain = compctl(command + " --out " + reference.string());
+  const fs::path reference = fresh_interrupt_dir(verb + "_reference"), out = fresh_interrupt_dir(verb + "_out"),
+                 ck = fresh_interrupt_dir(verb + "_ck");
+  const Outcome plain = run_compctl(command + " --out " + reference.string());
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   EXPECT_EQ(status_of(reference), "complete");
 
@@ -114,7 +104,7 @@ void expect_interrupted_then_resumed_equal(const std::string& command, const std
   EXPECT_TRUE(under_way(state)) << "no run under way in the final checkpoint: " << state.dump().substr(0, 400);
   EXPECT_TRUE(debris(out).empty() && debris(ck).empty()) << debris(out).size() << " " << debris(ck).size();
 
-  const Outcome resumed = compctl(verb + " --resume " + ck.string() + " --quiet");
+  const Outcome resumed = run_compctl(verb + " --resume " + ck.string() + " --quiet");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_EQ(status_of(out), "complete");
   for (const std::string& file : results) {
@@ -143,7 +133,7 @@ TEST(InterruptCli, CompareStoppedBySigintWithCheckpointResumesToTheUninterrupted
 
 TEST(InterruptCli, SigintWithoutCheckpointExits130AndMarksTheFolderInterrupted) {
   for (const auto& [command, results] : {std::pair{kFit, "fit.json"}, std::pair{kCompare, "compare.json"}}) {
-    const fs::path out = fresh_dir("plain_out");
+    const fs::path out = fresh_interrupt_dir("plain_out");
     const Interrupted stopped = interrupt(command, out, "");
     EXPECT_EQ(stopped.exit_code, 130) << stopped.output;
     EXPECT_NE(stopped.output.find("no checkpoint"), std::string::npos) << stopped.output;
@@ -169,7 +159,7 @@ TEST(InterruptCli, SigintWithoutCheckpointExits130AndMarksTheFolderInterrupted) 
 // folder of /proc (no files can be made there, even by root): exit 2 before any evaluation, naming the flag, the
 // path and the system's reason. The budgets would take minutes if the work began.
 TEST(InterruptCli, UnwritableOutputIsRefusedBeforeTheWork) {
-  const fs::path dir = fresh_dir("unwritable");
+  const fs::path dir = fresh_interrupt_dir("unwritable");
   fs::create_directories(dir);
   const std::string file = (dir / "a_file").string();
   { std::ofstream(file) << "x"; }
@@ -185,7 +175,7 @@ TEST(InterruptCli, UnwritableOutputIsRefusedBeforeTheWork) {
         {"--out " + under_file, "Not a directory"}, {"--out /proc/compctl_test_out", "/proc/compctl_test_out"}};
     for (const auto& [flag, reason] : cases) {
       const auto start = std::chrono::steady_clock::now();
-      const Outcome o = compctl(command + " " + flag);
+      const Outcome o = run_compctl(command + " " + flag);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       EXPECT_EQ(o.exit_code, 2) << command << " " << flag << "\n" << o.output;
       EXPECT_NE(o.output.find("--out"), std::string::npos) << o.output;
@@ -193,13 +183,13 @@ TEST(InterruptCli, UnwritableOutputIsRefusedBeforeTheWork) {
       EXPECT_LT(seconds, 5.0) << command << ": the check came after work";
     }
   }
-  const Outcome ck = compctl("optimize --task sphere --dim 5 --max-evals 100000000 --quiet --out " +
-                             (dir / "out").string() + " --checkpoint " + under_file);
+  const Outcome ck = run_compctl("optimize --task sphere --dim 5 --max-evals 100000000 --quiet --out " +
+                                 (dir / "out").string() + " --checkpoint " + under_file);
   EXPECT_EQ(ck.exit_code, 2) << ck.output;
   EXPECT_NE(ck.output.find("--checkpoint"), std::string::npos) << ck.output;
   EXPECT_NE(ck.output.find("Not a directory"), std::string::npos) << ck.output;
-  const Outcome html = compctl("snake --episodes 100000 --quiet --out " + (dir / "snake").string() + " --html " +
-                               under_file + "/replay.html");
+  const Outcome html = run_compctl("snake --episodes 100000 --quiet --out " + (dir / "snake").string() + " --html " +
+                                   under_file + "/replay.html");
   EXPECT_EQ(html.exit_code, 2) << html.output;
   EXPECT_NE(html.output.find("--html"), std::string::npos) << html.output;
   EXPECT_NE(html.output.find("Not a directory"), std::string::npos) << html.output;
@@ -208,9 +198,9 @@ TEST(InterruptCli, UnwritableOutputIsRefusedBeforeTheWork) {
 
 // A finished run leaves its results, status.json "complete" and no temporary file.
 TEST(InterruptCli, FinishedRunLeavesNoTemporaryFiles) {
-  const fs::path out = fresh_dir("finished"), ck = fresh_dir("finished_ck");
-  const Outcome o = compctl("optimize --task sphere --dim 3 --max-evals 300 --quiet --out " + out.string() +
-                            " --checkpoint " + ck.string() + " --checkpoint-every 1");
+  const fs::path out = fresh_interrupt_dir("finished"), ck = fresh_interrupt_dir("finished_ck");
+  const Outcome o = run_compctl("optimize --task sphere --dim 3 --max-evals 300 --quiet --out " + out.string() +
+                                " --checkpoint " + ck.string() + " --checkpoint-every 1");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   EXPECT_EQ(status_of(out), "complete");
   EXPECT_TRUE(fs::exists(out / "run.json"));

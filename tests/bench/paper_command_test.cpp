@@ -23,14 +23,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using compctl_cli_test::compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
+using compctl_cli_test::run_compctl;
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_paper_test", name); }
+fs::path fresh_paper_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_paper_test", name); }
 
-const std::string kTiny =
+const std::string kTinyPaper =
     "paper --fit-trials 2 --max-epochs 40 --snake-trials 2 --episodes 18 --optimizer cma-es --snake '{\"episode\": "
     "{\"control_steps\": 20}}' --seed 3 --threads 2 --quiet";
 
@@ -57,10 +57,10 @@ nlohmann::json stripped(const fs::path& file) {
 class PaperCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    a_ = new fs::path(fresh_dir("a"));
-    b_ = new fs::path(fresh_dir("b"));
-    const Outcome oa = compctl(kTiny + " --out " + a_->string());
-    const Outcome ob = compctl(kTiny + " --out " + b_->string(), kNoGnuplot);
+    a_ = new fs::path(fresh_paper_dir("a"));
+    b_ = new fs::path(fresh_paper_dir("b"));
+    const Outcome oa = run_compctl(kTinyPaper + " --out " + a_->string());
+    const Outcome ob = run_compctl(kTinyPaper + " --out " + b_->string(), kNoGnuplot);
     output_ = new std::string(oa.output + "\n---\n" + ob.output);
     exit_a_ = oa.exit_code;
     exit_b_ = ob.exit_code;
@@ -233,13 +233,13 @@ TEST_F(PaperCommand, SameSeedGivesTheSameResults) {
 }
 
 TEST(PaperCommandInput, BadValueExits2NamingItAndLeavesTheFolderAlone) {
-  const fs::path dir = fresh_dir("bad");
+  const fs::path dir = fresh_paper_dir("bad");
   fs::create_directories(dir);
   { std::ofstream(dir / "paper.json") << "earlier results\n"; }
   for (const std::string& bad :
        {std::string("--episodes 0"), std::string("--seed -3"), std::string("--optimizer no-such-optimizer"),
         std::string("--fit-trials 2.5"), std::string("--optimizer-params '{\"no_such_parameter\": 1}'")}) {
-    const Outcome o = compctl("paper --quiet --out " + dir.string() + " " + bad);
+    const Outcome o = run_compctl("paper --quiet --out " + dir.string() + " " + bad);
     EXPECT_EQ(o.exit_code, 2) << bad << ": " << o.output;
     EXPECT_NE(o.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << o.output;
     EXPECT_EQ(read_text(dir / "paper.json"), "earlier results\n") << bad;
@@ -247,9 +247,9 @@ TEST(PaperCommandInput, BadValueExits2NamingItAndLeavesTheFolderAlone) {
     EXPECT_FALSE(fs::exists(dir / "snake")) << bad;
   }
   // A bad value inside the snake's settings is found before the fit runs, and nothing is created.
-  const fs::path fresh = fresh_dir("bad_fresh");
+  const fs::path fresh = fresh_paper_dir("bad_fresh");
   const Outcome o =
-      compctl("paper --quiet --out " + fresh.string() + " --snake '{\"episode\": {\"control_steps\": -1}}'");
+      run_compctl("paper --quiet --out " + fresh.string() + " --snake '{\"episode\": {\"control_steps\": -1}}'");
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("control_steps"), std::string::npos) << o.output;
   EXPECT_FALSE(fs::exists(fresh));
@@ -277,11 +277,11 @@ const std::vector<std::string> kResultText = {"fit/fit.csv",
                                               "snake-random-search/seed-7/summary.txt"};
 
 TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed) {
-  const fs::path ck = fresh_dir("ck"), out = fresh_dir("ck_out");
+  const fs::path ck = fresh_paper_dir("ck"), out = fresh_paper_dir("ck_out");
   const std::string tiny =
       "paper --fit-trials 1 --max-epochs 30 --snake-trials 2 --episodes 9 --optimizer cma-es "
       "--snake '{\"episode\": {\"control_steps\": 10}}' --seed 7 --sensitivity-trials 2 --quiet";
-  const Outcome first = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string(), kNoGnuplot);
+  const Outcome first = run_compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string(), kNoGnuplot);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_TRUE(fs::is_regular_file(ck / "checkpoint.json"));
   EXPECT_TRUE(fs::is_regular_file(ck / "fit" / "checkpoint.json"));
@@ -295,7 +295,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   for (const auto& file : kResultJson) json_before[file] = stripped(out / file);
   for (const auto& file : kResultText) text_before[file] = read_text(out / file);
   // A checkpoint folder is never started over.
-  const Outcome again = compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
+  const Outcome again = run_compctl(tiny + " --out " + out.string() + " --checkpoint " + ck.string());
   EXPECT_EQ(again.exit_code, 2) << again.output;
   const nlohmann::json sensitivity_before = stripped(out / "sensitivity.json");
   EXPECT_EQ(read_json(out / "sensitivity.json").at("settings").at("trials"), 2);
@@ -314,7 +314,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   fs::remove(out / "snake" / "seed-8" / "snake.json");
   fs::remove_all(ck / "fit-random-search");
   fs::remove(out / "snake-random-search" / "seed-7" / "snake.json");
-  const Outcome resumed = compctl("paper --resume " + ck.string(), kNoGnuplot);
+  const Outcome resumed = run_compctl("paper --resume " + ck.string(), kNoGnuplot);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("sensitivity table, 6 of 24 trials done before"), std::string::npos) << resumed.output;
   const auto said = [&](const std::string& text) { return resumed.output.find(text) != std::string::npos; };
@@ -337,10 +337,10 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   for (const auto& unit : resumed_checkpoint.at("state").at("sensitivity").at("units")) EXPECT_FALSE(unit.is_null());
   EXPECT_TRUE(fs::is_regular_file(out / "snake" / "seed-8" / "snake.json"));
   // A resume with a setting that decides the results changed is refused.
-  const Outcome changed = compctl("paper --quiet --resume " + ck.string() + " --episodes 10");
+  const Outcome changed = run_compctl("paper --quiet --resume " + ck.string() + " --episodes 10");
   EXPECT_EQ(changed.exit_code, 2) << changed.output;
   EXPECT_NE(changed.output.find("--episodes"), std::string::npos) << changed.output;
-  const Outcome more = compctl("paper --quiet --resume " + ck.string() + " --sensitivity-trials 3");
+  const Outcome more = run_compctl("paper --quiet --resume " + ck.string() + " --sensitivity-trials 3");
   EXPECT_EQ(more.exit_code, 2) << more.output;
   EXPECT_NE(more.output.find("--sensitivity-trials"), std::string::npos) << more.output;
   // A checkpoint of an older compctl, made before the sensitivity table: refused before any work, naming the file,
@@ -349,7 +349,7 @@ TEST(PaperCommandCheckpoint, ResumeGivesTheSameResultsAndRerunsAMissingSnakeSeed
   for (const char* key : {"sensitivity_epochs", "sensitivity_trials"}) old.at("identity").erase(key);
   old.at("state").erase("sensitivity");
   std::ofstream(ck / "checkpoint.json", std::ios::binary) << compctl::Checkpoint::seal(old);
-  const Outcome older = compctl("paper --resume " + ck.string());
+  const Outcome older = run_compctl("paper --resume " + ck.string());
   EXPECT_EQ(older.exit_code, 2) << older.output;
   for (const std::string& expected : {(ck / "checkpoint.json").string(), std::string("older compctl"),
                                       std::string("'sensitivity_epochs'"), std::string("another folder")})

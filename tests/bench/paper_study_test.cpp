@@ -19,12 +19,15 @@
 #include <string>
 #include <vector>
 
+#include "cli_test_support.hpp"
+
 namespace compctl {
 namespace {
 
 namespace fs = std::filesystem;
+using compctl_cli_test::without_timings;  // of a snake.json: the training's and each generation's wall times
 
-PaperSpec tiny_spec(int threads) {
+PaperSpec tiny_paper_spec(int threads) {
   PaperSpec spec;
   spec.fit.learner.optimizer = "cma-es";
   spec.fit.learner.max_epochs = 200;
@@ -67,7 +70,7 @@ class PaperStudy : public ::testing::Test {
     callbacks.after_snake = [](const std::string& folder, const SnakeStudyResult& r) {
       hooks_->push_back("after_snake " + folder + " " + std::to_string(r.seed));
     };
-    result_ = new PaperResult(paper_study(tiny_spec(1), callbacks));
+    result_ = new PaperResult(paper_study(tiny_paper_spec(1), callbacks));
   }
   static void TearDownTestSuite() {
     delete result_;
@@ -95,23 +98,12 @@ TEST_F(PaperStudy, CallsTheCheckpointHooksForTheRunsBesideToo) {
 }
 
 TEST_F(PaperStudy, SameBitsForOneAndTwoThreads) {
-  const PaperResult two = paper_study(tiny_spec(2));
+  const PaperResult two = paper_study(tiny_paper_spec(2));
   EXPECT_EQ(results_of(*result_), results_of(two));
   EXPECT_EQ(result_->fit.trials_csv(), two.fit.trials_csv());
   ASSERT_EQ(two.snake.size(), 2u);
   EXPECT_EQ(two.snake[1].seed, 5u);
   EXPECT_EQ(result_->snake[1].result->controller_json(), two.snake[1].result->controller_json());
-}
-
-// A snake.json without its wall times (the training's and each generation's).
-nlohmann::json without_seconds(nlohmann::json j) {
-  if (j.is_object()) {
-    j.erase("seconds");
-    for (auto& [key, value] : j.items()) value = without_seconds(value);
-  } else if (j.is_array()) {
-    for (auto& value : j) value = without_seconds(value);
-  }
-  return j;
 }
 
 TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
@@ -125,14 +117,14 @@ TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
   callbacks.after_snake = [&](const std::string& folder, const SnakeStudyResult& r) {
     trained.push_back(folder + " " + std::to_string(r.seed));
   };
-  const PaperResult as_units = paper_study(tiny_spec(1), callbacks, &units);
+  const PaperResult as_units = paper_study(tiny_paper_spec(1), callbacks, &units);
   EXPECT_EQ(results_of(as_units), results_of(*result_));
   ASSERT_EQ(as_units.snake.size(), 2u);
   ASSERT_EQ(as_units.snake_random.size(), 2u);
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(as_units.snake[i].seed, result_->snake[i].seed);
-    EXPECT_EQ(without_seconds(as_units.snake[i].json), without_seconds(result_->snake[i].json)) << i;
-    EXPECT_EQ(without_seconds(as_units.snake_random[i].json), without_seconds(result_->snake_random[i].json)) << i;
+    EXPECT_EQ(without_timings(as_units.snake[i].json), without_timings(result_->snake[i].json)) << i;
+    EXPECT_EQ(without_timings(as_units.snake_random[i].json), without_timings(result_->snake_random[i].json)) << i;
     EXPECT_EQ(as_units.snake[i].result->controller_json(), result_->snake[i].result->controller_json());
     EXPECT_GT(as_units.snake[i].result->seconds, 0.0);  // the training's, where it ran
   }
@@ -148,7 +140,7 @@ TEST_F(PaperStudy, SnakeSeedsAsUnitsGiveTheSameBits) {
     return std::optional<nlohmann::json>(folder == kSnakeFolder ? result_->snake[1].json
                                                                 : result_->snake_random[1].json);
   };
-  const PaperResult resumed = paper_study(tiny_spec(2), callbacks, &units);
+  const PaperResult resumed = paper_study(tiny_paper_spec(2), callbacks, &units);
   std::sort(trained.begin(), trained.end());
   EXPECT_EQ(trained, (std::vector<std::string>{"snake 4", "snake-random-search 4"}));
   EXPECT_FALSE(resumed.snake[1].result.has_value());
@@ -201,7 +193,7 @@ TEST_F(PaperStudy, ComputesTheSensitivityTableOnThePapersSeeds) {
   EXPECT_EQ(j.at("sensitivity"), table.to_json());
   EXPECT_TRUE(j.at("seconds").contains("sensitivity"));
   // At most the experiment's own limit.
-  PaperSpec spec = tiny_spec(1);
+  PaperSpec spec = tiny_paper_spec(1);
   spec.sensitivity_epochs = 1000;
   EXPECT_EQ(spec.sensitivity_spec().max_epochs, 200u);
   const SensitivitySpec defaults = PaperSpec().sensitivity_spec();
@@ -316,7 +308,7 @@ TEST_F(PaperStudy, ReportsTheClaimPerReadingFromItsTargetsVerdicts) {
 }
 
 TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
-  PaperSpec spec = tiny_spec(1);
+  PaperSpec spec = tiny_paper_spec(1);
   spec.fit.learner.optimizer = "no-such-optimizer";
   spec.snake.learner.optimizer = "no-such-optimizer";
   bool worked = false;
@@ -332,7 +324,7 @@ TEST(PaperStudySpec, BadOptimiserIsAConfigErrorNamingTheSettingBeforeAnyWork) {
   }
   EXPECT_FALSE(worked);
 
-  spec = tiny_spec(1);
+  spec = tiny_paper_spec(1);
   spec.snake.learner.optimizer_parameters = {{"no_such_parameter", 1}};
   spec.names = [](const std::string& key) { return key == "snake" ? std::string("--snake") : std::string(); };
   try {

@@ -14,7 +14,7 @@
 namespace compctl {
 namespace {
 
-SensitivitySpec tiny_spec(int threads) {
+SensitivitySpec tiny_sensitivity_spec(int threads) {
   SensitivitySpec spec;
   spec.trials = 2;
   spec.first_seed = 3;
@@ -25,7 +25,7 @@ SensitivitySpec tiny_spec(int threads) {
 
 class Sensitivity : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { result_ = new SensitivityResult(sensitivity_study(tiny_spec(1))); }
+  static void SetUpTestSuite() { result_ = new SensitivityResult(sensitivity_study(tiny_sensitivity_spec(1))); }
   static void TearDownTestSuite() { delete result_; }
   static SensitivityResult* result_;
 };
@@ -87,10 +87,10 @@ TEST_F(Sensitivity, CellsCountTrialsWithinTheLimit) {
 }
 
 TEST_F(Sensitivity, SameResultsOnTwoThreadsAndAsUnits) {
-  const SensitivityResult two = sensitivity_study(tiny_spec(2));
+  const SensitivityResult two = sensitivity_study(tiny_sensitivity_spec(2));
   EXPECT_EQ(two.to_json(), result_->to_json());
   // A row's trial as the one unit runner every rank runs: the same epochs as the table's cells.
-  const SensitivitySpec spec = tiny_spec(1);
+  const SensitivitySpec spec = tiny_sensitivity_spec(1);
   const nlohmann::json unit = {
       {"kind", "fit-sensitivity-trial"},
       {"experiment", spec.cell_experiment("coarse", "cma-es", nlohmann::json::object()).to_json()},
@@ -119,7 +119,7 @@ class CountingExecutor final : public UnitExecutor {
 };
 
 TEST(SensitivityResume, TakesTheFinishedUnitsAndGivesTheSameTable) {
-  SensitivitySpec spec = tiny_spec(2);
+  SensitivitySpec spec = tiny_sensitivity_spec(2);
   spec.readings = {"coarse", "strict"};
   spec.functions = {"T1", "T4"};
   ASSERT_EQ(spec.unit_count(), 16u);  // 2 readings x 4 optimisers x 2 trials
@@ -157,7 +157,7 @@ TEST(SensitivityResume, TakesTheFinishedUnitsAndGivesTheSameTable) {
 }
 
 TEST(SensitivitySpecCheck, NamesTheBadSetting) {
-  SensitivitySpec spec = tiny_spec(1);
+  SensitivitySpec spec = tiny_sensitivity_spec(1);
   spec.variances = {0.4, 0.0};
   try {
     check_sensitivity_spec(spec);
@@ -165,13 +165,13 @@ TEST(SensitivitySpecCheck, NamesTheBadSetting) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "sensitivity.variances[1]");
   }
-  spec = tiny_spec(1);
+  spec = tiny_sensitivity_spec(1);
   spec.readings = {"coarse", "loose"};
   EXPECT_THROW(check_sensitivity_spec(spec), ConfigError);
-  spec = tiny_spec(1);
+  spec = tiny_sensitivity_spec(1);
   spec.functions = {"T1", "T1"};
   EXPECT_THROW(check_sensitivity_spec(spec), ConfigError);
-  spec = tiny_spec(1);
+  spec = tiny_sensitivity_spec(1);
   spec.trials = 0;
   EXPECT_THROW(sensitivity_study(spec), ConfigError);
 }

@@ -1,5 +1,5 @@
-// Tests of `compctl snake`: the real program, real files, a tiny training budget (18 episodes of 20 control
-// steps per style).
+// Tests of `compctl snake`: the real program, real files, a tiny training budget (kTinySnake: 18 episodes of 20
+// control steps per style).
 #include <gtest/gtest.h>
 
 #include <compctl/core/json.hpp>
@@ -16,30 +16,20 @@
 namespace {
 
 namespace fs = std::filesystem;
-using compctl_cli_test::compctl;
+using compctl_cli_test::kTinySnake;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
+using compctl_cli_test::run_compctl;
+using compctl_cli_test::without_timings;
 
-fs::path fresh_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_snake_test", name); }
-
-const std::string kTiny = "snake --episodes 18 --snake '{\"episode\": {\"control_steps\": 20}}' --seed 5 --quiet";
-
-// Wall times, and the evaluator's description and output folder (the thread count is what differs).
-void strip_run_specifics(nlohmann::json& j) {
-  if (j.is_object()) {
-    j.erase("seconds");
-    for (auto& [key, value] : j.items()) strip_run_specifics(value);
-  } else if (j.is_array()) {
-    for (auto& value : j) strip_run_specifics(value);
-  }
-}
+fs::path fresh_snake_dir(const std::string& name) { return compctl_cli_test::fresh_dir("compctl_snake_test", name); }
 
 // One tiny training shared by the tests that read its files.
 class SnakeCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fresh_dir("train"));
-    const Outcome o = compctl(kTiny + " --threads 2 --out " + dir_->string());
+    dir_ = new fs::path(fresh_snake_dir("train"));
+    const Outcome o = run_compctl(kTinySnake + " --threads 2 --out " + dir_->string());
     output_ = new std::string(o.output);
     exit_code_ = o.exit_code;
   }
@@ -101,8 +91,8 @@ TEST_F(SnakeCommand, PlayReproducesEveryTrainedStyleBitForBit) {
   for (std::size_t k = 0; k < 3; ++k) {
     const std::string style = trained["styles"][k]["style"];
     const fs::path out = *dir_ / ("play_" + style);
-    const Outcome o = compctl("snake --play " + (*dir_ / "controller.json").string() + " --style " + style + " --out " +
-                              out.string());
+    const Outcome o = run_compctl("snake --play " + (*dir_ / "controller.json").string() + " --style " + style +
+                                  " --out " + out.string());
     ASSERT_EQ(o.exit_code, 0) << o.output;
     const auto p = read_json(out / "play.json");
     EXPECT_EQ(p["row"], k);
@@ -117,13 +107,13 @@ TEST_F(SnakeCommand, PlayReproducesEveryTrainedStyleBitForBit) {
 
 TEST_F(SnakeCommand, SameSeedSameResultsForOneThread) {
   ASSERT_EQ(exit_code_, 0) << *output_;
-  const fs::path one = fresh_dir("one");
-  const Outcome o = compctl(kTiny + " --threads 1 --out " + one.string());
+  const fs::path one = fresh_snake_dir("one");
+  const Outcome o = run_compctl(kTinySnake + " --threads 1 --out " + one.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   nlohmann::json a = read_json(*dir_ / "snake.json"), b = read_json(one / "snake.json");
   EXPECT_EQ(b["settings"]["threads"], 1);
   for (auto* j : {&a, &b}) {
-    strip_run_specifics(*j);
+    *j = without_timings(*j);
     (*j).erase("settings");
   }
   EXPECT_EQ(a.dump(), b.dump());
@@ -132,7 +122,7 @@ TEST_F(SnakeCommand, SameSeedSameResultsForOneThread) {
 
 TEST_F(SnakeCommand, BadInputExitsTwoNamingTheFileOrField) {
   ASSERT_EQ(exit_code_, 0) << *output_;
-  const fs::path dir = fresh_dir("bad");
+  const fs::path dir = fresh_snake_dir("bad");
   fs::create_directories(dir);
   std::ofstream(dir / "broken.json") << "{\"format\": \"compctl.compositional_controller\",";
   nlohmann::json missing_tasks = read_json(*dir_ / "controller.json");
@@ -169,14 +159,14 @@ TEST_F(SnakeCommand, BadInputExitsTwoNamingTheFileOrField) {
       {"--style left --episodes 9", "'--style'"},
   };
   for (const auto& c : cases) {
-    const Outcome o = compctl("snake " + c.arguments + " --quiet --out " + (dir / "out").string());
+    const Outcome o = run_compctl("snake " + c.arguments + " --quiet --out " + (dir / "out").string());
     EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
     EXPECT_NE(o.output.find(c.expected), std::string::npos) << c.arguments << "\n" << o.output;
     EXPECT_EQ(o.output.find("terminate"), std::string::npos) << o.output;
   }
   // The malformed files name themselves too.
   for (const char* file : {"malformed.json", "bad_settings.json", "fitting.json"}) {
-    const Outcome o = compctl("snake --play " + (dir / file).string() + " --style left --quiet");
+    const Outcome o = run_compctl("snake --play " + (dir / file).string() + " --style left --quiet");
     EXPECT_NE(o.output.find(file), std::string::npos) << o.output;
   }
   fs::remove_all(dir);

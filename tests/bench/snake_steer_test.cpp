@@ -12,16 +12,14 @@
 
 #include "cli_test_support.hpp"
 
+namespace compctl {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace compctl;
 using compctl_cli_test::Outcome;
 using compctl_cli_test::read_json;
 using compctl_cli_test::read_text;
-
-// Not compctl(): that name is the namespace here.
-Outcome compctl_run(const std::string& arguments) { return compctl_cli_test::compctl(arguments); }
+using compctl_cli_test::run_compctl;
 
 // The JSON block of a replay page, parsed.
 nlohmann::json page_data(const fs::path& page) {
@@ -68,9 +66,9 @@ fs::path* SnakeSteer::dir_ = nullptr;
 
 TEST_F(SnakeSteer, SingleStyleScheduleIsTheStyleReplayBitForBit) {
   const fs::path a = *dir_ / "style", b = *dir_ / "one";
-  const Outcome o1 = compctl_run("snake --play " + controller() + " --style straight --out " + a.string());
+  const Outcome o1 = run_compctl("snake --play " + controller() + " --style straight --out " + a.string());
   ASSERT_EQ(o1.exit_code, 0) << o1.output;
-  const Outcome o2 = compctl_run("snake --play " + controller() + " --schedule straight:2 --out " + b.string());
+  const Outcome o2 = run_compctl("snake --play " + controller() + " --schedule straight:2 --out " + b.string());
   ASSERT_EQ(o2.exit_code, 0) << o2.output;
   const nlohmann::json episode = read_json(a / "play.json")["episode"];
   const nlohmann::json run = read_json(b / "schedule.json")["run"];
@@ -88,7 +86,7 @@ TEST_F(SnakeSteer, SingleStyleScheduleIsTheStyleReplayBitForBit) {
 TEST_F(SnakeSteer, ScheduleSwitchesAndTheHtmlPageHoldsEveryFrame) {
   const fs::path out = *dir_ / "schedule", page = *dir_ / "schedule.html";
   const Outcome o =
-      compctl_run("snake --play " + controller() + " --schedule straight:1,left:1.5,right:1 --blend 0.5 " + "--html " +
+      run_compctl("snake --play " + controller() + " --schedule straight:1,left:1.5,right:1 --blend 0.5 " + "--html " +
                   page.string() + " --out " + out.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const nlohmann::json run = read_json(out / "schedule.json")["run"];
@@ -116,7 +114,7 @@ TEST_F(SnakeSteer, ScheduleSwitchesAndTheHtmlPageHoldsEveryFrame) {
 
 TEST_F(SnakeSteer, GotoTurnsLeftFirstForAGoalOnTheLeft) {
   const fs::path out = *dir_ / "goal", page = *dir_ / "goal.html";
-  const Outcome o = compctl_run("snake --play " + controller() + " --goto 0.5,2 --time-limit 6 --blend 0.25 --html " +
+  const Outcome o = run_compctl("snake --play " + controller() + " --goto 0.5,2 --time-limit 6 --blend 0.25 --html " +
                                 page.string() + " --out " + out.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const nlohmann::json report = read_json(out / "goal.json");
@@ -133,7 +131,7 @@ TEST_F(SnakeSteer, GotoTurnsLeftFirstForAGoalOnTheLeft) {
 TEST_F(SnakeSteer, TrainingAndStyleReplayWriteAPage) {
   const fs::path train = *dir_ / "train", page = *dir_ / "train.html";
   const Outcome o =
-      compctl_run("snake --episodes 9 --snake '{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --html " +
+      run_compctl("snake --episodes 9 --snake '{\"episode\": {\"control_steps\": 20}}' --seed 3 --quiet --html " +
                   page.string() + " --out " + train.string());
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const nlohmann::json data = page_data(page);
@@ -142,7 +140,7 @@ TEST_F(SnakeSteer, TrainingAndStyleReplayWriteAPage) {
   for (std::size_t i = 0; i < 3; ++i)
     EXPECT_EQ(data["runs"][i]["frames"].size(), trained["styles"][i]["steps"].get<std::size_t>() + 1) << i;
   const fs::path style_page = *dir_ / "left.html";
-  const Outcome p = compctl_run("snake --play " + controller() + " --style left --html " + style_page.string() +
+  const Outcome p = run_compctl("snake --play " + controller() + " --style left --html " + style_page.string() +
                                 " --out " + (*dir_ / "left").string());
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const nlohmann::json left = read_json(*dir_ / "left" / "play.json")["episode"];
@@ -162,10 +160,11 @@ TEST_F(SnakeSteer, BadInputExitsTwoNamingTheFlag) {
         Case{play + " --schedule left:1 --blend -1", "--blend"}, Case{play + " --style left --blend 1", "--blend"},
         Case{play + " --schedule left:1 --time-limit 3", "--time-limit"},
         Case{"snake --episodes 9 --schedule left:1", "--schedule"}}) {
-    const Outcome o = compctl_run(c.arguments);
+    const Outcome o = run_compctl(c.arguments);
     EXPECT_EQ(o.exit_code, 2) << c.arguments << "\n" << o.output;
     EXPECT_NE(o.output.find(c.names), std::string::npos) << c.arguments << "\n" << o.output;
   }
 }
 
 }  // namespace
+}  // namespace compctl

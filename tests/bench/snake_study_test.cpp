@@ -22,7 +22,7 @@ using compctl::SnakeStudyResult;
 using compctl::SnakeStudySpec;
 using compctl::SnakeTrainingState;
 
-SnakeStudySpec tiny_spec(int threads) {
+SnakeStudySpec tiny_snake_spec(int threads) {
   SnakeStudySpec spec;
   spec.experiment = {{"episode", {{"control_steps", 20}}}};
   spec.episodes = 18;
@@ -57,14 +57,14 @@ std::string flag_of(const std::string& key) {
 // One tiny training on two threads, shared by the tests.
 class SnakeStudy : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { result_ = new SnakeStudyResult(compctl::snake_study(tiny_spec(2))); }
+  static void SetUpTestSuite() { result_ = new SnakeStudyResult(compctl::snake_study(tiny_snake_spec(2))); }
   static void TearDownTestSuite() { delete result_; }
   static SnakeStudyResult* result_;
 };
 SnakeStudyResult* SnakeStudy::result_ = nullptr;
 
 TEST_F(SnakeStudy, SameBitsForOneAndTwoThreads) {
-  const SnakeStudyResult one = compctl::snake_study(tiny_spec(1));
+  const SnakeStudyResult one = compctl::snake_study(tiny_snake_spec(1));
   EXPECT_EQ(one.to_json()["settings"]["threads"], 1);
   EXPECT_EQ(result_->to_json()["settings"]["threads"], 2);
   EXPECT_EQ(results_of(one).dump(), results_of(*result_).dump());
@@ -99,7 +99,7 @@ TEST_F(SnakeStudy, SummaryHasAHeaderAndOneRowPerStyleInTrainingOrder) {
 }
 
 TEST(SnakeStudySpec, BadStyleIsAConfigErrorNamingTheFieldBeforeAnyWork) {
-  SnakeStudySpec spec = tiny_spec(1);
+  SnakeStudySpec spec = tiny_snake_spec(1);
   spec.styles = {"left", "up"};
   spec.names = flag_of;
   int generations = 0;
@@ -116,7 +116,7 @@ TEST(SnakeStudySpec, BadStyleIsAConfigErrorNamingTheFieldBeforeAnyWork) {
   for (auto bad : {std::function<void(SnakeStudySpec&)>([](SnakeStudySpec& s) { s.reward_mode = "sideways"; }),
                    std::function<void(SnakeStudySpec&)>([](SnakeStudySpec& s) { s.threads = 0; }),
                    std::function<void(SnakeStudySpec&)>([](SnakeStudySpec& s) { s.episodes = 0; })}) {
-    SnakeStudySpec wrong = tiny_spec(1);
+    SnakeStudySpec wrong = tiny_snake_spec(1);
     bad(wrong);
     EXPECT_THROW(compctl::plan_snake_study(wrong), ConfigError);
     EXPECT_THROW(compctl::snake_study(wrong, callbacks), ConfigError);
@@ -128,7 +128,7 @@ TEST_F(SnakeStudy, SavesAfterEveryStyleAndAResumeEndsWithTheSameBits) {
   std::vector<SnakeTrainingState> saved;
   SnakeStudyCallbacks callbacks;
   callbacks.save = [&](const SnakeTrainingState& s) { saved.push_back(s); };
-  const SnakeStudyResult whole = compctl::snake_study(tiny_spec(1), callbacks);
+  const SnakeStudyResult whole = compctl::snake_study(tiny_snake_spec(1), callbacks);
   ASSERT_EQ(saved.size(), 2u);  // save_every 0: after each of the two styles
   EXPECT_EQ(saved[0].done.size(), 1u);
   EXPECT_TRUE(saved[1].finished);
@@ -138,13 +138,13 @@ TEST_F(SnakeStudy, SavesAfterEveryStyleAndAResumeEndsWithTheSameBits) {
   std::vector<SnakeTrainingState> often;
   callbacks.save = [&](const SnakeTrainingState& s) { often.push_back(s); };
   callbacks.save_every = 1;
-  compctl::snake_study(tiny_spec(1), callbacks);
+  compctl::snake_study(tiny_snake_spec(1), callbacks);
   ASSERT_GT(often.size(), saved.size());
   const SnakeTrainingState* part_way = nullptr;
   for (const auto& s : often)
     if (s.current && !s.done.empty() && !part_way) part_way = &s;
   ASSERT_NE(part_way, nullptr);
-  SnakeStudySpec resumed = tiny_spec(2);
+  SnakeStudySpec resumed = tiny_snake_spec(2);
   resumed.resume = *part_way;
   EXPECT_EQ(results_of(compctl::snake_study(resumed)).dump(), results_of(whole).dump());
 }
