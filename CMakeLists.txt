@@ -17,13 +17,13 @@ option(COMPCTL_WERROR "Treat warnings as errors" OFF)
 # the tests. Off by default: in .ci/run on 2 cores they did not shorten the Release build, and the AddressSanitizer
 # build took 38 min 29 s with them against 20 min 47 s the run before without them (README).
 option(COMPCTL_PCH "Precompile the heavy third-party headers" OFF)
-# Unity build: each target's sources compiled in batches of 8, so that the headers nearly every source includes
+# Unity build: each target's sources compiled in batches of 16, so that the headers nearly every source includes
 # (json, Eigen, GoogleTest) are parsed, and their inline code generated, once per batch rather than once per
 # source. On by default because the first build and CI are where the time goes; for edit-compile cycles on one
 # file, -DCOMPCTL_UNITY_BUILD=OFF recompiles that file alone. Our targets only: a project embedding us keeps its own.
 option(COMPCTL_UNITY_BUILD "Compile each of compctl's targets in batches of sources (unity build)" ON)
 set(CMAKE_UNITY_BUILD ${COMPCTL_UNITY_BUILD})
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
 option(COMPCTL_BUILD_MICROBENCH "With COMPCTL_BUILD_BENCH, build the Google Benchmarks too (ctest runs none)" ON)
 # Sanitizers for CI and debugging, e.g. -DCOMPCTL_SANITIZE=address,undefined or =thread: every target of this
 # project (libraries, tests, examples, the compctl program) is compiled and linked with them, and any report

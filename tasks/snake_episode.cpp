@@ -10,20 +10,6 @@
 #include <compctl/sims/snake_simulation.hpp>
 
 namespace compctl {
-namespace {
-
-// A point in the initial frame: origin, axes along and to the left of the initial heading.
-struct Frame {
-  Vec2 origin;
-  double c = 1.0, s = 0.0;
-  Vec2 to_local(Vec2 p) const {
-    const double dx = p.x - origin.x;
-    const double dy = p.y - origin.y;
-    return {c * dx + s * dy, -s * dx + c * dy};
-  }
-};
-
-}  // namespace
 
 std::string to_string(SnakeStyle style) {
   switch (style) {
@@ -80,7 +66,7 @@ SnakeEpisodeResult run_snake_episode(const SnakeDefinition& definition, const Cp
 
   const double dt = definition.substep_duration();
   const double heading0 = sim.head_heading();
-  const Frame frame{sim.centre_of_mass(), std::cos(heading0), std::sin(heading0)};
+  const SnakeStartFrame frame(sim.centre_of_mass(), heading0);
   const double turn_sign = side_sign(style);
 
   SnakeEpisodeResult result;

@@ -1,6 +1,7 @@
 #pragma once
 /// One snake episode as a pure function: a fresh SnakeSimulation driven by a Cpg with a fixed table (R, X), scored
 /// with the paper's reward. Frames, reward and forward mode: docs/snake.md.
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <span>
@@ -33,6 +34,22 @@ std::string to_string(SnakeRewardMode mode);
 SnakeRewardMode parse_snake_reward_mode(const std::string& name);
 /// beta: +1 left, -1 right, 0 straight.
 double side_sign(SnakeStyle style);
+
+/// The frame an episode reports positions in: origin at the snake's centre of mass at the start, x along the
+/// head's initial heading, y to its left (docs/snake.md).
+struct SnakeStartFrame {
+  SnakeStartFrame(Vec2 origin, double heading0)
+      : origin(origin), heading0(heading0), c(std::cos(heading0)), s(std::sin(heading0)) {}
+  /// p, a world position, in this frame.
+  Vec2 to_local(Vec2 p) const {
+    const double dx = p.x - origin.x;
+    const double dy = p.y - origin.y;
+    return {c * dx + s * dy, -s * dx + c * dy};
+  }
+  Vec2 origin;      ///< the centre of mass at the start (world)
+  double heading0;  ///< the head's initial heading (rad, world)
+  double c, s;      ///< cos and sin of heading0
+};
 
 /// The episode's length and reward constants; the paper's values by default.
 struct SnakeEpisodeSettings {

@@ -61,10 +61,6 @@ class CheckpointText {
   std::map<std::string, std::vector<std::string>> trials_;
 };
 
-void tell(const std::function<void(const std::string&)>& callback, const std::string& text) {
-  if (callback) callback(text);
-}
-
 std::vector<std::uint64_t> seeds_of(const FitSpec& spec) {
   std::vector<std::uint64_t> seeds;
   for (int i = 0; i < spec.trials; ++i) seeds.push_back(spec.first_seed + static_cast<std::uint64_t>(i));

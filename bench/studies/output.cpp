@@ -25,6 +25,10 @@ void write_output(const std::string& dir, const std::string& name, const std::st
   write_file_atomically((std::filesystem::path(dir) / name).string(), text);
 }
 
+void tell(const std::function<void(const std::string&)>& callback, const std::string& text) {
+  if (callback) callback(text);
+}
+
 nlohmann::json build_info() {
   return {{"compctl", COMPCTL_VERSION},
           {"compiler", __VERSION__},

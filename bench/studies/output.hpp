@@ -3,6 +3,7 @@
 /// go next to every result so that a reader can tell how a figure was made.
 #include <compctl/core/json.hpp>
 #include <compctl/studies/format.hpp>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -22,5 +23,7 @@ void end_results(const std::string& dir, const std::string& command, const std::
 void write_output(const std::string& dir, const std::string& name, const std::string& text);
 /// compctl version, compiler, flags that change bytes (native), Eigen version.
 nlohmann::json build_info();
+/// callback(text) if the study was given that callback (each of a study's callbacks is optional).
+void tell(const std::function<void(const std::string&)>& callback, const std::string& text);
 
 }  // namespace compctl

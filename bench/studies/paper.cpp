@@ -51,10 +51,6 @@ std::string seed_folder(const std::string& folder, std::uint64_t seed) {
   return folder + "/seed-" + std::to_string(seed);
 }
 
-void tell(const std::function<void(const std::string&)>& callback, const std::string& text) {
-  if (callback) callback(text);
-}
-
 // Experiment 2 (folder kSnakeFolder) or random search's (kSnakeRandomSearchFolder): one training per seed, or the
 // snake.json kept from before an interruption.
 std::vector<PaperSnakeRun> run_snake_seeds(const PaperSpec& spec, const std::string& folder,

@@ -12,24 +12,12 @@
 namespace compctl {
 namespace {
 
-// The initial frame of snake_episode.hpp.
-struct Frame {
-  Vec2 origin;
-  double heading0 = 0.0;
-  double c = 1.0, s = 0.0;
-  Vec2 to_local(Vec2 p) const {
-    const double dx = p.x - origin.x;
-    const double dy = p.y - origin.y;
-    return {c * dx + s * dy, -s * dx + c * dy};
-  }
-};
-
 double wrap_angle(double a) {
   a = std::remainder(a, 2.0 * std::numbers::pi);  // [-pi, pi]
   return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
 }
 
-SnakeSteeringRecord observe(const SnakeSimulation& sim, const Frame& frame) {
+SnakeSteeringRecord observe(const SnakeSimulation& sim, const SnakeStartFrame& frame) {
   SnakeSteeringRecord r;
   r.time = sim.time();
   r.head = frame.to_local(sim.head_position());
@@ -137,7 +125,7 @@ SnakeSteeredRun run_snake_steered(const SnakeLocomotion& objective, const Compos
   Cpg cpg(sim.joint_count(), settings.cpg);
   const double dt = definition.substep_duration();
   const double heading0 = sim.head_heading();
-  const Frame frame{sim.centre_of_mass(), heading0, std::cos(heading0), std::sin(heading0)};
+  const SnakeStartFrame frame(sim.centre_of_mass(), heading0);
   const int blend_steps = static_cast<int>(std::lround(blend / definition.control_step));
 
   SnakeSteeredRun run;

@@ -13,23 +13,10 @@
 #include <compctl/tasks/fitting_objective.hpp>
 #include <mutex>
 
+#include "random_basis.hpp"
+
 namespace compctl {
 namespace {
-
-CompositionalController random_basis(std::size_t rows) {
-  CompositionalController c(4.0);
-  Rng rng(23);
-  for (std::size_t k = 0; k < rows; ++k) {
-    auto net = std::make_unique<RecurrentNetwork>();
-    Eigen::VectorXd p(56);
-    for (Eigen::Index i = 0; i < 56; ++i) p[i] = rng.uniform(-0.5, 0.5);
-    net->set_parameters(p);
-    Eigen::VectorXd g(static_cast<Eigen::Index>(k + 1));
-    for (Eigen::Index s = 0; s < g.size(); ++s) g[s] = rng.uniform(-0.5, 0.5);
-    c.add_task(std::move(net), g, "basis");
-  }
-  return c;
-}
 
 LearnerSettings settings_for(const std::string& optimizer, std::uint64_t epochs) {
   LearnerSettings s;
@@ -49,7 +36,7 @@ class LearnerResume : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LearnerResume, ResumedTaskEqualsTheUninterruptedOneBitForBit) {
   const FunctionFitting objective({"B1", "B2", "T1"});
-  const CompositionalController frozen = random_basis(2);
+  const CompositionalController frozen = testing::random_basis(2, 23);
   SerialEvaluator evaluator;
   IncrementalLearner learner(settings_for(GetParam(), 12), evaluator);
   std::vector<TaskProgress> saved;

@@ -18,12 +18,13 @@
 #include <numbers>
 #include <tuple>
 
+#include "../angles.hpp"
 #include "test_es.hpp"
 
 namespace compctl {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 FittingExperiment quick_experiment(std::uint64_t epochs) {
   FittingExperiment e;

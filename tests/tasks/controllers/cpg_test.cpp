@@ -7,10 +7,12 @@
 #include <numbers>
 #include <vector>
 
+#include "../../angles.hpp"
+
 namespace compctl {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 double wrapped(double angle) { return std::remainder(angle, 2.0 * kPi); }
 

@@ -9,6 +9,7 @@
 #include <compctl/tasks/fitting_objective.hpp>
 #include <tuple>
 
+#include "../random_basis.hpp"
 #include "../test_es.hpp"
 
 namespace compctl {
@@ -21,23 +22,6 @@ LearnerSettings quick_settings(std::uint64_t epochs, double threshold) {
   s.max_epochs = epochs;
   s.threshold = threshold;
   return s;
-}
-
-CompositionalController random_basis(std::size_t rows) {
-  CompositionalController c(4.0);
-  Rng rng(17);
-  for (std::size_t k = 0; k < rows; ++k) {
-    auto net = std::make_unique<RecurrentNetwork>();
-    Eigen::VectorXd p(56);
-    for (Eigen::Index i = 0; i < 56; ++i) p[i] = rng.uniform(-0.5, 0.5);
-    net->set_parameters(p);
-    Eigen::VectorXd g(static_cast<Eigen::Index>(k + 1));
-    for (Eigen::Index s = 0; s < g.size(); ++s) g[s] = rng.uniform(-0.5, 0.5);
-    std::string name = "b";
-    name += std::to_string(k);
-    c.add_task(std::move(net), g, name);
-  }
-  return c;
 }
 
 Genotype random_genotype(Eigen::Index n, std::uint64_t seed, double scale) {
@@ -58,7 +42,7 @@ TEST(IncrementalTask, GenotypeIsNewSubControllerThenGatingRow) {
   s.gating_lower = -10.0;
   s.gating_upper = 10.0;
   const FunctionFitting objective({"B1", "B2", "B3", "T4"});
-  const IncrementalTask task(random_basis(3), objective, 3, RecurrentNetwork(), s);
+  const IncrementalTask task(testing::random_basis(3, 17), objective, 3, RecurrentNetwork(), s);
   EXPECT_EQ(task.row(), 3u);
   EXPECT_EQ(task.name(), "incremental:T4");
   const SearchSpace space = task.search_space();
@@ -85,7 +69,7 @@ TEST(IncrementalTask, GenotypeIsNewSubControllerThenGatingRow) {
 TEST(IncrementalTask, CachedFastPathEqualsDecodingBitForBit) {
   const FunctionFitting objective({"B1", "B2", "B3", "T4"});
   for (std::size_t rows : {0u, 1u, 3u}) {
-    const IncrementalTask task(random_basis(rows), objective, 3, RecurrentNetwork(), LearnerSettings{});
+    const IncrementalTask task(testing::random_basis(rows, 17), objective, 3, RecurrentNetwork(), LearnerSettings{});
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
       const Genotype x = random_genotype(task.dimension(), seed, seed <= 10 ? 0.5 : 4.0);
       const double fast = task.evaluate(x, {});
@@ -209,7 +193,7 @@ class ClosedLoopFit final : public ControllerObjective {
 
 TEST(IncrementalLearner, WorksWithClosedLoopObjectives) {
   const ClosedLoopFit objective;
-  const IncrementalTask task(random_basis(1), objective, 1, RecurrentNetwork(), LearnerSettings{});
+  const IncrementalTask task(testing::random_basis(1, 17), objective, 1, RecurrentNetwork(), LearnerSettings{});
   const Genotype x = random_genotype(58, 4, 0.5);
   EXPECT_EQ(task.evaluate(x, {}), objective.loss(task.decode(x), 1, 1));
   SerialEvaluator serial;
