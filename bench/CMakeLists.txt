@@ -1,10 +1,13 @@
 add_subdirectory(studies)
 
+include(readers.cmake)
+
 # The compctl command-line program.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM cli_sources ${compctl_cli_reader_sources})
 add_executable(compctl_cli ${cli_sources})
 set_target_properties(compctl_cli PROPERTIES OUTPUT_NAME compctl RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(compctl_cli PRIVATE compctl::compctl compctl_studies CLI11::CLI11)
+target_link_libraries(compctl_cli PRIVATE compctl_cli_readers compctl_studies)
 compctl_warnings(compctl_cli)
 compctl_precompile(compctl_cli <CLI/CLI.hpp>)
 install(TARGETS compctl_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -19,6 +19,14 @@ function(compctl_warnings target)
   endif()
 endfunction()
 
+# compctl_test_code(target): a test program (a GoogleTest suite, a fuzz replay) compiles at -O1 in a Release build.
+# The libraries it tests keep -O3; its own code is fixtures and assertions, and -O1 compiles it in two thirds of
+# the time (bench_tests' second batch: 24.0 s at -O3, 15.4 s at -O1). The bits are the same: without FMA contraction
+# and -ffast-math no optimisation level reorders floating-point arithmetic.
+function(compctl_test_code target)
+  target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
+
 # compctl_precompile(target [headers...]): precompiled headers of the third-party headers nearly every source
 # includes (<nlohmann/json.hpp> alone costs each compile about 2 s of parsing). Not for the installed package's users.
 function(compctl_precompile target)

@@ -3,12 +3,11 @@
 # same function under a plain main, a ctest test that replays the seed corpus and the inputs that once crashed.
 set(fuzz_targets settings controller checkpoint flags)
 
-# The program's flag, settings and checkpoint readers (the program itself is an executable, so they are compiled
-# here again).
-add_library(compctl_fuzz_bench STATIC ${PROJECT_SOURCE_DIR}/bench/flags.cpp ${PROJECT_SOURCE_DIR}/bench/settings.cpp
-                                      ${PROJECT_SOURCE_DIR}/bench/problem.cpp ${PROJECT_SOURCE_DIR}/bench/checkpointing.cpp)
-target_link_libraries(compctl_fuzz_bench PUBLIC compctl::compctl CLI11::CLI11)
-compctl_warnings(compctl_fuzz_bench)
+# The program's flag, settings and checkpoint readers: the program's library, or in a build without the program
+# (the libFuzzer build) the same library made here.
+if(NOT TARGET compctl_cli_readers)
+  include(${PROJECT_SOURCE_DIR}/bench/readers.cmake)
+endif()
 
 foreach(name ${fuzz_targets})
   if(COMPCTL_FUZZ)
@@ -22,6 +21,7 @@ foreach(name ${fuzz_targets})
                                               ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 120)
   endif()
-  target_link_libraries(${target} PRIVATE compctl_fuzz_bench)
+  target_link_libraries(${target} PRIVATE compctl_cli_readers)
   compctl_warnings(${target})
+  compctl_test_code(${target})
 endforeach()
