@@ -52,6 +52,12 @@ std::unique_ptr<Optimizer> make(const std::string& algorithm, const SearchSpace&
   return make_optimizer("nlopt:" + algorithm, space, parameters, seed);
 }
 
+// One run of each algorithm, started, before a test counts mappings: what the runtime maps once, at the first
+// fibers' stacks (ThreadSanitizer: about 21 mappings, none for later stacks), is then not taken for a leak.
+void map_first_stacks(const std::vector<std::string>& algorithms, const SearchSpace& space) {
+  for (const std::string& algorithm : algorithms) make(algorithm, space, 1)->ask();
+}
+
 TEST(NloptOptimizer, RegistersTheDerivativeFreeAlgorithmsAndNoGradientOnes) {
   const std::vector<std::string> names = registered_nlopt_names();
   std::vector<std::string> expected;
@@ -174,8 +180,10 @@ class ThrowingTask final : public Task {
 };
 
 TEST(NloptOptimizer, ThrowingTaskGivesEvaluationErrorAndTheOptimiserIsDestroyedCleanly) {
+  const std::vector<std::string> algorithms = {"LN_BOBYQA", "GN_CRS2_LM", "GN_MLSL_LDS", "GN_ORIG_DIRECT"};
+  map_first_stacks(algorithms, ThrowingTask(7).search_space());
   const std::size_t mappings_before = memory_mappings();
-  for (const char* algorithm : {"LN_BOBYQA", "GN_CRS2_LM", "GN_MLSL_LDS", "GN_ORIG_DIRECT"}) {
+  for (const std::string& algorithm : algorithms) {
     const ThrowingTask task(7);
     {
       auto optimizer = make(algorithm, task.search_space(), 3);
@@ -359,13 +367,13 @@ TEST(NloptOptimizer, StopsWithCodedReasons) {
 TEST(NloptOptimizer, DestructionMidRunNeverHangsNorLeaksStacks) {
   const std::vector<std::string> names = registered_nlopt_names();
   const SearchSpace space = SearchSpace::unbounded(4, -3, 3);
-  // One of each first, so that what the runtime maps once (ThreadSanitizer: 21 mappings at the first fibers'
-  // stacks, none in later repetitions of this test) is not counted as a leak.
-  for (const std::string& name : names) make(name.substr(6), space, 1)->ask();
+  std::vector<std::string> algorithms;
+  for (const std::string& name : names) algorithms.push_back(name.substr(6));
+  map_first_stacks(algorithms, space);
   const std::size_t mappings_before = memory_mappings();
   for (int i = 0; i < 300; ++i) {
     auto optimizer =
-        make(names[static_cast<std::size_t>(i) % names.size()].substr(6), space, static_cast<std::uint64_t>(i));
+        make(algorithms[static_cast<std::size_t>(i) % algorithms.size()], space, static_cast<std::uint64_t>(i));
     for (int k = 0; k < i % 6 && optimizer->stop_reason() == StopReason::none; ++k) {
       const Population c = optimizer->ask();
       optimizer->tell(c, {c[0].squaredNorm()});
