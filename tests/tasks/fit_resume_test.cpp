@@ -5,7 +5,6 @@
 
 #include <compctl/core/error.hpp>
 #include <compctl/core/evaluator.hpp>
-#include <compctl/core/rng.hpp>
 #include <compctl/tasks/experiments/fitting_experiment.hpp>
 #include <compctl/tasks/experiments/fitting_scenario.hpp>
 #include <compctl/tasks/experiments/fitting_trials.hpp>
