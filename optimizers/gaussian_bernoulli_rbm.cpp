@@ -1,5 +1,6 @@
 #include "gaussian_bernoulli_rbm.hpp"
 
+#include "detail/rbm_samplers.hpp"
 #include "detail/state_checks.hpp"
 
 #include <algorithm>
@@ -8,9 +9,6 @@
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/json.hpp>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -23,185 +21,17 @@ namespace {
 
 constexpr const char* kOwner = "gaussian-bernoulli-rbm";
 
-// ---- fast samplers on Rng's raw words ----
-
-// Ziggurat tables for the standard normal, 128 layers (Doornik 2005, "An improved ziggurat method").
-struct ZigguratTables {
-  static constexpr int kLayers = 128;
-  static constexpr double kR = 3.442619855899;       // start of the tail
-  static constexpr double kV = 9.91256303526217e-3;  // area of each layer
-  std::array<double, kLayers + 1> x{};
-  std::array<double, kLayers> ratio{};  // x[i + 1] / x[i]
-  ZigguratTables() {
-    double f = std::exp(-0.5 * kR * kR);
-    x[0] = kV / f;
-    x[1] = kR;
-    x[kLayers] = 0.0;
-    for (int i = 2; i < kLayers; ++i) {
-      x[i] = std::sqrt(-2.0 * std::log(kV / x[i - 1] + f));
-      f = std::exp(-0.5 * x[i] * x[i]);
-    }
-    for (int i = 0; i < kLayers; ++i) ratio[i] = x[i + 1] / x[i];
-  }
-};
-
-const ZigguratTables& ziggurat_tables() {
-  static const ZigguratTables tables;
-  return tables;
-}
-
-// Words are drawn in chunks through Rng::fill (one call per chunk, not one per word).
+// CD's Bernoulli draws from probabilities, with words drawn through Rng::fill in chunks of this many.
 constexpr std::size_t kWordChunk = 256;
 
-// Uniform in (0, 1): never 0, so its log is finite.
-inline double open_uniform(Rng& rng) { return (static_cast<double>(rng.next() >> 11) + 0.5) * 0x1.0p-53; }
-
-double normal_tail(Rng& rng, bool negative) {
-  double x, y;
-  do {
-    x = std::log(open_uniform(rng)) / ZigguratTables::kR;
-    y = std::log(open_uniform(rng));
-  } while (-2.0 * y < x * x);
-  return negative ? x - ZigguratTables::kR : ZigguratTables::kR - x;
-}
-
-// The ziggurat's slow path (about 1.2% of draws) for the word that gave layer i and signed uniform u: the
-// base layer's tail, the wedge test, and on rejection fresh tries, all with words straight from rng.
-double ziggurat_slow(Rng& rng, const ZigguratTables& t, int i, double u) {
-  while (true) {
-    if (i == 0) return normal_tail(rng, u < 0.0);
-    const double x = u * t.x[i];
-    const double f0 = std::exp(-0.5 * (t.x[i] * t.x[i] - x * x));
-    const double f1 = std::exp(-0.5 * (t.x[i + 1] * t.x[i + 1] - x * x));
-    if (f1 + rng.uniform() * (f0 - f1) < 1.0) return x;
-    const std::uint64_t word = rng.next();
-    i = static_cast<int>(word & 0x7F);
-    u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;
-    if (std::fabs(u) < t.ratio[i]) return u * t.x[i];
-  }
-}
-
-// n standard normals into out. The fast path takes one word per normal from a chunk: its layer from the low 7
-// bits, its signed uniform from the top 53, so the two never share bits.
-void standard_normals(Rng& rng, double* out, std::size_t n) {
-  const ZigguratTables& t = ziggurat_tables();
-  std::array<std::uint64_t, kWordChunk> words;
-  for (std::size_t start = 0; start < n; start += kWordChunk) {
-    const std::size_t m = std::min(kWordChunk, n - start);
-    rng.fill(words.data(), m);
-    for (std::size_t j = 0; j < m; ++j) {
-      const std::uint64_t word = words[j];
-      const int i = static_cast<int>(word & 0x7F);
-      const double u = static_cast<double>(word >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
-      out[start + j] = std::fabs(u) < t.ratio[i] ? u * t.x[i] : ziggurat_slow(rng, t, i, u);
-    }
-  }
-}
-
 // Bernoulli draws from 32-bit uniforms, two per word: a resolution of 2^-32 on the probabilities is far
-// below anything a Gibbs chain resolves, and halves the generator's share of a sampling step.
+// below anything a Gibbs chain resolves.
 constexpr double k2m32 = 0x1.0p-32;
 
 // 1.0 when below, else 0.0, through a bit mask: a branch here would be mispredicted half the time (the
 // outcomes are random), which measured as the largest cost of a sampling step.
 inline double indicator(bool below) {
   return std::bit_cast<double>(-static_cast<std::uint64_t>(below) & 0x3FF0000000000000ULL);
-}
-
-// exp(x) in single precision for x in [-87, 88] (relative error about 2e-7): Cody-Waite reduction by
-// ln 2 and Cephes' expf polynomial, written with plain arithmetic and bit casts so that the compiler
-// vectorises the loop around it on any x86-64 (SSE2 has every operation needed). Eigen's double exp on
-// SSE2 measured 5 ns per value, libm's expf 1.7 ns.
-inline float exp_approx(float x) {
-  constexpr float kShift = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer held in the low bits
-  const float t = x * 1.44269504088896341f + kShift;
-  const float k = t - kShift;
-  const float r = (x - k * 0.693359375f) - k * -2.12194440e-4f;  // ln 2 = 0.693359375 - 2.12194440e-4
-  float p = 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  p = p * (r * r) + r + 1.0f;
-  // 2^k from the bits of t: bits(t) = bits(kShift) + k.
-  const std::int32_t bits = (std::bit_cast<std::int32_t>(t) - std::bit_cast<std::int32_t>(kShift) + 127) << 23;
-  return p * std::bit_cast<float>(bits);
-}
-
-// a holds pre-activations; replaced in place by h ~ Bernoulli(sigmoid(a)), tested as u * (1 + exp(-a)) < 1
-// (no division). exp runs in single precision, chunk by chunk: a relative error of 2e-7 on a probability is
-// invisible to sampling. Clamping is harmless: exp(-a) = e^88 gives h = 0 but for u < 6e-39 (u = 0: once
-// in 2^32), e^-87 gives h = 1. Element k of a chunk takes the high half of word k / 2 when k is even, the
-// low half when odd.
-inline double bernoulli_draw(double a, std::uint64_t word, bool high) {
-  const double x = -a;
-  const float e = exp_approx(static_cast<float>(x < -87.0 ? -87.0 : (x > 88.0 ? 88.0 : x)));
-  const double u = static_cast<double>(high ? word >> 32 : word & 0xFFFFFFFFULL) * k2m32;
-  return indicator(u * (1.0 + static_cast<double>(e)) < 1.0);
-}
-
-#if defined(__SSE2__)
-// exp_approx on four floats: the same operations in the same order, so the same bits.
-inline __m128 exp_approx4(__m128 x) {
-  const __m128 shift = _mm_set1_ps(12582912.0f);
-  const __m128 t = _mm_add_ps(_mm_mul_ps(x, _mm_set1_ps(1.44269504088896341f)), shift);
-  const __m128 k = _mm_sub_ps(t, shift);
-  const __m128 r =
-      _mm_sub_ps(_mm_sub_ps(x, _mm_mul_ps(k, _mm_set1_ps(0.693359375f))), _mm_mul_ps(k, _mm_set1_ps(-2.12194440e-4f)));
-  __m128 p = _mm_set1_ps(1.9875691500e-4f);
-  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.3981999507e-3f));
-  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(8.3334519073e-3f));
-  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(4.1665795894e-2f));
-  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(1.6666665459e-1f));
-  p = _mm_add_ps(_mm_mul_ps(p, r), _mm_set1_ps(5.0000001201e-1f));
-  p = _mm_add_ps(_mm_add_ps(_mm_mul_ps(p, _mm_mul_ps(r, r)), r), _mm_set1_ps(1.0f));
-  const __m128i bits = _mm_slli_epi32(
-      _mm_add_epi32(_mm_sub_epi32(_mm_castps_si128(t), _mm_castps_si128(shift)), _mm_set1_epi32(127)), 23);
-  return _mm_mul_ps(p, _mm_castsi128_ps(bits));
-}
-
-// -a clamped into [-87, 88] for two doubles: max(-87, x) and min(88, x) return x when it is NaN, as the
-// scalar conditionals do.
-inline __m128d negated_clamped2(const double* a) {
-  const __m128d x = _mm_xor_pd(_mm_loadu_pd(a), _mm_set1_pd(-0.0));
-  return _mm_min_pd(_mm_set1_pd(88.0), _mm_max_pd(_mm_set1_pd(-87.0), x));
-}
-
-// Two 32-bit values held in 64-bit lanes, as doubles times 2^-32 (exact: 2^52 + x is a double for x < 2^52).
-inline __m128d u32_times_2m32(__m128i halves) {
-  const __m128d d =
-      _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(halves, _mm_set1_epi64x(0x4330000000000000LL))), _mm_set1_pd(0x1.0p52));
-  return _mm_mul_pd(d, _mm_set1_pd(k2m32));
-}
-#endif
-
-void bernoulli_from_preactivation(double* a, std::size_t n, Rng& rng) {
-  constexpr std::size_t kChunk = 256;
-  alignas(16) std::array<std::uint64_t, kChunk / 2> words;
-  for (std::size_t start = 0; start < n; start += kChunk) {
-    const std::size_t m = std::min(kChunk, n - start);
-    double* out = a + start;
-    rng.fill(words.data(), (m + 1) / 2);
-    std::size_t k = 0;
-#if defined(__SSE2__)
-    // Four draws at a time (two words), every operation that of bernoulli_draw: the same bits, about a third
-    // of the instructions.
-    const __m128d one = _mm_set1_pd(1.0);
-    for (; k + 4 <= m; k += 4) {
-      const __m128 e = exp_approx4(
-          _mm_movelh_ps(_mm_cvtpd_ps(negated_clamped2(out + k)), _mm_cvtpd_ps(negated_clamped2(out + k + 2))));
-      const __m128d q01 = _mm_add_pd(one, _mm_cvtps_pd(e)), q23 = _mm_add_pd(one, _mm_cvtps_pd(_mm_movehl_ps(e, e)));
-      const __m128i w = _mm_load_si128(reinterpret_cast<const __m128i*>(words.data() + k / 2));
-      const __m128i high = _mm_srli_epi64(w, 32), low = _mm_and_si128(w, _mm_set1_epi64x(0xFFFFFFFFLL));
-      const __m128d u01 = u32_times_2m32(_mm_unpacklo_epi64(high, low));
-      const __m128d u23 = u32_times_2m32(_mm_unpackhi_epi64(high, low));
-      _mm_storeu_pd(out + k, _mm_and_pd(_mm_cmplt_pd(_mm_mul_pd(u01, q01), one), one));
-      _mm_storeu_pd(out + k + 2, _mm_and_pd(_mm_cmplt_pd(_mm_mul_pd(u23, q23), one), one));
-    }
-#endif
-    for (; k < m; ++k) out[k] = bernoulli_draw(out[k], words[k / 2], k % 2 == 0);
-  }
 }
 
 // The uniform of Bernoulli draw k from its word (two draws per word): in double the 32-bit half, high half
@@ -232,123 +62,11 @@ void bernoulli_from_probabilities(const Eigen::Matrix<Scalar, Eigen::Dynamic, Ei
   }
 }
 
-// ---- the float RBM's samplers: SSE2 throughout, four lanes of 32 bits ----
-//
-// Uniforms are 23-bit (u = (x + 0.5) 2^-23, exact in float, never 0 or 1). Each kernel works on whole
-// vectors; a tail is computed in a padded buffer by the same kernel, so every element has the one formula.
-
-#if defined(__SSE2__)
-// a * b + c, rounded twice (no fused multiply-add: the same bits on every x86-64).
-inline __m128 mul_add(__m128 a, __m128 b, __m128 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
-
-// Four uniforms in (0, 1) from the top 23 bits of four 32-bit lanes.
-inline __m128 open_uniform4(__m128i lanes) {
-  return _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_srli_epi32(lanes, 9)), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-23f));
-}
-
-// Natural log of four positive normal floats: Cephes' logf (relative error about 1e-7), as in sse_mathfun.
-inline __m128 log4(__m128 x) {
-  const __m128i bits = _mm_castps_si128(x);
-  __m128 e =
-      _mm_add_ps(_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127))), _mm_set1_ps(1.0f));
-  // The mantissa in [0.5, 1), then moved to [sqrt(1/2) - 1, sqrt(2) - 1) with e adjusted.
-  x = _mm_or_ps(_mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x007FFFFF))), _mm_set1_ps(0.5f));
-  const __m128 small = _mm_cmplt_ps(x, _mm_set1_ps(0.707106781186547524f));
-  const __m128 tmp = _mm_and_ps(x, small);
-  x = _mm_add_ps(_mm_sub_ps(x, _mm_set1_ps(1.0f)), tmp);
-  e = _mm_sub_ps(e, _mm_and_ps(_mm_set1_ps(1.0f), small));
-  const __m128 z = _mm_mul_ps(x, x);
-  // The degree-8 polynomial by Estrin's scheme: a third of Horner's dependency chain, which set this kernel's
-  // speed (measured 12.2 ns per eight normals with Horner).
-  const __m128 p01 = mul_add(_mm_set1_ps(7.0376836292e-2f), x, _mm_set1_ps(-1.1514610310e-1f));
-  const __m128 p23 = mul_add(_mm_set1_ps(1.1676998740e-1f), x, _mm_set1_ps(-1.2420140846e-1f));
-  const __m128 p45 = mul_add(_mm_set1_ps(1.4249322787e-1f), x, _mm_set1_ps(-1.6668057665e-1f));
-  const __m128 p67 = mul_add(_mm_set1_ps(2.0000714765e-1f), x, _mm_set1_ps(-2.4999993993e-1f));
-  const __m128 p0_7 = mul_add(mul_add(p01, z, p23), _mm_mul_ps(z, z), mul_add(p45, z, p67));
-  __m128 y = mul_add(p0_7, x, _mm_set1_ps(3.3333331174e-1f));
-  y = _mm_mul_ps(_mm_mul_ps(y, x), z);
-  y = _mm_add_ps(y, _mm_mul_ps(e, _mm_set1_ps(-2.12194440e-4f)));
-  y = _mm_sub_ps(y, _mm_mul_ps(z, _mm_set1_ps(0.5f)));
-  return _mm_add_ps(_mm_add_ps(x, y), _mm_mul_ps(e, _mm_set1_ps(0.693359375f)));
-}
-
-// Eight standard normals from four words: Box-Muller, radius sqrt(-2 log u1) from each word's high half,
-// angle pi (u2 - 1/2) in (-pi/2, pi/2) from its low half, turned by pi (both normals negated) when bit 8 of the
-// low half is set. sin and cos by their Taylor series to x^11 and x^12 (truncation below 6e-8 on the range).
-// out[0..3] = r cos, out[4..7] = r sin.
-inline void box_muller8(const std::uint64_t* words, float* out) {
-  const __m128 a = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words)));
-  const __m128 b = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words + 2)));
-  const __m128i high = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
-  const __m128i low = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
-  const __m128 r = _mm_sqrt_ps(_mm_mul_ps(_mm_set1_ps(-2.0f), log4(open_uniform4(high))));
-  const __m128 x = _mm_mul_ps(_mm_sub_ps(open_uniform4(low), _mm_set1_ps(0.5f)), _mm_set1_ps(3.14159265358979f));
-  // Both series as polynomials in x^2 by Estrin's scheme.
-  const __m128 x2 = _mm_mul_ps(x, x), x4 = _mm_mul_ps(x2, x2);
-  const __m128 s01 = mul_add(_mm_set1_ps(-2.5052108385e-8f), x2, _mm_set1_ps(2.7557319224e-6f));
-  const __m128 s23 = mul_add(_mm_set1_ps(-1.9841269841e-4f), x2, _mm_set1_ps(8.3333333333e-3f));
-  const __m128 sp = mul_add(mul_add(s01, x2, s23), x2, _mm_set1_ps(-1.6666666667e-1f));
-  const __m128 s = _mm_add_ps(x, _mm_mul_ps(_mm_mul_ps(x, x2), sp));
-  const __m128 c01 = mul_add(_mm_set1_ps(2.0876756988e-9f), x2, _mm_set1_ps(-2.7557319224e-7f));
-  const __m128 c23 = mul_add(_mm_set1_ps(2.4801587302e-5f), x2, _mm_set1_ps(-1.3888888889e-3f));
-  const __m128 c45 = mul_add(_mm_set1_ps(4.1666666667e-2f), x2, _mm_set1_ps(-0.5f));
-  const __m128 cp = mul_add(mul_add(c01, x4, c23), x4, c45);
-  const __m128 c = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(x2, cp));
-  const __m128 sign = _mm_castsi128_ps(_mm_slli_epi32(_mm_srli_epi32(low, 8), 31));
-  _mm_storeu_ps(out, _mm_xor_ps(_mm_mul_ps(r, c), sign));
-  _mm_storeu_ps(out + 4, _mm_xor_ps(_mm_mul_ps(r, s), sign));
-}
-#endif
-
-// n standard normals into out, eight per four words (a tail of n takes a whole group of words).
-void standard_normals(Rng& rng, float* out, std::size_t n) {
-#if defined(__SSE2__)
-  constexpr std::size_t kGroups = kWordChunk / 4;
-  std::array<std::uint64_t, kWordChunk> words;
-  for (std::size_t start = 0; start < n; start += 8 * kGroups) {
-    const std::size_t m = std::min(8 * kGroups, n - start);
-    const std::size_t groups = (m + 7) / 8;
-    rng.fill(words.data(), 4 * groups);
-    for (std::size_t g = 0; g + 1 < groups || (g < groups && m % 8 == 0); ++g)
-      box_muller8(words.data() + 4 * g, out + start + 8 * g);
-    if (m % 8 != 0) {
-      alignas(16) float last[8];
-      box_muller8(words.data() + 4 * (groups - 1), last);
-      std::copy(last, last + m % 8, out + start + 8 * (groups - 1));
-    }
-  }
-#else
-#error "the float RBM's samplers need SSE2 (x86-64)"
-#endif
-}
-
-// a holds pre-activations; replaced in place by h ~ Bernoulli(sigmoid(a)), tested in float as
-// u * (1 + exp(-a)) < 1 with a 23-bit u, four draws per two words (clamped as the double sampler's).
-void bernoulli_from_preactivation(float* a, std::size_t n, Rng& rng) {
-#if defined(__SSE2__)
-  constexpr std::size_t kChunk = 512;
-  std::array<std::uint64_t, kChunk / 2> words;
-  auto draw4 = [](float* p, const std::uint64_t* w) {
-    const __m128 x = _mm_xor_ps(_mm_loadu_ps(p), _mm_set1_ps(-0.0f));
-    const __m128 e = exp_approx4(_mm_min_ps(_mm_set1_ps(88.0f), _mm_max_ps(_mm_set1_ps(-87.0f), x)));
-    const __m128 u = open_uniform4(_mm_loadu_si128(reinterpret_cast<const __m128i*>(w)));
-    const __m128 one = _mm_set1_ps(1.0f);
-    _mm_storeu_ps(p, _mm_and_ps(_mm_cmplt_ps(_mm_mul_ps(u, _mm_add_ps(one, e)), one), one));
-  };
-  for (std::size_t start = 0; start < n; start += kChunk) {
-    const std::size_t m = std::min(kChunk, n - start);
-    const std::size_t quads = (m + 3) / 4;
-    rng.fill(words.data(), 2 * quads);
-    std::size_t q = 0;
-    for (; 4 * q + 4 <= m; ++q) draw4(a + start + 4 * q, words.data() + 2 * q);
-    if (q < quads) {
-      alignas(16) float last[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-      std::copy(a + start + 4 * q, a + start + m, last);
-      draw4(last, words.data() + 2 * q);
-      std::copy(last, last + (m - 4 * q), a + start + 4 * q);
-    }
-  }
-#endif
+// Elementwise std::sqrt. Eigen's vectorised float sqrt is _mm_rsqrt_ps and a Newton step, whose bits differ
+// between Intel and AMD CPUs; std::sqrt is IEEE's correctly rounded one everywhere.
+template <typename Derived>
+Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> correctly_rounded_sqrt(const Eigen::MatrixBase<Derived>& v) {
+  return v.unaryExpr([](typename Derived::Scalar x) { return std::sqrt(x); });
 }
 
 // log(1 + exp(x)) without overflow.
@@ -384,10 +102,10 @@ namespace {
 template <typename Scalar>
 void fill_normals(Rng& rng, Eigen::Ref<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> m) {
   if (m.outerStride() == m.rows()) {
-    standard_normals(rng, m.data(), static_cast<std::size_t>(m.size()));
+    detail::standard_normals(rng, m.data(), static_cast<std::size_t>(m.size()));
   } else {
     for (Eigen::Index c = 0; c < m.cols(); ++c)
-      standard_normals(rng, m.col(c).data(), static_cast<std::size_t>(m.rows()));
+      detail::standard_normals(rng, m.col(c).data(), static_cast<std::size_t>(m.rows()));
   }
 }
 }  // namespace
@@ -483,7 +201,7 @@ void BasicGaussianBernoulliRbm<Scalar>::initialize(Rng& rng, double weight_sd) {
 template <typename Scalar>
 void BasicGaussianBernoulliRbm<Scalar>::refresh() {
   inv_var_ = var_.cwiseInverse();
-  sd_ = var_.cwiseSqrt();
+  sd_ = correctly_rounded_sqrt(var_);
   w_over_var_.noalias() = inv_var_.asDiagonal() * w_;
   if (config_.hidden_bias == HiddenBiasConvention::over_variance)
     hidden_bias_eff_ = (b_ * inv_var_[0]).transpose();
@@ -555,7 +273,7 @@ void BasicGaussianBernoulliRbm<Scalar>::sample_hidden(const Eigen::Ref<const Mat
   h.resize(v.rows(), config_.hidden);
   h.noalias() = v * w_over_var_;
   h.rowwise() += hidden_bias_eff_;
-  bernoulli_from_preactivation(h.data(), static_cast<std::size_t>(h.size()), rng);
+  detail::bernoulli_from_preactivation(h.data(), static_cast<std::size_t>(h.size()), rng);
 }
 
 template <typename Scalar>
@@ -567,15 +285,18 @@ void BasicGaussianBernoulliRbm<Scalar>::sample_visible(const Eigen::Ref<const Ma
                                 std::to_string(extra_variance.size()) + ", expected 0 or " + std::to_string(d));
   v.resize(h.rows(), d);
   v.noalias() = h * w_.transpose();
-  // The normals go to a per-thread workspace first, so that drawing them is one tight loop and adding them
-  // one vectorised expression per column.
+  // The normals go to a per-thread workspace first, so that drawing them is one tight loop and adding them one
+  // vectorised expression over the batch (an expression per column cost more than the work at B = 1).
   thread_local Matrix noise;  // one per Scalar
   noise.resize(v.rows(), d);
-  standard_normals(rng, noise.data(), static_cast<std::size_t>(noise.size()));
-  for (Eigen::Index i = 0; i < d; ++i) {
-    const Scalar sd = extra_variance.size() == 0 ? sd_[i] : std::sqrt(var_[i] + extra_variance[i]);
-    v.col(i).array() = (v.col(i).array() + c_[i]) + sd * noise.col(i).array();
-  }
+  detail::standard_normals(rng, noise.data(), static_cast<std::size_t>(noise.size()));
+  const auto add_noise = [&](const auto& sd) {
+    v.array() = (v.array().rowwise() + c_.transpose().array()) + noise.array().rowwise() * sd.array();
+  };
+  if (extra_variance.size() == 0)
+    add_noise(sd_.transpose());
+  else
+    add_noise(correctly_rounded_sqrt(var_ + extra_variance).transpose());
 }
 
 template <typename Scalar>

@@ -194,11 +194,12 @@ using GaussianBernoulliRbm = BasicGaussianBernoulliRbm<double>;
 /// The RBM in single precision (RBM-ES's precision "float").
 using GaussianBernoulliRbmFloat = BasicGaussianBernoulliRbm<float>;
 
-/// Fills m with independent standard normals: a 128-layer ziggurat (Marsaglia and Tsang, in Doornik's
-/// form) on the 64-bit words of rng, about one word per normal. The RBM's visible sampler.
+/// Fills m with independent standard normals: a 1024-layer ziggurat (Marsaglia and Tsang, in Doornik's form),
+/// one 64-bit word per normal, from eight vectorised xoshiro256** lanes seeded from rng (from rng itself below 64
+/// normals). The RBM's visible sampler.
 void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXd> m);
-/// Fills m with independent standard normals in single precision: Box-Muller on 23-bit uniforms, vectorised
-/// (SSE2), two normals per 64-bit word of rng; |z| <= 5.77 (a tail of 8e-9 cut off). The float RBM's sampler.
+/// Fills m with independent standard normals in single precision: Box-Muller on 23-bit uniforms, two normals per
+/// word; |z| <= 5.77 (a tail of 8e-9 cut off). The float RBM's sampler.
 void fill_standard_normal(Rng& rng, Eigen::Ref<Eigen::MatrixXf> m);
 
 }  // namespace compctl

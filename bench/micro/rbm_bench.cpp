@@ -13,10 +13,13 @@
 #include <benchmark/benchmark.h>
 #include <time.h>
 
+#include <algorithm>
+#include <compctl/optimizers/detail/rbm_samplers.hpp>
 #include <compctl/optimizers/gaussian_bernoulli_rbm.hpp>
 #include <map>
 #include <tuple>
 #include <type_traits>
+#include <vector>
 
 namespace {
 
@@ -230,6 +233,31 @@ void BM_RngNormalPolar(benchmark::State& state) {
       static_cast<double>(z.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// Each build of the vector kernels (portable, AVX2, AVX-512: optimizers/detail/rbm_samplers.hpp) on 2560 draws,
+// the paper's batch of 256 chains x 10 units: double normals and double Bernoulli draws (at pre-activation 0.3).
+// The builds give the same bits; these show what the wider ones gain on this CPU.
+template <compctl::detail::SamplerBuild kBuild>
+void BM_SamplerBuild(benchmark::State& state) {
+  if (!compctl::detail::sampler_build_runs(kBuild)) {
+    state.SkipWithError("this CPU does not run this build");
+    return;
+  }
+  const bool normals = state.range(0) == 0;
+  std::vector<double> out(2560);
+  Rng rng(9);
+  for (auto _ : state) {
+    if (normals) {
+      compctl::detail::standard_normals(rng, out.data(), out.size(), kBuild);
+    } else {
+      std::fill(out.begin(), out.end(), 0.3);
+      compctl::detail::bernoulli_from_preactivation(out.data(), out.size(), rng, kBuild);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["draws/s"] = benchmark::Counter(
+      static_cast<double>(out.size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 void shapes(benchmark::internal::Benchmark* b) {
   for (const auto& [d, h] : {std::pair{10, 10}, {64, 32}, {256, 128}, {1024, 256}})
     for (int batch : {1, 9, 64, 256}) b->Args({batch, d, h});
@@ -255,6 +283,9 @@ BENCHMARK(BM_Gemm<float>)->Apply(shapes);
 BENCHMARK(BM_NormalFill<double>)->Apply(fill_shapes);
 BENCHMARK(BM_NormalFill<float>)->Apply(fill_shapes);
 BENCHMARK(BM_RngNormalPolar)->Apply(fill_shapes);
+BENCHMARK(BM_SamplerBuild<compctl::detail::SamplerBuild::portable>)->ArgName("bernoulli")->Arg(0)->Arg(1);
+BENCHMARK(BM_SamplerBuild<compctl::detail::SamplerBuild::avx2>)->ArgName("bernoulli")->Arg(0)->Arg(1);
+BENCHMARK(BM_SamplerBuild<compctl::detail::SamplerBuild::avx512>)->ArgName("bernoulli")->Arg(0)->Arg(1);
 
 }  // namespace
 

@@ -154,9 +154,9 @@ TYPED_TEST(GaussianBernoulliRbmTest, HiddenSamplesFollowTheSigmoidOverItsRange) 
 
 TYPED_TEST(GaussianBernoulliRbmTest, NormalsHaveNormalMomentsAndTail) {
   // fill_standard_normal: the double ziggurat, the float Box-Muller. n = 4e6: the mean within 5/sqrt(n), the
-  // variance within 5 sqrt(2/n), the fraction beyond the ziggurat's tail start R = 3.4426 (2 (1 - Phi(R)) =
-  // 5.7607e-4, drawn by the ziggurat's separate tail sampler) within 5 binomial standard errors, and the
-  // fraction beyond 1 (0.317311) likewise.
+  // variance within 5 sqrt(2/n), and within 5 binomial standard errors the fractions beyond 1 (0.317311), beyond
+  // 3.4426 (5.7607e-4: the ziggurat's outer layers) and beyond its tail start R = 4.0388 (5.3708e-5, drawn by
+  // its separate tail sampler).
   constexpr int n = 4000000;
   Mat<TypeParam> draws(2000, 2000);
   Rng rng(3);
@@ -166,12 +166,11 @@ TYPED_TEST(GaussianBernoulliRbmTest, NormalsHaveNormalMomentsAndTail) {
   const double var = (z.array() - mean).square().sum() / (n - 1);
   EXPECT_NEAR(mean, 0.0, 5.0 / std::sqrt(n));
   EXPECT_NEAR(var, 1.0, 5.0 * std::sqrt(2.0 / n));
-  const double tail = (z.array().abs() > 3.442619855899).cast<double>().sum() / n;
-  const double p_tail = std::erfc(3.442619855899 / std::sqrt(2.0));
-  EXPECT_NEAR(tail, p_tail, 5.0 * std::sqrt(p_tail * (1 - p_tail) / n));
-  const double one = (z.array().abs() > 1.0).cast<double>().sum() / n;
-  const double p_one = std::erfc(1.0 / std::sqrt(2.0));
-  EXPECT_NEAR(one, p_one, 5.0 * std::sqrt(p_one * (1 - p_one) / n));
+  for (double threshold : {1.0, 3.442619855899, 4.038849846109504}) {
+    const double fraction = (z.array().abs() > threshold).cast<double>().sum() / n;
+    const double p = std::erfc(threshold / std::sqrt(2.0));
+    EXPECT_NEAR(fraction, p, 5.0 * std::sqrt(p * (1 - p) / n)) << "beyond " << threshold;
+  }
 }
 
 // A D = 3, H = 4 model with clearly non-Gaussian (multimodal) marginal, per-unit or shared variances.
