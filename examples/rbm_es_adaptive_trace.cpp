@@ -5,6 +5,7 @@
 // and each fit task from scratch (to the 0.9 threshold or 20000 generations; default fit:B1).
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -49,6 +50,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) {
+    std::fprintf(stderr, "%s: cannot create %s: %s\n", argv[0], dir.c_str(), error.message().c_str());
+    return 2;
+  }
   const std::uint64_t seed = argc > 2 ? std::stoull(argv[2]) : 1;
   compctl::TestFunctionSettings s;
   s.dimension = 20;
