@@ -31,6 +31,43 @@ Kernel pick(SamplerBuild build, Kernel portable, Kernel avx2, Kernel avx512) {
 // Words are drawn in chunks of this many (one call of the word source per chunk).
 constexpr std::size_t kWordChunk = 256;
 
+// ---- vectors of W floats (and their masks), for the Bernoulli draws and the float Box-Muller ----
+//
+// W = 4 in the portable build, 8 in the AVX2 one and 16 in the AVX-512 one: each build's register width, whose
+// comparisons and conversions it has as instructions (GCC does wider ones element by element). The operations
+// are the same whatever W.
+
+template <int W>
+struct Simd;
+template <>
+struct Simd<4> {
+  typedef float f32 __attribute__((vector_size(16)));
+  typedef std::int32_t i32 __attribute__((vector_size(16)));
+  typedef std::uint32_t u32 __attribute__((vector_size(16)));
+  typedef double f64 __attribute__((vector_size(32)));
+};
+template <>
+struct Simd<8> {
+  typedef float f32 __attribute__((vector_size(32)));
+  typedef std::int32_t i32 __attribute__((vector_size(32)));
+  typedef std::uint32_t u32 __attribute__((vector_size(32)));
+  typedef double f64 __attribute__((vector_size(64)));
+};
+
+template <>
+struct Simd<16> {
+  typedef float f32 __attribute__((vector_size(64)));
+  typedef std::int32_t i32 __attribute__((vector_size(64)));
+  typedef std::uint32_t u32 __attribute__((vector_size(64)));
+  typedef double f64 __attribute__((vector_size(128)));
+};
+
+// The bits of x where mask is set, else those of y.
+template <typename F, typename I>
+[[gnu::always_inline]] inline F select(const I& mask, const F& x, const F& y) {
+  return reinterpret_cast<F>((mask & reinterpret_cast<I>(x)) | (~mask & reinterpret_cast<I>(y)));
+}
+
 // ---- words: eight xoshiro256** lanes, two vectors of four ----
 
 struct Lanes {
@@ -208,107 +245,7 @@ void ziggurat_fast_portable(const ZigguratTables& t, const std::uint64_t* words,
   ziggurat_fast_vector(t, words, out, rejected, from, to);
 }
 
-// ---- the float Box-Muller: SSE2, four lanes of 32 bits ----
-//
-// Uniforms are 23-bit (u = (x + 0.5) 2^-23, exact in float, never 0 or 1).
-
-// a * b + c, rounded twice (no fused multiply-add: the same bits on every x86-64).
-inline __m128 mul_add(__m128 a, __m128 b, __m128 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
-
-// Four uniforms in (0, 1) from the top 23 bits of four 32-bit lanes.
-inline __m128 open_uniform4(__m128i lanes) {
-  return _mm_mul_ps(_mm_add_ps(_mm_cvtepi32_ps(_mm_srli_epi32(lanes, 9)), _mm_set1_ps(0.5f)), _mm_set1_ps(0x1.0p-23f));
-}
-
-// Natural log of four positive normal floats: Cephes' logf (relative error about 1e-7), as in sse_mathfun.
-inline __m128 log4(__m128 x) {
-  const __m128i bits = _mm_castps_si128(x);
-  __m128 e =
-      _mm_add_ps(_mm_cvtepi32_ps(_mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127))), _mm_set1_ps(1.0f));
-  // The mantissa in [0.5, 1), then moved to [sqrt(1/2) - 1, sqrt(2) - 1) with e adjusted.
-  x = _mm_or_ps(_mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x007FFFFF))), _mm_set1_ps(0.5f));
-  const __m128 small = _mm_cmplt_ps(x, _mm_set1_ps(0.707106781186547524f));
-  const __m128 tmp = _mm_and_ps(x, small);
-  x = _mm_add_ps(_mm_sub_ps(x, _mm_set1_ps(1.0f)), tmp);
-  e = _mm_sub_ps(e, _mm_and_ps(_mm_set1_ps(1.0f), small));
-  const __m128 z = _mm_mul_ps(x, x);
-  // The degree-8 polynomial by Estrin's scheme: a third of Horner's dependency chain, which set this kernel's
-  // speed (measured 12.2 ns per eight normals with Horner).
-  const __m128 p01 = mul_add(_mm_set1_ps(7.0376836292e-2f), x, _mm_set1_ps(-1.1514610310e-1f));
-  const __m128 p23 = mul_add(_mm_set1_ps(1.1676998740e-1f), x, _mm_set1_ps(-1.2420140846e-1f));
-  const __m128 p45 = mul_add(_mm_set1_ps(1.4249322787e-1f), x, _mm_set1_ps(-1.6668057665e-1f));
-  const __m128 p67 = mul_add(_mm_set1_ps(2.0000714765e-1f), x, _mm_set1_ps(-2.4999993993e-1f));
-  const __m128 p0_7 = mul_add(mul_add(p01, z, p23), _mm_mul_ps(z, z), mul_add(p45, z, p67));
-  __m128 y = mul_add(p0_7, x, _mm_set1_ps(3.3333331174e-1f));
-  y = _mm_mul_ps(_mm_mul_ps(y, x), z);
-  y = _mm_add_ps(y, _mm_mul_ps(e, _mm_set1_ps(-2.12194440e-4f)));
-  y = _mm_sub_ps(y, _mm_mul_ps(z, _mm_set1_ps(0.5f)));
-  return _mm_add_ps(_mm_add_ps(x, y), _mm_mul_ps(e, _mm_set1_ps(0.693359375f)));
-}
-
-// Eight standard normals from four words: Box-Muller, radius sqrt(-2 log u1) from each word's high half,
-// angle pi (u2 - 1/2) in (-pi/2, pi/2) from its low half, turned by pi (both normals negated) when bit 8 of the
-// low half is set. sin and cos by their Taylor series to x^11 and x^12 (truncation below 6e-8 on the range).
-// out[0..3] = r cos, out[4..7] = r sin.
-inline void box_muller8(const std::uint64_t* words, float* out) {
-  const __m128 a = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words)));
-  const __m128 b = _mm_castsi128_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(words + 2)));
-  const __m128i high = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
-  const __m128i low = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
-  const __m128 r = _mm_sqrt_ps(_mm_mul_ps(_mm_set1_ps(-2.0f), log4(open_uniform4(high))));
-  const __m128 x = _mm_mul_ps(_mm_sub_ps(open_uniform4(low), _mm_set1_ps(0.5f)), _mm_set1_ps(3.14159265358979f));
-  // Both series as polynomials in x^2 by Estrin's scheme.
-  const __m128 x2 = _mm_mul_ps(x, x), x4 = _mm_mul_ps(x2, x2);
-  const __m128 s01 = mul_add(_mm_set1_ps(-2.5052108385e-8f), x2, _mm_set1_ps(2.7557319224e-6f));
-  const __m128 s23 = mul_add(_mm_set1_ps(-1.9841269841e-4f), x2, _mm_set1_ps(8.3333333333e-3f));
-  const __m128 sp = mul_add(mul_add(s01, x2, s23), x2, _mm_set1_ps(-1.6666666667e-1f));
-  const __m128 s = _mm_add_ps(x, _mm_mul_ps(_mm_mul_ps(x, x2), sp));
-  const __m128 c01 = mul_add(_mm_set1_ps(2.0876756988e-9f), x2, _mm_set1_ps(-2.7557319224e-7f));
-  const __m128 c23 = mul_add(_mm_set1_ps(2.4801587302e-5f), x2, _mm_set1_ps(-1.3888888889e-3f));
-  const __m128 c45 = mul_add(_mm_set1_ps(4.1666666667e-2f), x2, _mm_set1_ps(-0.5f));
-  const __m128 cp = mul_add(mul_add(c01, x4, c23), x4, c45);
-  const __m128 c = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(x2, cp));
-  const __m128 sign = _mm_castsi128_ps(_mm_slli_epi32(_mm_srli_epi32(low, 8), 31));
-  _mm_storeu_ps(out, _mm_xor_ps(_mm_mul_ps(r, c), sign));
-  _mm_storeu_ps(out + 4, _mm_xor_ps(_mm_mul_ps(r, s), sign));
-}
-
 // ---- Bernoulli draws in single precision for both storage types, W at a time ----
-//
-// W = 4 in the portable build, 8 in the AVX2 one and 16 in the AVX-512 one: each build's register width, whose
-// comparisons and conversions it has as instructions (GCC does wider ones element by element). The operations
-// are the same whatever W.
-
-template <int W>
-struct Simd;
-template <>
-struct Simd<4> {
-  typedef float f32 __attribute__((vector_size(16)));
-  typedef std::int32_t i32 __attribute__((vector_size(16)));
-  typedef std::uint32_t u32 __attribute__((vector_size(16)));
-  typedef double f64 __attribute__((vector_size(32)));
-};
-template <>
-struct Simd<8> {
-  typedef float f32 __attribute__((vector_size(32)));
-  typedef std::int32_t i32 __attribute__((vector_size(32)));
-  typedef std::uint32_t u32 __attribute__((vector_size(32)));
-  typedef double f64 __attribute__((vector_size(64)));
-};
-
-template <>
-struct Simd<16> {
-  typedef float f32 __attribute__((vector_size(64)));
-  typedef std::int32_t i32 __attribute__((vector_size(64)));
-  typedef std::uint32_t u32 __attribute__((vector_size(64)));
-  typedef double f64 __attribute__((vector_size(128)));
-};
-
-// The bits of x where mask is set, else those of y.
-template <typename F, typename I>
-[[gnu::always_inline]] inline F select(const I& mask, const F& x, const F& y) {
-  return reinterpret_cast<F>((mask & reinterpret_cast<I>(x)) | (~mask & reinterpret_cast<I>(y)));
-}
 
 // exp(x) for x in [-87, 88] (relative error about 2e-7): Cody-Waite reduction by ln 2 and Cephes' expf
 // polynomial; 2^k from the bits of t (bits(t) = bits(kShift) + k).
@@ -420,6 +357,109 @@ void bernoulli(Scalar* a, std::size_t n, Rng& rng, SamplerBuild build) {
   }
 }
 
+// ---- the float Box-Muller, W words at a time ----
+//
+// Uniforms are 23-bit (u = (x + 0.5) 2^-23, exact in float, never 0 or 1). The operations are those of the SSE2
+// kernel it replaced (commit 9ea10f5's), in the same order, so the float RBM's normals kept their bits.
+
+// W uniforms in (0, 1) from the top 23 bits of W 32-bit values.
+template <int W>
+[[gnu::always_inline]] inline typename Simd<W>::f32 open_uniform(const typename Simd<W>::u32& bits) {
+  using F = typename Simd<W>::f32;
+  return (__builtin_convertvector(reinterpret_cast<typename Simd<W>::i32>(bits >> 9), F) + 0.5f) * 0x1.0p-23f;
+}
+
+// Natural log of W positive normal floats: Cephes' logf (relative error about 1e-7), as in sse_mathfun.
+template <int W>
+[[gnu::always_inline]] inline typename Simd<W>::f32 log_approx(const typename Simd<W>::f32& in) {
+  using F = typename Simd<W>::f32;
+  using I = typename Simd<W>::i32;
+  const I bits = reinterpret_cast<I>(in);
+  F e = __builtin_convertvector((bits >> 23) - 127, F) + 1.0f;
+  // The mantissa in [0.5, 1), then moved to [sqrt(1/2) - 1, sqrt(2) - 1) with e adjusted.
+  F x = reinterpret_cast<F>((bits & 0x007FFFFF) | std::bit_cast<std::int32_t>(0.5f));
+  const I small = x < 0.707106781186547524f;
+  x = (x - 1.0f) + reinterpret_cast<F>(reinterpret_cast<I>(x) & small);
+  e = e - reinterpret_cast<F>(small & std::bit_cast<std::int32_t>(1.0f));
+  const F z = x * x;
+  // The degree-8 polynomial by Estrin's scheme: a third of Horner's dependency chain.
+  const F p01 = 7.0376836292e-2f * x + -1.1514610310e-1f;
+  const F p23 = 1.1676998740e-1f * x + -1.2420140846e-1f;
+  const F p45 = 1.4249322787e-1f * x + -1.6668057665e-1f;
+  const F p67 = 2.0000714765e-1f * x + -2.4999993993e-1f;
+  const F p0_7 = (p01 * z + p23) * (z * z) + (p45 * z + p67);
+  F y = p0_7 * x + 3.3333331174e-1f;
+  y = (y * x) * z;
+  y = y + e * -2.12194440e-4f;
+  y = y - z * 0.5f;
+  return (x + y) + e * 0.693359375f;
+}
+
+// Elementwise sqrt; the file is compiled with -fno-math-errno, so this is one instruction per vector.
+template <int W>
+[[gnu::always_inline]] inline typename Simd<W>::f32 sqrt_lanes(const typename Simd<W>::f32& in) {
+  typename Simd<W>::f32 x = in;
+  for (int k = 0; k < W; ++k) x[k] = std::sqrt(x[k]);
+  return x;
+}
+
+// 2W standard normals from W words: Box-Muller, radius sqrt(-2 log u1) from each word's high half, angle
+// pi (u2 - 1/2) in (-pi/2, pi/2) from its low half, turned by pi (both normals negated) when bit 8 of the low
+// half is set. sin and cos by their Taylor series to x^11 and x^12 (truncation below 6e-8 on the range). Each
+// four words give eight normals: r cos of the four, then r sin.
+template <int W>
+[[gnu::always_inline]] inline void box_muller(const std::uint64_t* words, float* out) {
+  using F = typename Simd<W>::f32;
+  using I = typename Simd<W>::i32;
+  using U = typename Simd<W>::u32;
+  U halves[2];  // the W words as 2W 32-bit halves, low half first
+  std::memcpy(halves, words, sizeof halves);
+  U high, low;
+  for (int k = 0; k < W; ++k) {
+    const int i = 2 * k;
+    low[k] = halves[i / W][i % W];
+    high[k] = halves[(i + 1) / W][(i + 1) % W];
+  }
+  const F r = sqrt_lanes<W>(-2.0f * log_approx<W>(open_uniform<W>(high)));
+  const F x = (open_uniform<W>(low) - 0.5f) * 3.14159265358979f;
+  // Both series as polynomials in x^2 by Estrin's scheme.
+  const F x2 = x * x, x4 = x2 * x2;
+  const F s01 = -2.5052108385e-8f * x2 + 2.7557319224e-6f;
+  const F s23 = -1.9841269841e-4f * x2 + 8.3333333333e-3f;
+  const F sp = (s01 * x2 + s23) * x2 + -1.6666666667e-1f;
+  const F s = x + (x * x2) * sp;
+  const F c01 = 2.0876756988e-9f * x2 + -2.7557319224e-7f;
+  const F c23 = 2.4801587302e-5f * x2 + -1.3888888889e-3f;
+  const F c45 = 4.1666666667e-2f * x2 + -0.5f;
+  const F cp = (c01 * x4 + c23) * x4 + c45;
+  const F c = 1.0f + x2 * cp;
+  const I sign = reinterpret_cast<I>((low >> 8) << 31);
+  const F r_cos = reinterpret_cast<F>(reinterpret_cast<I>(r * c) ^ sign);
+  const F r_sin = reinterpret_cast<F>(reinterpret_cast<I>(r * s) ^ sign);
+  for (int k = 0; k < W; k += 4) {
+    std::memcpy(out + 2 * k, reinterpret_cast<const float*>(&r_cos) + k, 4 * sizeof(float));
+    std::memcpy(out + 2 * k + 4, reinterpret_cast<const float*>(&r_sin) + k, 4 * sizeof(float));
+  }
+}
+
+// groups groups of eight normals, each from four words, W words at a time.
+template <int W>
+[[gnu::always_inline]] inline void box_muller_groups(const std::uint64_t* words, float* out, std::size_t groups) {
+  std::size_t g = 0;
+  for (; g + W / 4 <= groups; g += W / 4) box_muller<W>(words + 4 * g, out + 8 * g);
+  if constexpr (W > 4)
+    for (; g < groups; ++g) box_muller<4>(words + 4 * g, out + 8 * g);
+}
+void box_muller_groups_portable(const std::uint64_t* words, float* out, std::size_t groups) {
+  box_muller_groups<4>(words, out, groups);
+}
+[[COMPCTL_AVX2]] void box_muller_groups_avx2(const std::uint64_t* words, float* out, std::size_t groups) {
+  box_muller_groups<8>(words, out, groups);
+}
+[[COMPCTL_AVX512]] void box_muller_groups_avx512(const std::uint64_t* words, float* out, std::size_t groups) {
+  box_muller_groups<16>(words, out, groups);
+}
+
 }  // namespace
 
 bool sampler_build_runs(SamplerBuild build) {
@@ -463,6 +503,7 @@ void standard_normals(Rng& rng, double* out, std::size_t n, SamplerBuild build) 
 }
 
 void standard_normals(Rng& rng, float* out, std::size_t n, SamplerBuild build) {
+  const auto groups_of = pick(build, box_muller_groups_portable, box_muller_groups_avx2, box_muller_groups_avx512);
   constexpr std::size_t kGroups = kWordChunk / 4;
   const std::size_t all_groups = (n + 7) / 8;
   CallWords words(rng, 4 * all_groups, build);
@@ -471,10 +512,10 @@ void standard_normals(Rng& rng, float* out, std::size_t n, SamplerBuild build) {
     const std::size_t m = std::min(8 * kGroups, n - start);
     const std::size_t groups = (m + 7) / 8;
     words.fill(chunk.data(), 4 * groups);
-    for (std::size_t g = 0; g < m / 8; ++g) box_muller8(chunk.data() + 4 * g, out + start + 8 * g);
+    groups_of(chunk.data(), out + start, m / 8);
     if (m % 8 != 0) {
       float last[8];
-      box_muller8(chunk.data() + 4 * (groups - 1), last);
+      groups_of(chunk.data() + 4 * (groups - 1), last, 1);
       std::copy(last, last + m % 8, out + start + 8 * (groups - 1));
     }
   }
