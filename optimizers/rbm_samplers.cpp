@@ -38,28 +38,11 @@ constexpr std::size_t kWordChunk = 256;
 // are the same whatever W.
 
 template <int W>
-struct Simd;
-template <>
-struct Simd<4> {
-  typedef float f32 __attribute__((vector_size(16)));
-  typedef std::int32_t i32 __attribute__((vector_size(16)));
-  typedef std::uint32_t u32 __attribute__((vector_size(16)));
-  typedef double f64 __attribute__((vector_size(32)));
-};
-template <>
-struct Simd<8> {
-  typedef float f32 __attribute__((vector_size(32)));
-  typedef std::int32_t i32 __attribute__((vector_size(32)));
-  typedef std::uint32_t u32 __attribute__((vector_size(32)));
-  typedef double f64 __attribute__((vector_size(64)));
-};
-
-template <>
-struct Simd<16> {
-  typedef float f32 __attribute__((vector_size(64)));
-  typedef std::int32_t i32 __attribute__((vector_size(64)));
-  typedef std::uint32_t u32 __attribute__((vector_size(64)));
-  typedef double f64 __attribute__((vector_size(128)));
+struct Simd {
+  typedef float f32 __attribute__((vector_size(4 * W)));
+  typedef std::int32_t i32 __attribute__((vector_size(4 * W)));
+  typedef std::uint32_t u32 __attribute__((vector_size(4 * W)));
+  typedef double f64 __attribute__((vector_size(8 * W)));
 };
 
 // The bits of x where mask is set, else those of y.
