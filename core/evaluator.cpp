@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "error.hpp"
 
@@ -41,6 +42,29 @@ void evaluate_one(const Task& task, const Population& candidates, std::size_t k,
   }
 }
 
+// Candidates [begin, end) in one evaluate_batch() call; if it throws, again one by one, so that each failing
+// candidate reports its own index and message.
+void evaluate_chunk(const Task& task, const Population& candidates, std::size_t begin, std::size_t end,
+                    std::uint64_t seed, std::uint64_t generation, std::vector<double>& fitness,
+                    std::vector<std::exception_ptr>& errors) noexcept {
+  if (end - begin == 1) return evaluate_one(task, candidates, begin, {seed, generation, begin}, fitness, errors);
+  try {
+    task.evaluate_batch(std::span<const Genotype>(candidates).subspan(begin, end - begin), {seed, generation, begin},
+                        std::span<double>(fitness).subspan(begin, end - begin));
+  } catch (...) {
+    for (std::size_t k = begin; k < end; ++k) evaluate_one(task, candidates, k, {seed, generation, k}, fitness, errors);
+  }
+}
+
+// Candidates [begin, n) in chunks of the task's batch size.
+void evaluate_chunks(const Task& task, const Population& candidates, std::size_t begin, std::uint64_t seed,
+                     std::uint64_t generation, std::vector<double>& fitness,
+                     std::vector<std::exception_ptr>& errors) noexcept {
+  const std::size_t batch = std::max<std::size_t>(1, task.batch_size());
+  for (std::size_t k = begin; k < candidates.size(); k += batch)
+    evaluate_chunk(task, candidates, k, std::min(k + batch, candidates.size()), seed, generation, fitness, errors);
+}
+
 void rethrow_first(const std::vector<std::exception_ptr>& errors) {
   for (std::size_t i = 0; i < errors.size(); ++i)
     if (errors[i]) throw EvaluationError(i, exception_message(errors[i]));
@@ -54,8 +78,7 @@ std::vector<double> SerialEvaluator::evaluate(const Task& task, const Population
                                               std::uint64_t generation) {
   std::vector<double> fitness(candidates.size());
   std::vector<std::exception_ptr> errors(candidates.size());
-  for (std::size_t k = 0; k < candidates.size(); ++k)
-    evaluate_one(task, candidates, k, {seed, generation, k}, fitness, errors);
+  evaluate_chunks(task, candidates, 0, seed, generation, fitness, errors);
   rethrow_first(errors);
   return fitness;
 }
@@ -132,7 +155,7 @@ std::vector<double> OpenMpEvaluator::evaluate(const Task& task, const Population
 
   if (!parallel) {
     const auto start = Clock::now();
-    for (std::size_t k = first; k < n; ++k) evaluate_one(task, candidates, k, {seed, generation, k}, fitness, errors);
+    evaluate_chunks(task, candidates, first, seed, generation, fitness, errors);
     if (measure && rest > 0) remember_cost(seconds_since(start) / static_cast<double>(rest));
     rethrow_first(errors);
     return fitness;
@@ -144,6 +167,8 @@ std::vector<double> OpenMpEvaluator::evaluate(const Task& task, const Population
   if (task.thread_safety() == ThreadSafety::basic)
     for (int t = 0; t < threads; ++t) copies.push_back(task.clone());
   std::vector<double> busy(static_cast<std::size_t>(threads), 0.0);  // each thread's time in the loop
+  const std::size_t batch = std::max<std::size_t>(1, task.batch_size());
+  const auto chunks = static_cast<std::int64_t>((rest + batch - 1) / batch);
   const auto region_start = Clock::now();
 #pragma omp parallel num_threads(threads)
   {
@@ -151,9 +176,9 @@ std::vector<double> OpenMpEvaluator::evaluate(const Task& task, const Population
     const Task& mine = copies.empty() ? task : *copies[t];
     const auto start = Clock::now();
 #pragma omp for schedule(dynamic, 1) nowait
-    for (std::int64_t i = static_cast<std::int64_t>(first); i < static_cast<std::int64_t>(n); ++i) {
-      const auto k = static_cast<std::size_t>(i);
-      evaluate_one(mine, candidates, k, {seed, generation, k}, fitness, errors);
+    for (std::int64_t c = 0; c < chunks; ++c) {
+      const std::size_t begin = first + static_cast<std::size_t>(c) * batch;
+      evaluate_chunk(mine, candidates, begin, std::min(begin + batch, n), seed, generation, fitness, errors);
     }
     busy[t] = seconds_since(start);
   }
@@ -174,7 +199,7 @@ void run_with_passive_openmp_wait(char** argv) {
   std::array<char, 4096> self{};
   const ssize_t length = readlink("/proc/self/exe", self.data(), self.size() - 1);
   if (length > 0) execv(self.data(), argv);  // returns only on failure
-  unsetenv("OMP_WAIT_POLICY");    // this process's runtime runs with its default: say so in the environment
+  unsetenv("OMP_WAIT_POLICY");               // this process's runtime runs with its default: say so in the environment
 }
 
 std::unique_ptr<Evaluator> make_evaluator(const std::string& name, int threads) {

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "genotype.hpp"
@@ -39,6 +40,12 @@ class Task {
   virtual SearchSpace search_space() const = 0;
   /// Fitness of x, to minimise. May throw; the evaluator reports the candidate's index with the message.
   virtual double evaluate(const Genotype& x, const EvalContext& context) const = 0;
+  /// fitness[i] = evaluate(candidates[i], {first.seed, first.generation, first.index + i}), the same bits; a task
+  /// that evaluates several candidates faster together overrides it. Evaluators hand it batch_size() at a time.
+  virtual void evaluate_batch(std::span<const Genotype> candidates, const EvalContext& first,
+                              std::span<double> fitness) const;
+  /// How many candidates evaluate_batch() takes at once to gain from it (1: it gains nothing).
+  virtual std::size_t batch_size() const { return 1; }
   virtual ThreadSafety thread_safety() const { return ThreadSafety::constant; }
   /// A copy, for evaluators that need one per thread (ThreadSafety::basic) or per process.
   virtual std::unique_ptr<Task> clone() const = 0;
@@ -49,5 +56,11 @@ class Task {
 
   Eigen::Index dimension() const { return search_space().dimension(); }
 };
+
+inline void Task::evaluate_batch(std::span<const Genotype> candidates, const EvalContext& first,
+                                 std::span<double> fitness) const {
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    fitness[i] = evaluate(candidates[i], {first.seed, first.generation, first.index + i});
+}
 
 }  // namespace compctl

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include <compctl/core/rng.hpp>
@@ -69,12 +70,35 @@ void BM_TanhCallsOfOneEvaluation(benchmark::State& state) {
   state.counters["evals/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The same evaluations as BM_T4AfterBasis, eight at a time through evaluate_batch(), as the evaluators hand
+// them to a task whose batch_size() is 8: the same bits, one network per vector lane.
+void BM_T4AfterBasisBatched(benchmark::State& state) {
+  const FunctionFitting objective({"B1", "B2", "B3", "T4"});
+  LearnerSettings settings;
+  const IncrementalTask problem(basis_controller(3), objective, 3, RecurrentNetwork(), settings);
+  const Population pop = genotypes(problem.dimension());
+  const std::size_t batch = problem.batch_size();
+  std::vector<double> fitness(batch);
+  std::size_t i = 0;
+  double sum = 0.0;
+  for (auto _ : state) {
+    problem.evaluate_batch(std::span<const Genotype>(pop).subspan(i, batch), {}, fitness);
+    i = (i + batch) % (pop.size() - batch + 1);
+    for (double f : fitness) sum += f;
+  }
+  benchmark::DoNotOptimize(sum);
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * batch), benchmark::Counter::kIsRate);
+  state.counters["batch"] = static_cast<double>(batch);
+}
+
 void BM_ScratchB1(benchmark::State& s) { run_bench(s, 0, 0, false); }
 void BM_T4AfterBasis(benchmark::State& s) { run_bench(s, 3, 3, false); }
 void BM_T4AfterBasisByDecoding(benchmark::State& s) { run_bench(s, 3, 3, true); }
 BENCHMARK(BM_TanhCallsOfOneEvaluation);
 BENCHMARK(BM_ScratchB1);
 BENCHMARK(BM_T4AfterBasis);
+BENCHMARK(BM_T4AfterBasisBatched);
 BENCHMARK(BM_T4AfterBasisByDecoding);
 
 }  // namespace

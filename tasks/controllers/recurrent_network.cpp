@@ -1,8 +1,11 @@
 #include "recurrent_network.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <compctl/core/error.hpp>
 #include <compctl/core/fields.hpp>
+
+#include "detail/rnn_batch.hpp"
 
 namespace compctl {
 namespace {
@@ -23,7 +26,8 @@ inline void update(const double* u, const double* v, int n, int inputs, const do
 
 // respond() of an N-neuron network, N known at compile time: no state memory, the sums in registers, the loops
 // unrolled, the recurrent weights transposed so that the sums of all neurons advance together; every neuron's
-// sum still takes update()'s terms in update()'s order, so the bits are update()'s.
+// sum still takes update()'s terms in update()'s order, so the bits are update()'s. detail::respond7_batch()
+// does the same arithmetic for eight networks at once.
 template <int N>
 void respond_fixed(const double* u, const double* v, int inputs, const double* x, Eigen::Index x_stride,
                    Eigen::Index steps, int outputs, double* out, Eigen::Index out_stride) {
@@ -115,6 +119,37 @@ void RecurrentNetwork::respond(const Eigen::Ref<const Eigen::VectorXd>& paramete
     update(u, v, n, settings_.inputs, prev, inputs.data() + t * inputs.outerStride(), next);
     for (int m = 0; m < settings_.outputs; ++m) outputs(m, t) = next[m];
     std::swap(prev, next);
+  }
+}
+
+bool RecurrentNetwork::batch_kernel_applies() const {
+  return settings_.neurons == 7 && settings_.inputs <= detail::kRnnBatchInputs &&
+         detail::matching_tanh_kernel() != detail::TanhKernel::libm;
+}
+
+std::size_t RecurrentNetwork::batch_size() const { return batch_kernel_applies() ? detail::kRnnBatch : 1; }
+
+void RecurrentNetwork::respond_batch(const double* const* parameters, std::size_t count,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& inputs, double* const* outputs,
+                                     Eigen::Ref<Eigen::VectorXd> state) const {
+  if (!batch_kernel_applies() || count < 2)
+    return SubController::respond_batch(parameters, count, inputs, outputs, state);
+  eigen_assert(inputs.rows() == settings_.inputs);
+  detail::RnnBatch batch;
+  batch.inputs = settings_.inputs;
+  batch.inputs_data = inputs.data();
+  batch.inputs_stride = inputs.outerStride();
+  batch.steps = inputs.cols();
+  batch.outputs = settings_.outputs;
+  batch.outputs_stride = settings_.outputs;
+  for (std::size_t first = 0; first < count; first += detail::kRnnBatch) {
+    // A short last batch repeats its last network: the same values written twice to the same place.
+    for (std::size_t c = 0; c < detail::kRnnBatch; ++c) {
+      const std::size_t k = std::min(first + c, count - 1);
+      batch.parameters[c] = parameters[k];
+      batch.outputs_data[c] = outputs[k];
+    }
+    detail::respond7_batch(batch, detail::matching_tanh_kernel());
   }
 }
 

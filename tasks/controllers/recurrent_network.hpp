@@ -39,6 +39,11 @@ class RecurrentNetwork final : public SubController {
             const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) const override;
   void respond(const Eigen::Ref<const Eigen::VectorXd>& parameters, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
                Eigen::Ref<Eigen::MatrixXd> outputs, Eigen::Ref<Eigen::VectorXd> state) const override;
+  /// Eight networks at a time when they have the paper's 7 neurons (detail/rnn_batch.hpp), else respond() each.
+  void respond_batch(const double* const* parameters, std::size_t count,
+                     const Eigen::Ref<const Eigen::MatrixXd>& inputs, double* const* outputs,
+                     Eigen::Ref<Eigen::VectorXd> state) const override;
+  std::size_t batch_size() const override;
   std::unique_ptr<SubController> clone() const override { return std::make_unique<RecurrentNetwork>(*this); }
 
   const RecurrentNetworkSettings& network_settings() const { return settings_; }
@@ -49,6 +54,9 @@ class RecurrentNetwork final : public SubController {
   }
 
  private:
+  /// Whether respond_batch() has a kernel for these settings on this machine.
+  bool batch_kernel_applies() const;
+
   RecurrentNetworkSettings settings_;
 };
 

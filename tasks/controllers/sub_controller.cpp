@@ -11,6 +11,15 @@ void SubController::respond(const Eigen::Ref<const Eigen::VectorXd>& parameters,
   for (Eigen::Index t = 0; t < inputs.cols(); ++t) step(parameters, state, inputs.col(t), outputs.col(t));
 }
 
+void SubController::respond_batch(const double* const* parameters, std::size_t count,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& inputs, double* const* outputs,
+                                  Eigen::Ref<Eigen::VectorXd> state) const {
+  for (std::size_t c = 0; c < count; ++c) {
+    Eigen::Map<Eigen::MatrixXd> out(outputs[c], output_size(), inputs.cols());
+    respond(Eigen::Map<const Eigen::VectorXd>(parameters[c], parameter_count()), inputs, out, state);
+  }
+}
+
 void SubController::set_parameters(const Eigen::VectorXd& p) {
   if (p.size() != parameter_count())
     throw ConfigError(kind() + ".parameters", std::to_string(p.size()) + " values",

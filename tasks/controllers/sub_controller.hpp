@@ -38,6 +38,15 @@ class SubController {
                        const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::Ref<Eigen::MatrixXd> outputs,
                        Eigen::Ref<Eigen::VectorXd> state) const;
 
+  /// respond() for each of count parameter vectors (parameter_count() doubles each) to the same inputs;
+  /// outputs[c] receives parameters[c]'s response, output_size() x T column-major. Kinds with a batched kernel
+  /// override it, with respond()'s bits; the default calls respond().
+  virtual void respond_batch(const double* const* parameters, std::size_t count,
+                             const Eigen::Ref<const Eigen::MatrixXd>& inputs, double* const* outputs,
+                             Eigen::Ref<Eigen::VectorXd> state) const;
+  /// How many parameter vectors respond_batch() takes at once to gain from it (1: it gains nothing).
+  virtual std::size_t batch_size() const { return 1; }
+
   virtual std::unique_ptr<SubController> clone() const = 0;
 
   /// The parameters this object holds (zeros after construction).

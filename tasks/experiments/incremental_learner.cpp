@@ -33,6 +33,8 @@ void check_region(const std::string& owner, const char* lo_name, double lo, doub
 // Per-thread working space of the open-loop fast path: grown once, then reused by every evaluation.
 struct Workspace {
   std::vector<double> weights, state, sub_out, mixed;
+  std::vector<const double*> parameters;
+  std::vector<double*> outputs;
 };
 
 }  // namespace
@@ -136,38 +138,60 @@ SearchSpace IncrementalTask::search_space() const {
   return row_search_space(prototype_->parameter_count(), row_, settings_);
 }
 
-double IncrementalTask::evaluate(const Genotype& x, const EvalContext&) const {
+double IncrementalTask::evaluate(const Genotype& x, const EvalContext& context) const {
+  double fitness;
+  evaluate_batch(std::span<const Genotype>(&x, 1), context, std::span<double>(&fitness, 1));
+  return fitness;
+}
+
+void IncrementalTask::evaluate_batch(std::span<const Genotype> candidates, const EvalContext&,
+                                     std::span<double> fitness) const {
   const Eigen::Index p = prototype_->parameter_count();
   const auto g = static_cast<Eigen::Index>(row_ + 1);
-  if (x.size() != p + g)
-    throw std::invalid_argument(name() + ": genotype of dimension " + std::to_string(x.size()) + ", expected " +
-                                std::to_string(p + g));
+  for (const Genotype& x : candidates)
+    if (x.size() != p + g)
+      throw std::invalid_argument(name() + ": genotype of dimension " + std::to_string(x.size()) + ", expected " +
+                                  std::to_string(p + g));
   const OpenLoopObjective* open = objective_->open_loop();
-  if (!open) return evaluate_by_decoding(x);
+  if (!open) {
+    for (std::size_t c = 0; c < candidates.size(); ++c) fitness[c] = evaluate_by_decoding(candidates[c]);
+    return;
+  }
 
-  // The fast path: only the new sub-controller runs; the frozen ones' outputs come from the cache. The
-  // arithmetic is that of CompositionalController::respond(): softmax, then 0 + w_0 o_0 + ... + w_k o_k.
+  // The fast path: only the new sub-controllers run (together, when the kind has a batched kernel); the frozen
+  // ones' outputs come from the cache. The arithmetic is that of CompositionalController::respond(): softmax,
+  // then 0 + w_0 o_0 + ... + w_k o_k.
   const Eigen::MatrixXd& in = open->inputs(task_);
   const Eigen::Index rows = prototype_->output_size();
-  const Eigen::Index n = rows * in.cols();
+  const auto n = static_cast<std::size_t>(rows * in.cols());
+  const std::size_t count = candidates.size();
   static thread_local Workspace ws;
   ws.weights.resize(static_cast<std::size_t>(g));
   ws.state.resize(static_cast<std::size_t>(prototype_->state_size()));
-  ws.sub_out.resize(static_cast<std::size_t>(n));
-  ws.mixed.resize(static_cast<std::size_t>(n));
-  Eigen::Map<Eigen::VectorXd> w(ws.weights.data(), g);
-  gating_softmax(x.tail(g), frozen_->tau(), w);
-  Eigen::Map<Eigen::MatrixXd> sub_out(ws.sub_out.data(), rows, in.cols());
+  ws.sub_out.resize(n * count);
+  ws.mixed.resize(n);
+  ws.parameters.resize(count);
+  ws.outputs.resize(count);
+  for (std::size_t c = 0; c < count; ++c) {
+    ws.parameters[c] = candidates[c].data();
+    ws.outputs[c] = ws.sub_out.data() + c * n;
+  }
   Eigen::Map<Eigen::VectorXd> state(ws.state.data(), prototype_->state_size());
-  prototype_->respond(x.head(p), in, sub_out, state);
-  double* mixed = ws.mixed.data();
-  for (Eigen::Index i = 0; i < n; ++i) mixed[i] = 0.0;
+  prototype_->respond_batch(ws.parameters.data(), count, in, ws.outputs.data(), state);
+  Eigen::Map<Eigen::VectorXd> w(ws.weights.data(), g);
   const std::vector<Eigen::MatrixXd>& cache = *frozen_outputs_;
-  for (std::size_t s = 0; s < row_; ++s)
-    accumulate_weighted(w[static_cast<Eigen::Index>(s)], cache[s].data(), mixed, n);
-  accumulate_weighted(w[g - 1], ws.sub_out.data(), mixed, n);
-  return open->output_loss(task_, Eigen::Map<const Eigen::MatrixXd>(mixed, rows, in.cols()));
+  double* mixed = ws.mixed.data();
+  for (std::size_t c = 0; c < count; ++c) {
+    gating_softmax(candidates[c].tail(g), frozen_->tau(), w);
+    for (std::size_t i = 0; i < n; ++i) mixed[i] = 0.0;
+    for (std::size_t s = 0; s < row_; ++s)
+      accumulate_weighted(w[static_cast<Eigen::Index>(s)], cache[s].data(), mixed, static_cast<Eigen::Index>(n));
+    accumulate_weighted(w[g - 1], ws.outputs[c], mixed, static_cast<Eigen::Index>(n));
+    fitness[c] = open->output_loss(task_, Eigen::Map<const Eigen::MatrixXd>(mixed, rows, in.cols()));
+  }
 }
+
+std::size_t IncrementalTask::batch_size() const { return objective_->open_loop() ? prototype_->batch_size() : 1; }
 
 std::unique_ptr<Task> IncrementalTask::clone() const {
   auto copy = std::make_unique<IncrementalTask>(*this);

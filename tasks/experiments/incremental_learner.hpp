@@ -71,6 +71,11 @@ class IncrementalTask final : public Task {
   SearchSpace search_space() const override;
   /// Throws std::invalid_argument on a genotype of the wrong dimension, or what the objective throws.
   double evaluate(const Genotype& x, const EvalContext& context) const override;
+  /// evaluate() of each, the new sub-controllers' responses computed together (SubController::respond_batch()).
+  void evaluate_batch(std::span<const Genotype> candidates, const EvalContext& first,
+                      std::span<double> fitness) const override;
+  /// The prototype's batch size for an open-loop objective, else 1.
+  std::size_t batch_size() const override;
   ThreadSafety thread_safety() const override { return objective_->thread_safety(); }
   std::unique_ptr<Task> clone() const override;
   /// {"name", "task", "row", "objective", "prototype", "tau", "learner", "frozen"}; task_from_description() rebuilds

@@ -9,6 +9,7 @@
 #include <limits>
 #include <mutex>
 #include <set>
+#include <span>
 #include <thread>
 
 namespace compctl {
@@ -167,6 +168,49 @@ TEST(Evaluator, ThrowingCandidateIsReportedWithItsIndexAfterTheLoop) {
   }
   SerialEvaluator serial;
   EXPECT_THROW(serial.evaluate(task, pop, 1, 0), EvaluationError);
+}
+
+// A task evaluated in batches of three: the evaluators hand it chunks, the bits stay the serial ones, and a
+// candidate that throws inside a batch is still reported with its own index.
+class BatchedNoisyTask : public NoisyTask {
+ public:
+  std::size_t batch_size() const override { return 3; }
+  void evaluate_batch(std::span<const Genotype> candidates, const EvalContext& first,
+                      std::span<double> fitness) const override {
+    if (candidates.size() > 3) throw std::logic_error("a chunk larger than batch_size()");
+    batches_ += 1;
+    NoisyTask::evaluate_batch(candidates, first, fitness);
+  }
+  std::unique_ptr<Task> clone() const override { return std::make_unique<BatchedNoisyTask>(); }
+  mutable std::atomic<int> batches_{0};
+};
+
+TEST(Evaluator, BatchesGiveTheSerialBitsAndTheirErrorsTheirIndex) {
+  NoisyTask plain;
+  BatchedNoisyTask batched;
+  SerialEvaluator serial;
+  OpenMpEvaluator always(2, Parallelism::always);
+  OpenMpEvaluator measured(2, Parallelism::measured);
+  for (int size : {1, 2, 7, 64}) {
+    const Population pop = make_population(size);
+    const auto expected = serial.evaluate(plain, pop, 5, 1);
+    EXPECT_EQ(serial.evaluate(batched, pop, 5, 1), expected) << size;
+    EXPECT_EQ(always.evaluate(batched, pop, 5, 1), expected) << size;
+    EXPECT_EQ(measured.evaluate(batched, pop, 5, 1), expected) << size;
+  }
+  EXPECT_GT(batched.batches_.load(), 0);
+  Population pop = make_population(16);
+  pop[7][0] = 99.0;
+  pop[13][0] = 99.0;
+  for (Evaluator* evaluator : std::initializer_list<Evaluator*>{&serial, &always}) {
+    try {
+      evaluator->evaluate(batched, pop, 1, 0);
+      FAIL() << "no exception";
+    } catch (const EvaluationError& e) {
+      EXPECT_EQ(e.index(), 7u) << evaluator->name();
+      EXPECT_EQ(e.original_message(), "candidate refuses");
+    }
+  }
 }
 
 TEST(Evaluator, NonFiniteFitnessIsPassedOnNotHidden) {

@@ -7,6 +7,7 @@
 #include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
+#include <span>
 #include <tuple>
 
 #include "../random_basis.hpp"
@@ -77,6 +78,26 @@ TEST(IncrementalTask, CachedFastPathEqualsDecodingBitForBit) {
       EXPECT_EQ(fast, objective.loss(task.decode(x), rows, 3));
       EXPECT_GT(fast, 0.0);
     }
+  }
+}
+
+// evaluate_batch() (the networks run eight at a time) gives evaluate()'s bits, for full and short batches.
+TEST(IncrementalTask, BatchEqualsOneByOneBitForBit) {
+  const FunctionFitting objective({"B1", "B2", "B3", "T4"});
+  for (std::size_t rows : {0u, 3u}) {
+    const IncrementalTask task(testing::random_basis(rows, 17), objective, 3, RecurrentNetwork(), LearnerSettings{});
+    Population pop;
+    for (std::uint64_t seed = 1; seed <= 19; ++seed)
+      pop.push_back(random_genotype(task.dimension(), seed, seed % 2 == 0 ? 0.5 : 4.0));
+    for (std::size_t count : {std::size_t{1}, std::size_t{8}, std::size_t{11}, pop.size()}) {
+      std::vector<double> fitness(count);
+      task.evaluate_batch(std::span<const Genotype>(pop).first(count), {}, fitness);
+      for (std::size_t c = 0; c < count; ++c)
+        EXPECT_EQ(fitness[c], task.evaluate(pop[c], {})) << "rows " << rows << ", count " << count << ", " << c;
+    }
+    pop[4] = Genotype::Zero(task.dimension() - 1);
+    std::vector<double> fitness(pop.size());
+    EXPECT_THROW(task.evaluate_batch(pop, {}, fitness), std::invalid_argument);
   }
 }
 

@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <compctl/core/rng.hpp>
+#include <compctl/tasks/controllers/detail/rnn_batch.hpp>
+#include <compctl/tasks/controllers/recurrent_network.hpp>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace compctl {
+namespace {
+
+using detail::TanhKernel;
+
+std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x); }
+
+// Arguments from every branch of glibc's tanh and expm1: uniform over the saturation range and around 1,
+// spread over binades down to subnormals, and the special values.
+std::vector<double> tanh_arguments() {
+  Rng rng(11);
+  std::vector<double> x;
+  for (int i = 0; i < 100000; ++i) {
+    x.push_back(rng.uniform(-3.0, 3.0));
+    x.push_back(rng.uniform(-30.0, 30.0));
+    x.push_back(std::ldexp(rng.uniform(1.0, 2.0), static_cast<int>(rng.uniform(-70.0, 6.0))) *
+                (rng.uniform() < 0.5 ? -1.0 : 1.0));
+  }
+  for (double v : {0.0, -0.0, 1e-310, -1e-310, 0x1p-55, 1.0, 22.0, 1e300, std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+    x.push_back(v);
+  return x;
+}
+
+TEST(TanhKernel, TheChosenKernelGivesStdTanhBits) {
+  const TanhKernel kernel = detail::matching_tanh_kernel();
+  ASSERT_TRUE(detail::tanh_kernel_runs(kernel));
+  const std::vector<double> x = tanh_arguments();
+  // Every length, so that the tails shorter than a vector are covered.
+  for (std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{9}, x.size()}) {
+    std::vector<double> y(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n));
+    detail::tanh_block(y.data(), n, kernel);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (bits(y[i]) != bits(std::tanh(x[i])) && !(std::isnan(y[i]) && std::isnan(x[i]))) ++differ;
+    EXPECT_EQ(differ, 0u) << "n = " << n << ", kernel " << static_cast<int>(kernel);
+  }
+}
+
+#ifdef __GLIBC__
+// Not a correctness check (libm is always right by definition) but the speed the README reports: on glibc
+// a transcription must match. If this fails, glibc's tanh or expm1 changed: see docs/function-fitting.md.
+TEST(TanhKernel, GlibcIsReproducedHere) {
+  EXPECT_NE(detail::matching_tanh_kernel(), TanhKernel::libm);
+  // The widest build this CPU runs for what glibc chose: FMA builds where glibc runs its FMA expm1.
+  if (detail::matching_tanh_kernel() == TanhKernel::avx2_fma) {
+    EXPECT_FALSE(detail::tanh_kernel_runs(TanhKernel::avx512_fma));
+  }
+}
+#endif
+
+// A kernel of the other glibc build is caught by the probe: it differs from std::tanh somewhere.
+TEST(TanhKernel, TheOtherBuildOfExpm1GivesOtherBits) {
+  const TanhKernel chosen = detail::matching_tanh_kernel();
+  if (chosen == TanhKernel::libm) GTEST_SKIP() << "no kernel matches this libm";
+  const TanhKernel other = chosen == TanhKernel::sse2 ? TanhKernel::avx2_fma : TanhKernel::sse2;
+  if (!detail::tanh_kernel_runs(other)) GTEST_SKIP() << "this CPU has no FMA";
+  std::vector<double> x = tanh_arguments(), a = x, b = x;
+  detail::tanh_block(a.data(), a.size(), chosen);
+  detail::tanh_block(b.data(), b.size(), other);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) differ += bits(a[i]) != bits(b[i]) && !std::isnan(a[i]);
+  EXPECT_GT(differ, 0u);
+}
+
+Eigen::VectorXd random_parameters(Eigen::Index n, std::uint64_t seed, double scale) {
+  Rng rng(seed);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = rng.uniform(-scale, scale);
+  return v;
+}
+
+// respond_batch() gives each network respond()'s bits: any count (full and short batches), inputs, outputs,
+// weights small, ordinary and saturating, and a network with a NaN weight among finite ones.
+TEST(RecurrentNetwork, RespondBatchEqualsRespondBitForBit) {
+  for (const int inputs : {0, 1, 3}) {
+    for (const int outputs : {1, 7}) {
+      const RecurrentNetwork net({.neurons = 7, .inputs = inputs, .outputs = outputs});
+      Eigen::MatrixXd x(inputs, 60);
+      for (Eigen::Index t = 0; t < 60; ++t)
+        for (int k = 0; k < inputs; ++k) x(k, t) = std::cos(0.1 * static_cast<double>(t * (k + 1)));
+      for (const std::size_t count :
+           {std::size_t{1}, std::size_t{2}, std::size_t{8}, std::size_t{13}, std::size_t{17}}) {
+        std::vector<Eigen::VectorXd> p;
+        for (std::size_t c = 0; c < count; ++c)
+          p.push_back(random_parameters(net.parameter_count(), 100 + c, c % 3 == 0 ? 0.01 : c % 3 == 1 ? 0.7 : 9.0));
+        if (count > 8) p[9][5] = std::numeric_limits<double>::quiet_NaN();
+        std::vector<Eigen::MatrixXd> out(count, Eigen::MatrixXd::Constant(outputs, 60, -5.0));
+        std::vector<const double*> pp;
+        std::vector<double*> op;
+        for (std::size_t c = 0; c < count; ++c) {
+          pp.push_back(p[c].data());
+          op.push_back(out[c].data());
+        }
+        Eigen::VectorXd state(net.state_size());
+        net.respond_batch(pp.data(), count, x, op.data(), state);
+        for (std::size_t c = 0; c < count; ++c) {
+          Eigen::MatrixXd expected(outputs, 60);
+          net.respond(p[c], x, expected, state);
+          for (Eigen::Index i = 0; i < expected.size(); ++i)
+            ASSERT_EQ(bits(out[c].data()[i]), bits(expected.data()[i]))
+                << "inputs " << inputs << ", outputs " << outputs << ", count " << count << ", network " << c
+                << ", entry " << i;
+        }
+      }
+    }
+  }
+}
+
+TEST(RecurrentNetwork, BatchSizeIsEightForThePapersSizeOnly) {
+  const std::size_t expected = detail::matching_tanh_kernel() == TanhKernel::libm ? 1 : detail::kRnnBatch;
+  EXPECT_EQ(RecurrentNetwork().batch_size(), expected);
+  EXPECT_EQ(RecurrentNetwork({.neurons = 8}).batch_size(), 1u);
+  EXPECT_EQ(RecurrentNetwork({.neurons = 7, .inputs = detail::kRnnBatchInputs + 1}).batch_size(), 1u);
+}
+
+}  // namespace
+}  // namespace compctl
