@@ -7,8 +7,6 @@ compctl_library(compctl_tasks tasks USES core sims INTERNAL snake_settings_json.
 target_link_libraries(compctl_tasks PUBLIC compctl_core compctl_sims PRIVATE OpenMP::OpenMP_CXX)
 # The batched 7-neuron kernel, one build per instruction set (controllers/rnn_batch_kernel.hpp): each file alone,
 # with its own flags, so that no precompiled header or unity batch of other flags is mixed in.
-set_source_files_properties(controllers/rnn_batch_sse2.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON
-                            SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(controllers/rnn_batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma"
                             SKIP_UNITY_BUILD_INCLUSION ON SKIP_PRECOMPILE_HEADERS ON)
 set_source_files_properties(controllers/rnn_batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mavx512f"

@@ -22,6 +22,13 @@ foreach(folder core optimizers tasks sims bench)
   gtest_discover_tests(${folder}_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
 endforeach()
 
+# The batched RNN's tanh probe once more, in a process where glibc is told to ignore FMA and AVX2 and so runs its
+# SSE2 expm1: no kernel may then be chosen (tests/tasks/controllers/rnn_batch_test.cpp).
+add_test(NAME TanhKernel.FollowsGlibcsChoiceOfExpm1.WithoutFma
+         COMMAND tasks_tests --gtest_filter=TanhKernel.*:RecurrentNetwork.RespondBatch*:RecurrentNetwork.BatchSize*)
+set_tests_properties(TanhKernel.FollowsGlibcsChoiceOfExpm1.WithoutFma PROPERTIES LABELS tasks
+                     ENVIRONMENT "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA;COMPCTL_EXPECT_LIBM_TANH=1")
+
 # The fuzz targets' inputs replayed without libFuzzer (tests/fuzz/; with COMPCTL_FUZZ the folder builds the
 # fuzzers instead).
 if(TARGET CLI11::CLI11 AND NOT COMPCTL_FUZZ)

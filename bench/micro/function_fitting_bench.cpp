@@ -1,7 +1,7 @@
 // Evaluations per second of the function-fitting task (one evaluation = one 100-step rollout of the new
 // sub-controller, the mixing of the frozen outputs, and the squared error): from scratch (B1, row 0) and
-// T4 after the basis B1..B3 (row 3), by the cached fast path and by decoding a whole controller; next to the
-// 700 std::tanh calls (7 neurons x 100 steps) of one evaluation, the floor of the fast path at today's bits.
+// T4 after the basis B1..B3 (row 3), one at a time, eight at a time (the batched kernel) and by decoding a whole
+// controller; next to the 700 tanh (7 neurons x 100 steps) of one evaluation, by std::tanh and by each kernel.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <compctl/core/rng.hpp>
+#include <compctl/tasks/controllers/detail/rnn_batch.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <compctl/tasks/experiments/incremental_learner.hpp>
 #include <compctl/tasks/fitting_objective.hpp>
@@ -91,6 +92,49 @@ void BM_T4AfterBasisBatched(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations() * batch), benchmark::Counter::kIsRate);
   state.counters["batch"] = static_cast<double>(batch);
 }
+
+// The 700 tanh of BM_TanhCallsOfOneEvaluation and the 8 rollouts of one batch, by each kernel the CPU runs
+// (detail/rnn_batch.hpp); "chosen" marks the one matching_tanh_kernel() picks (the widest with std::tanh bits).
+void BM_TanhKernel(benchmark::State& state) {
+  const auto kernel = static_cast<detail::TanhKernel>(state.range(0));
+  if (!detail::tanh_kernel_runs(kernel)) return state.SkipWithError("this CPU does not run the kernel");
+  Rng rng(5);
+  std::vector<double> a(700), y(700);
+  for (double& v : a) v = rng.uniform(-2.0, 2.0);
+  for (auto _ : state) {
+    y = a;
+    detail::tanh_block(y.data(), y.size(), kernel);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["evals/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["chosen"] = kernel == detail::matching_tanh_kernel() ? 1 : 0;
+}
+
+void BM_RnnBatchKernel(benchmark::State& state) {
+  const auto kernel = static_cast<detail::TanhKernel>(state.range(0));
+  if (!detail::tanh_kernel_runs(kernel)) return state.SkipWithError("this CPU does not run the kernel");
+  const Population pop = genotypes(56);
+  Eigen::MatrixXd x(1, 100);
+  for (Eigen::Index t = 0; t < 100; ++t) x(0, t) = std::cos(static_cast<double>(t) * 0.1256);
+  std::vector<double> out(8 * 100);
+  detail::RnnBatch batch;
+  batch.inputs_data = x.data();
+  batch.steps = 100;
+  for (int c = 0; c < detail::kRnnBatch; ++c) {
+    batch.parameters[c] = pop[static_cast<std::size_t>(c)].data();
+    batch.outputs_data[c] = out.data() + 100 * c;
+  }
+  for (auto _ : state) {
+    detail::respond7_batch(batch, kernel);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["evals/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * detail::kRnnBatch), benchmark::Counter::kIsRate);
+}
+
+// libm, avx2_fma, avx512_fma
+BENCHMARK(BM_TanhKernel)->DenseRange(0, 2);
+BENCHMARK(BM_RnnBatchKernel)->DenseRange(1, 2);
 
 void BM_ScratchB1(benchmark::State& s) { run_bench(s, 0, 0, false); }
 void BM_T4AfterBasis(benchmark::State& s) { run_bench(s, 3, 3, false); }

@@ -10,8 +10,8 @@
 namespace compctl::detail {
 namespace {
 
-// Where glibc's two builds of expm1 give tanh different bits (found by comparing them on random arguments): a
-// kernel of the wrong build fails here whatever else it matches.
+// Where glibc's two builds of expm1 (FMA and SSE2) give tanh different bits, found by comparing them on random
+// arguments: where glibc runs its SSE2 build (a CPU without FMA, or GLIBC_TUNABLES), the kernels fail here.
 constexpr double kBuildsDiffer[] = {
     -0x1.fc5d89ee2d41ap-4, -0x1.b1cc8f9d26298p-4, -0x1.800ceb500a3d5p-3, 0x1.d3d1535247e4p-4,
     -0x1.b9769f3f73347p-1, 0x1.21adc8bcc59fcp-1,  -0x1.0483661f234fep-1, -0x1.e965240d862dap-2,
@@ -57,7 +57,6 @@ bool matches_libm(TanhKernel kernel) {
 bool tanh_kernel_runs(TanhKernel kernel) {
   switch (kernel) {
     case TanhKernel::libm:
-    case TanhKernel::sse2:
       return true;
     case TanhKernel::avx2_fma:
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -69,7 +68,7 @@ bool tanh_kernel_runs(TanhKernel kernel) {
 
 TanhKernel matching_tanh_kernel() {
   static const TanhKernel chosen = [] {
-    for (TanhKernel k : {TanhKernel::avx512_fma, TanhKernel::avx2_fma, TanhKernel::sse2})
+    for (TanhKernel k : {TanhKernel::avx512_fma, TanhKernel::avx2_fma})
       if (tanh_kernel_runs(k) && matches_libm(k)) return k;
     return TanhKernel::libm;
   }();
@@ -81,8 +80,6 @@ void tanh_block(double* x, std::size_t n, TanhKernel kernel) {
     case TanhKernel::libm:
       for (std::size_t i = 0; i < n; ++i) x[i] = std::tanh(x[i]);
       return;
-    case TanhKernel::sse2:
-      return tanh_block_sse2(x, n);
     case TanhKernel::avx2_fma:
       return tanh_block_avx2_fma(x, n);
     case TanhKernel::avx512_fma:
@@ -94,8 +91,6 @@ void respond7_batch(const RnnBatch& batch, TanhKernel kernel) {
   switch (kernel) {
     case TanhKernel::libm:
       break;
-    case TanhKernel::sse2:
-      return respond7_batch_sse2(batch);
     case TanhKernel::avx2_fma:
       return respond7_batch_avx2_fma(batch);
     case TanhKernel::avx512_fma:

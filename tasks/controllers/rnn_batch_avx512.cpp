@@ -3,7 +3,7 @@
 
 namespace compctl::detail {
 
-void tanh_block_avx512_fma(double* x, std::size_t n) { tanh_block<8, true>(x, n); }
-void respond7_batch_avx512_fma(const RnnBatch& batch) { respond7_batch<8, true>(batch); }
+void tanh_block_avx512_fma(double* x, std::size_t n) { tanh_block<8>(x, n); }
+void respond7_batch_avx512_fma(const RnnBatch& batch) { respond7_batch<8>(batch); }
 
 }  // namespace compctl::detail

@@ -1,6 +1,6 @@
 #pragma once
-// The body of the batched 7-neuron kernel, included by rnn_batch_{portable,avx2,avx512}.cpp only: each compiles it
-// for its instruction set (flags in tasks/CMakeLists.txt), so everything here has internal linkage. The tanh is
+// The body of the batched 7-neuron kernel, included by rnn_batch_avx2.cpp and rnn_batch_avx512.cpp: each compiles
+// it for its instruction set (flags in tasks/CMakeLists.txt), so everything here has internal linkage. The tanh is
 // glibc's (fdlibm's tanh around its expm1), operation for operation; why and how: docs/function-fitting.md, "Speed".
 #include <immintrin.h>
 #include <bit>
@@ -13,10 +13,8 @@
 namespace compctl::detail {
 
 // Each build's two entry points (defined in its file; rnn_batch.cpp picks one).
-void tanh_block_sse2(double* x, std::size_t n);
 void tanh_block_avx2_fma(double* x, std::size_t n);
 void tanh_block_avx512_fma(double* x, std::size_t n);
-void respond7_batch_sse2(const RnnBatch& batch);
 void respond7_batch_avx2_fma(const RnnBatch& batch);
 void respond7_batch_avx512_fma(const RnnBatch& batch);
 
@@ -32,9 +30,10 @@ struct Vec {
   typedef std::int32_t i32 __attribute__((vector_size(4 * W)));
 };
 
+// x where mask is set (all ones), else y: a blend instruction.
 template <typename F, typename I>
 [[gnu::always_inline]] inline F select(const I& mask, const F& x, const F& y) {
-  return reinterpret_cast<F>((mask & reinterpret_cast<I>(x)) | (~mask & reinterpret_cast<I>(y)));
+  return mask ? x : y;
 }
 
 template <int W>
@@ -44,31 +43,24 @@ template <int W>
 
 constexpr double from_bits(std::uint64_t bits) { return std::bit_cast<double>(bits); }
 
-// a * b + c, rounded once where glibc's FMA build of expm1 fuses, twice in its SSE2 build. The code is compiled
-// with -ffp-contract=off, so nothing else is fused.
+// a * b + c rounded once, where glibc's FMA build of expm1 fuses. The code is compiled with -ffp-contract=off, so
+// nothing else is fused.
 #if defined(__AVX512F__)
-[[gnu::always_inline]] inline Vec<8>::f64 fused(Vec<8>::f64 a, Vec<8>::f64 b, Vec<8>::f64 c) {
+[[gnu::always_inline]] inline Vec<8>::f64 mul_add(Vec<8>::f64 a, Vec<8>::f64 b, Vec<8>::f64 c) {
   return _mm512_fmadd_pd(a, b, c);
 }
 #endif
 #if defined(__FMA__)
-[[gnu::always_inline]] inline Vec<4>::f64 fused(Vec<4>::f64 a, Vec<4>::f64 b, Vec<4>::f64 c) {
+[[gnu::always_inline]] inline Vec<4>::f64 mul_add(Vec<4>::f64 a, Vec<4>::f64 b, Vec<4>::f64 c) {
   return _mm256_fmadd_pd(a, b, c);
 }
 #endif
-template <int W, bool Fused>
-[[gnu::always_inline]] inline typename Vec<W>::f64 mul_add(typename Vec<W>::f64 a, typename Vec<W>::f64 b,
-                                                           typename Vec<W>::f64 c) {
-  if constexpr (Fused)
-    return fused(a, b, c);
-  else
-    return a * b + c;
-}
 
-// glibc's expm1 (fdlibm's, with its polynomial in Estrin's form) on the arguments tanh gives it: [-2, -2^-54]
+// glibc's expm1 (fdlibm's, with its polynomial in Estrin's form; the build it runs on CPUs with FMA and AVX2) on
+// the arguments tanh gives it: [-2, -2^-54]
 // and [2, 44). There it takes four of its branches, by k = round(arg / ln 2): k = 0, k = -1, k <= -2 or
 // k > 56, and 2 <= k <= 56 (two forms); all are computed and the lane's own is kept.
-template <int W, bool Fused>
+template <int W>
 [[gnu::always_inline]] inline typename Vec<W>::f64 expm1_for_tanh(typename Vec<W>::f64 arg) {
   using f64 = typename Vec<W>::f64;
   using i64 = typename Vec<W>::i64;
@@ -96,16 +88,15 @@ template <int W, bool Fused>
   const f64 hxs = x * hfx;
   const f64 h2 = hxs * hxs;
   const f64 h4 = h2 * h2;
-  const f64 r1 = mul_add<W, Fused>(
-      h4, mul_add<W, Fused>(hxs, splat<W>(from_bits(0xbe8afdb76e09c32d)), splat<W>(from_bits(0x3ed0cfca86e65239))),
-      mul_add<W, Fused>(
-          h2, mul_add<W, Fused>(hxs, splat<W>(from_bits(0xbf14ce199eaadbb7)), splat<W>(from_bits(0x3f5a01a019fe5585))),
-          mul_add<W, Fused>(hxs, splat<W>(from_bits(0xbfa11111111110f4)), one)));
-  const f64 t = mul_add<W, Fused>(-r1, hfx, splat<W>(3.0));
-  const f64 e = ((r1 - t) / mul_add<W, Fused>(-x, t, splat<W>(6.0))) * hxs;
-  const f64 if_k_zero = x - mul_add<W, Fused>(e, x, -hxs);
-  const f64 ec = mul_add<W, Fused>(e - c, x, -c) - hxs;
-  const f64 if_k_minus_one = mul_add<W, Fused>(x - ec, half, -half);
+  const f64 r1 = mul_add(
+      h4, mul_add(hxs, splat<W>(from_bits(0xbe8afdb76e09c32d)), splat<W>(from_bits(0x3ed0cfca86e65239))),
+      mul_add(h2, mul_add(hxs, splat<W>(from_bits(0xbf14ce199eaadbb7)), splat<W>(from_bits(0x3f5a01a019fe5585))),
+              mul_add(hxs, splat<W>(from_bits(0xbfa11111111110f4)), one)));
+  const f64 t = mul_add(-r1, hfx, splat<W>(3.0));
+  const f64 e = ((r1 - t) / mul_add(-x, t, splat<W>(6.0))) * hxs;
+  const f64 if_k_zero = x - mul_add(e, x, -hxs);
+  const f64 ec = mul_add(e - c, x, -c) - hxs;
+  const f64 if_k_minus_one = mul_add(x - ec, half, -half);
   // Otherwise y 2^k, k added to y's exponent; 2^-k and 1 - 2^-k are exact, as glibc's bit patterns are.
   const f64 two_to_minus_k = reinterpret_cast<f64>((0x3ff - k) << 52);
   const i64 far = (k <= -2) | (k > 56);
@@ -118,7 +109,7 @@ template <int W, bool Fused>
 
 // glibc's tanh of each lane (fdlibm's: from expm1(-2|v|) below 1, expm1(2|v|) from 1 to 22, 1 above, v (1 + v)
 // below 2^-55), for finite v.
-template <int W, bool Fused>
+template <int W>
 [[gnu::always_inline]] inline typename Vec<W>::f64 tanh_of_finite(typename Vec<W>::f64 v) {
   using f64 = typename Vec<W>::f64;
   using i64 = typename Vec<W>::i64;
@@ -129,46 +120,57 @@ template <int W, bool Fused>
   const i64 saturated = abs_v >= 22.0;
   const i64 below_one = abs_v < 1.0;
   const f64 a = select(tiny | saturated, one, abs_v);  // keeps the discarded lanes in expm1's domain
-  const f64 t = expm1_for_tanh<W, Fused>(select(below_one, a * -2.0, a + a));
+  const f64 t = expm1_for_tanh<W>(select(below_one, a * -2.0, a + a));
   const f64 q = select(below_one, -t, two) / (t + two);
   f64 z = select(saturated, one, select(below_one, q, one - q));
   z = reinterpret_cast<f64>(reinterpret_cast<i64>(z) ^ sign);
   return select(tiny, (one + v) * v, z);
 }
 
-// tanh of each lane; a vector with an infinite or NaN lane (weights out of any search space) goes to libm.
-template <int W, bool Fused>
+// Whether v has an infinite or NaN lane (weights out of any search space): those vectors go to libm.
+template <int W>
+[[gnu::always_inline]] inline typename Vec<W>::i64 non_finite(typename Vec<W>::f64 v) {
+  return (reinterpret_cast<typename Vec<W>::i64>(v) & 0x7ff0000000000000) == 0x7ff0000000000000;
+}
+
+// Whether any lane of a mask is set.
+#if defined(__AVX__)
+[[gnu::always_inline]] inline bool any(Vec<4>::i64 m) { return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0; }
+#endif
+#if defined(__AVX512F__)
+[[gnu::always_inline]] inline bool any(Vec<8>::i64 m) {
+  return _mm512_test_epi64_mask(reinterpret_cast<__m512i>(m), reinterpret_cast<__m512i>(m)) != 0;
+}
+#endif
+
+template <int W>
 [[gnu::always_inline]] inline typename Vec<W>::f64 tanh_lanes(typename Vec<W>::f64 v) {
-  using i64 = typename Vec<W>::i64;
-  const i64 finite = (reinterpret_cast<i64>(v) & 0x7ff0000000000000) != 0x7ff0000000000000;
-  bool all_finite = true;
-  for (int l = 0; l < W; ++l) all_finite &= finite[l] != 0;
-  if (all_finite) [[likely]]
-    return tanh_of_finite<W, Fused>(v);
+  if (!any(non_finite<W>(v))) [[likely]]
+    return tanh_of_finite<W>(v);
   for (int l = 0; l < W; ++l) v[l] = std::tanh(v[l]);
   return v;
 }
 
-template <int W, bool Fused>
+template <int W>
 void tanh_block(double* x, std::size_t n) {
   using f64 = typename Vec<W>::f64;
   std::size_t i = 0;
   for (; i + W <= n; i += W) {
     f64 v;
     std::memcpy(&v, x + i, sizeof v);
-    v = tanh_lanes<W, Fused>(v);
+    v = tanh_lanes<W>(v);
     std::memcpy(x + i, &v, sizeof v);
   }
   if (i == n) return;
   f64 v{};
   std::memcpy(&v, x + i, (n - i) * sizeof(double));
-  v = tanh_lanes<W, Fused>(v);
+  v = tanh_lanes<W>(v);
   std::memcpy(x + i, &v, (n - i) * sizeof(double));
 }
 
 // kRnnBatch networks of 7 neurons, network c in lane c % W of vector group c / W. Every lane does
 // respond_fixed<7>'s arithmetic in its order (recurrent_network.cpp), so each network's outputs are its bits.
-template <int W, bool Fused>
+template <int W>
 void respond7_batch(const RnnBatch& b) {
   using f64 = typename Vec<W>::f64;
   constexpr int N = 7, G = kRnnBatch / W;
@@ -193,8 +195,12 @@ void respond7_batch(const RnnBatch& b) {
       for (int i = 0; i < N; ++i)
         for (int g = 0; g < G; ++g) a[i][g] += u[i][k][g] * xk;
     }
+    typename Vec<W>::i64 bad = {};  // one test for all neurons
     for (int i = 0; i < N; ++i)
-      for (int g = 0; g < G; ++g) prev[i][g] = tanh_lanes<W, Fused>(a[i][g]);
+      for (int g = 0; g < G; ++g) bad |= non_finite<W>(a[i][g]);
+    const bool all_finite = !any(bad);
+    for (int i = 0; i < N; ++i)
+      for (int g = 0; g < G; ++g) prev[i][g] = all_finite ? tanh_of_finite<W>(a[i][g]) : tanh_lanes<W>(a[i][g]);
     for (int c = 0; c < kRnnBatch; ++c)
       for (int m = 0; m < b.outputs; ++m) b.outputs_data[c][t * b.outputs_stride + m] = prev[m][c / W][c % W];
   }

@@ -23,18 +23,18 @@ struct RnnBatch {
   std::ptrdiff_t outputs_stride = 1;
 };
 
-/// What computes tanh: std::tanh, or a transcription of one of glibc's two builds of expm1 at a vector width.
+/// What computes tanh: std::tanh, or glibc's tanh with the build of expm1 it runs on CPUs with FMA and AVX2,
+/// transcribed for vectors. (Its SSE2 build, transcribed for two lanes, was slower than std::tanh.)
 enum class TanhKernel {
   libm,        ///< std::tanh itself, when no kernel gives its bits
-  sse2,        ///< glibc's SSE2 build, two lanes
-  avx2_fma,    ///< glibc's FMA build (what it runs on CPUs with FMA and AVX2), four lanes
-  avx512_fma,  ///< the same, eight lanes
+  avx2_fma,    ///< four lanes
+  avx512_fma,  ///< eight lanes
 };
 
 /// Whether this CPU runs kernel.
 bool tanh_kernel_runs(TanhKernel kernel);
 /// The widest kernel this CPU runs whose tanh equals this process's std::tanh on every probe value (decided once);
-/// libm when none does (another libm, or glibc told by GLIBC_TUNABLES to pick another build of expm1).
+/// libm when none does (a CPU without FMA, another libm, or glibc told by GLIBC_TUNABLES to pick its SSE2 expm1).
 TanhKernel matching_tanh_kernel();
 /// x[i] = tanh(x[i]) for i < n, by kernel (which must run here).
 void tanh_block(double* x, std::size_t n, TanhKernel kernel);

@@ -6,6 +6,7 @@
 #include <compctl/tasks/controllers/detail/rnn_batch.hpp>
 #include <compctl/tasks/controllers/recurrent_network.hpp>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <vector>
 
@@ -49,30 +50,20 @@ TEST(TanhKernel, TheChosenKernelGivesStdTanhBits) {
 }
 
 #ifdef __GLIBC__
-// Not a correctness check (libm is always right by definition) but the speed the README reports: on glibc
-// a transcription must match. If this fails, glibc's tanh or expm1 changed: see docs/function-fitting.md.
-TEST(TanhKernel, GlibcIsReproducedHere) {
-  EXPECT_NE(detail::matching_tanh_kernel(), TanhKernel::libm);
-  // The widest build this CPU runs for what glibc chose: FMA builds where glibc runs its FMA expm1.
-  if (detail::matching_tanh_kernel() == TanhKernel::avx2_fma) {
-    EXPECT_FALSE(detail::tanh_kernel_runs(TanhKernel::avx512_fma));
+// The probe follows glibc's own choice of expm1: a kernel where glibc runs its FMA build, std::tanh where it runs
+// its SSE2 build. tests/CMakeLists.txt runs this test a second time with glibc told to ignore FMA and AVX2
+// (GLIBC_TUNABLES), and COMPCTL_EXPECT_LIBM_TANH set. A failure without it means glibc's tanh or expm1 changed.
+TEST(TanhKernel, FollowsGlibcsChoiceOfExpm1) {
+  const bool fma_hidden = std::getenv("COMPCTL_EXPECT_LIBM_TANH") != nullptr;
+  const bool fma_here = detail::tanh_kernel_runs(TanhKernel::avx2_fma);
+  if (fma_hidden || !fma_here) {
+    EXPECT_EQ(detail::matching_tanh_kernel(), TanhKernel::libm);
+  } else {
+    EXPECT_EQ(detail::matching_tanh_kernel(),
+              detail::tanh_kernel_runs(TanhKernel::avx512_fma) ? TanhKernel::avx512_fma : TanhKernel::avx2_fma);
   }
 }
 #endif
-
-// A kernel of the other glibc build is caught by the probe: it differs from std::tanh somewhere.
-TEST(TanhKernel, TheOtherBuildOfExpm1GivesOtherBits) {
-  const TanhKernel chosen = detail::matching_tanh_kernel();
-  if (chosen == TanhKernel::libm) GTEST_SKIP() << "no kernel matches this libm";
-  const TanhKernel other = chosen == TanhKernel::sse2 ? TanhKernel::avx2_fma : TanhKernel::sse2;
-  if (!detail::tanh_kernel_runs(other)) GTEST_SKIP() << "this CPU has no FMA";
-  std::vector<double> x = tanh_arguments(), a = x, b = x;
-  detail::tanh_block(a.data(), a.size(), chosen);
-  detail::tanh_block(b.data(), b.size(), other);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) differ += bits(a[i]) != bits(b[i]) && !std::isnan(a[i]);
-  EXPECT_GT(differ, 0u);
-}
 
 Eigen::VectorXd random_parameters(Eigen::Index n, std::uint64_t seed, double scale) {
   Rng rng(seed);
