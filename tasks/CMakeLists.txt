@@ -2,7 +2,7 @@
 #   controllers/  the sub-controllers and the compositional controller (<compctl/tasks/controllers/...>)
 #   experiments/  the incremental learner, the monolithic baselines and the two experiments' drivers
 #   (the rest)    the tasks: test functions, bbob, the fitting and snake objectives, the task registry
-compctl_library(compctl_tasks tasks USES core sims INTERNAL snake_settings_json.hpp)
+compctl_library(compctl_tasks tasks USES core sims INTERNAL snake_settings_json.hpp controllers/rnn_batch_kernel.hpp)
 # Not optimizers: the incremental learner finds optimisers by name in core's registry.
 target_link_libraries(compctl_tasks PUBLIC compctl_core compctl_sims PRIVATE OpenMP::OpenMP_CXX)
 # The batched 7-neuron kernel, one build per instruction set (controllers/rnn_batch_kernel.hpp): each file alone,

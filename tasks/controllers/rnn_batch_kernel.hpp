@@ -1,7 +1,8 @@
 #pragma once
 // The body of the batched 7-neuron kernel, included by rnn_batch_avx2.cpp and rnn_batch_avx512.cpp: each compiles
 // it for its instruction set (flags in tasks/CMakeLists.txt), so everything here has internal linkage. The tanh is
-// glibc's (fdlibm's tanh around its expm1), operation for operation; why and how: docs/function-fitting.md, "Speed".
+// glibc's (fdlibm's tanh around its expm1, their algorithm and constants: Sun Microsystems' fdlibm, freely
+// granted), operation for operation; why and how: docs/function-fitting.md, "Speed of an evaluation".
 #include <immintrin.h>
 #include <bit>
 #include <cmath>

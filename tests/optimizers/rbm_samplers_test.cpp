@@ -1,8 +1,6 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <compctl/optimizers/detail/rbm_samplers.hpp>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
