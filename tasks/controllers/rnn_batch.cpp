@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cmath>
+#include <compctl/core/rng.hpp>
 #include <cstdint>
 #include <vector>
 
@@ -18,11 +19,12 @@ constexpr double kBuildsDiffer[] = {
     -0x1.9c8677e48d011p+0, -0x1.90420b43815e8p+0, 0x1.3c1119cf8df54p+0,  -0x1.9edb3e1ecf944p+0,
 };
 
-// The probe: the values above, every branch's edges and their neighbours, and 4096 spread values.
+// The probe: the values above, every branch's edges and their neighbours, and 4096 values spread over the
+// saturation range and the binades down to 2^-60.
 std::vector<double> probe_values() {
   std::vector<double> v(std::begin(kBuildsDiffer), std::end(kBuildsDiffer));
-  for (double edge : {0x1p-55, 0.5 * 0.6931471805599453, 0.6931471805599453, 1.5 * 0.6931471805599453, 1.0, 2.0, 10.0,
-                      19.5, 22.0, 28.0, 44.0}) {
+  constexpr double kLn2 = 0.6931471805599453;
+  for (double edge : {0x1p-55, 0.5 * kLn2, kLn2, 1.5 * kLn2, 1.0, 2.0, 10.0, 19.5, 22.0, 28.0, 44.0}) {
     for (double x : {edge, std::nextafter(edge, 0.0), std::nextafter(edge, 100.0), edge / 2}) {
       v.push_back(x);
       v.push_back(-x);
@@ -30,15 +32,11 @@ std::vector<double> probe_values() {
   }
   v.push_back(0.0);
   v.push_back(-0.0);
-  std::uint64_t state = 0x243f6a8885a308d3ULL;  // splitmix64: a fixed spread, no library RNG
+  Rng rng(20261225);
   for (int i = 0; i < 4096; ++i) {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    const double unit = static_cast<double>(z >> 11) * 0x1p-53;  // [0, 1)
-    const double magnitude = i % 2 == 0 ? 25.0 * unit : std::ldexp(1.0 + unit, -static_cast<int>(z % 60));
-    v.push_back((z >> 10) % 2 == 0 ? magnitude : -magnitude);
+    const double magnitude = i % 2 == 0 ? rng.uniform(0.0, 25.0)
+                                        : std::ldexp(rng.uniform(1.0, 2.0), -static_cast<int>(rng.uniform(0.0, 60.0)));
+    v.push_back(rng.uniform() < 0.5 ? magnitude : -magnitude);
   }
   return v;
 }

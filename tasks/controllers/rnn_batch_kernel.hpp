@@ -58,9 +58,9 @@ constexpr double from_bits(std::uint64_t bits) { return std::bit_cast<double>(bi
 #endif
 
 // glibc's expm1 (fdlibm's, with its polynomial in Estrin's form; the build it runs on CPUs with FMA and AVX2) on
-// the arguments tanh gives it: [-2, -2^-54]
-// and [2, 44). There it takes four of its branches, by k = round(arg / ln 2): k = 0, k = -1, k <= -2 or
-// k > 56, and 2 <= k <= 56 (two forms); all are computed and the lane's own is kept.
+// the arguments tanh gives it, [-2, -2^-54] and [2, 44). There it takes four of its branches, by
+// k = round(arg / ln 2): k = 0, k = -1, k <= -2 or k > 56, and 2 <= k <= 56 (two forms); all are computed and
+// each lane's own is kept.
 template <int W>
 [[gnu::always_inline]] inline typename Vec<W>::f64 expm1_for_tanh(typename Vec<W>::f64 arg) {
   using f64 = typename Vec<W>::f64;
