@@ -4,6 +4,7 @@
 #include <cmath>
 #include <compctl/core/rng.hpp>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "rnn_batch_kernel.hpp"
@@ -88,7 +89,7 @@ void tanh_block(double* x, std::size_t n, TanhKernel kernel) {
 void respond7_batch(const RnnBatch& batch, TanhKernel kernel) {
   switch (kernel) {
     case TanhKernel::libm:
-      break;
+      throw std::logic_error("respond7_batch: std::tanh has no batched kernel (use RecurrentNetwork::respond_batch)");
     case TanhKernel::avx2_fma:
       return respond7_batch_avx2_fma(batch);
     case TanhKernel::avx512_fma:

@@ -1,7 +1,7 @@
 #pragma once
 /// Responses of 7-neuron recurrent networks (the paper's size) eight at a time, one network per vector lane, with
 /// the bits of RecurrentNetwork::respond(): the tanh is glibc's, transcribed for vectors, and used only where it
-/// gives the bits of the std::tanh this process calls (docs/function-fitting.md, "Speed").
+/// gives the bits of the std::tanh this process calls (docs/function-fitting.md, "Speed of an evaluation").
 #include <cstddef>
 
 namespace compctl::detail {
@@ -38,7 +38,7 @@ bool tanh_kernel_runs(TanhKernel kernel);
 TanhKernel matching_tanh_kernel();
 /// x[i] = tanh(x[i]) for i < n, by kernel (which must run here).
 void tanh_block(double* x, std::size_t n, TanhKernel kernel);
-/// The batch's responses by kernel (not libm; it must run here).
+/// The batch's responses by kernel, which must run here; throws std::logic_error for libm (no kernel).
 void respond7_batch(const RnnBatch& batch, TanhKernel kernel);
 
 }  // namespace compctl::detail

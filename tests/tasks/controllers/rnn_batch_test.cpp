@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 namespace compctl {
@@ -107,6 +108,46 @@ TEST(RecurrentNetwork, RespondBatchEqualsRespondBitForBit) {
       }
     }
   }
+}
+
+// Where glibc runs its FMA expm1, every FMA build this CPU runs gives the same bits, not only the chosen one
+// (on an AVX-512 machine the AVX2 build is otherwise never run).
+TEST(TanhKernel, EveryFmaBuildThisCpuRunsGivesRespondsBits) {
+  if (detail::matching_tanh_kernel() == TanhKernel::libm) GTEST_SKIP() << "glibc runs its SSE2 expm1 here";
+  const RecurrentNetwork net;
+  Eigen::MatrixXd x(1, 100);
+  for (Eigen::Index t = 0; t < 100; ++t) x(0, t) = std::cos(0.1256 * static_cast<double>(t));
+  std::vector<Eigen::VectorXd> p;
+  for (int c = 0; c < detail::kRnnBatch; ++c)
+    p.push_back(random_parameters(net.parameter_count(), 40 + c, 0.3 * (c + 1)));
+  const std::vector<double> args = tanh_arguments();
+  for (TanhKernel kernel : {TanhKernel::avx2_fma, TanhKernel::avx512_fma}) {
+    if (!detail::tanh_kernel_runs(kernel)) continue;
+    std::vector<double> y = args;
+    detail::tanh_block(y.data(), y.size(), kernel);
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      if (std::isnan(args[i])) continue;
+      ASSERT_EQ(bits(y[i]), bits(std::tanh(args[i]))) << static_cast<int>(kernel) << ", " << i;
+    }
+    std::vector<Eigen::MatrixXd> out(detail::kRnnBatch, Eigen::MatrixXd(1, 100));
+    detail::RnnBatch batch;
+    batch.inputs_data = x.data();
+    batch.steps = 100;
+    for (int c = 0; c < detail::kRnnBatch; ++c) {
+      batch.parameters[c] = p[static_cast<std::size_t>(c)].data();
+      batch.outputs_data[c] = out[static_cast<std::size_t>(c)].data();
+    }
+    detail::respond7_batch(batch, kernel);
+    Eigen::VectorXd state(net.state_size());
+    for (int c = 0; c < detail::kRnnBatch; ++c) {
+      Eigen::MatrixXd expected(1, 100);
+      net.respond(p[static_cast<std::size_t>(c)], x, expected, state);
+      for (Eigen::Index t = 0; t < 100; ++t)
+        ASSERT_EQ(bits(out[static_cast<std::size_t>(c)](0, t)), bits(expected(0, t)))
+            << static_cast<int>(kernel) << ", network " << c << ", t " << t;
+    }
+  }
+  EXPECT_THROW(detail::respond7_batch(detail::RnnBatch{}, TanhKernel::libm), std::logic_error);
 }
 
 TEST(RecurrentNetwork, BatchSizeIsEightForThePapersSizeOnly) {
